@@ -1,0 +1,74 @@
+"""Pipeline stage 7, the framebuffer: colour, depth, coverage, face ids; resolve and write.
+
+`.png` stores 8-bit RGB quantised as floor(255 I + 0.5); `.npy` stores the float32 H x W x 3
+linear image, with the bool coverage mask beside it as <stem>_mask.npy. Files are written to a
+temporary file in the target folder and renamed, so a failed write never leaves a partial file.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ShadeError
+
+FORMATS = (".png", ".npy")
+
+
+@dataclass(eq=False)
+class Image:
+    """A rendered frame. color: float32 H x W x 3 in [0, 1]; depth: float32 window depth in
+    [0, 1] (z_ndc/2 + 1/2), inf where empty; mask: bool coverage; face: int32 index of the
+    visible face, -1 where empty; fragments: int32 fragments scan-converted per pixel."""
+
+    color: np.ndarray
+    depth: np.ndarray
+    mask: np.ndarray
+    face: np.ndarray
+    fragments: np.ndarray
+    stats: dict = field(default_factory=dict)
+
+    def to_uint8(self) -> np.ndarray:
+        """floor(255 I + 0.5) per channel."""
+        return np.floor(np.clip(self.color, 0.0, 1.0) * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
+
+    def save(self, path) -> list[str]:
+        """Write .png or .npy (+ _mask.npy) atomically; return the paths written."""
+        path = os.fspath(path)
+        ext = os.path.splitext(path)[1].lower()
+        if ext not in FORMATS:
+            raise ShadeError(f"cannot write {path!r}: output must end in {' or '.join(FORMATS)}")
+        folder = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(folder):
+            raise ShadeError(f"output folder does not exist: {folder}")
+        if ext == ".png":
+            import imageio.v3 as iio
+
+            _atomic_write(path, lambda f: iio.imwrite(f, self.to_uint8(), extension=".png"))
+            return [path]
+        mask_path = os.path.splitext(path)[0] + "_mask.npy"
+        _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
+        _atomic_write(mask_path, lambda f: np.save(f, self.mask))
+        return [path, mask_path]
+
+
+def _atomic_write(path: str, write) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".part", dir=folder)
+    except OSError as exc:
+        raise ShadeError(f"cannot write into {folder}: {exc.strerror}") from exc
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            raise ShadeError(f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise

@@ -1,0 +1,85 @@
+"""The illumination model, evaluated at one point (per vertex, per face or per pixel).
+
+    I = ka Ia + sum_l fatt_l spot_l Il ( kd max(N.L, 0) + ks max(V.R, 0)^ns )
+
+Specular only where N.L > 0; R = 2 (N.L) N - L (phong) or N.H, H = normalize(L + V) (blinn).
+A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
+"""
+import math
+
+from . import jit
+
+# Light table columns: kind | 1:4 position (point, spot) or L (directional) | 4:7 spot direction D
+# | 7:10 Il | 10:13 a0 a1 a2 | 13 cos(cutoff) | 14 spot exponent
+POINT, DIRECTIONAL, SPOT = 0.0, 1.0, 2.0
+LIGHT_WIDTH = 15
+
+
+@jit(inline="always")
+def _clamp01(x):
+    return min(max(x, 0.0), 1.0)
+
+
+@jit
+def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided):
+    """RGB intensity at world point P with normal N (normalised here). Returns a clamped (r, g, b)."""
+    r = ka[0] * Ia[0]
+    g = ka[1] * Ia[1]
+    b = ka[2] * Ia[2]
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if nn > 0.0:
+        nx /= nn
+        ny /= nn
+        nz /= nn
+        # V: toward the viewer; the "distant viewer" uses one constant direction Vd
+        vx, vy, vz = Vd[0], Vd[1], Vd[2]
+        if not infinite:
+            ex, ey, ez = eye[0] - px, eye[1] - py, eye[2] - pz
+            el = math.sqrt(ex * ex + ey * ey + ez * ez)
+            if el > 0.0:
+                vx, vy, vz = ex / el, ey / el, ez / el
+        if two_sided and nx * vx + ny * vy + nz * vz < 0.0:
+            nx, ny, nz = -nx, -ny, -nz
+        for l in range(lights.shape[0]):
+            kind = lights[l, 0]
+            fatt = 1.0
+            spot = 1.0
+            if kind == DIRECTIONAL:
+                lx, ly, lz = lights[l, 1], lights[l, 2], lights[l, 3]
+            else:
+                lx, ly, lz = lights[l, 1] - px, lights[l, 2] - py, lights[l, 3] - pz
+                d = math.sqrt(lx * lx + ly * ly + lz * lz)
+                if d == 0.0:
+                    continue  # the light sits on the surface point: L is undefined
+                lx, ly, lz = lx / d, ly / d, lz / d
+                fatt = min(1.0, 1.0 / (lights[l, 10] + lights[l, 11] * d + lights[l, 12] * d * d))
+                if kind == SPOT:
+                    c = -(lx * lights[l, 4] + ly * lights[l, 5] + lz * lights[l, 6])
+                    if c < lights[l, 13]:
+                        continue  # outside the cone
+                    spot = max(c, 0.0) ** lights[l, 14]
+            NL = nx * lx + ny * ly + nz * lz
+            if NL <= 0.0:
+                continue
+            if blinn:
+                hx, hy, hz = lx + vx, ly + vy, lz + vz
+                hl = math.sqrt(hx * hx + hy * hy + hz * hz)
+                NH = (nx * hx + ny * hy + nz * hz) / hl if hl > 0.0 else 0.0
+                s = max(NH, 0.0) ** ns
+            else:
+                Rx, Ry, Rz = 2.0 * NL * nx - lx, 2.0 * NL * ny - ly, 2.0 * NL * nz - lz
+                s = max(Rx * vx + Ry * vy + Rz * vz, 0.0) ** ns
+            f = fatt * spot
+            r += f * lights[l, 7] * (kd[0] * NL + ks[0] * s)
+            g += f * lights[l, 8] * (kd[1] * NL + ks[1] * s)
+            b += f * lights[l, 9] * (kd[2] * NL + ks[2] * s)
+    return _clamp01(r), _clamp01(g), _clamp01(b)
+
+
+@jit
+def shade_points(P, N, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[i] = illuminate(P[i], N[i]): Gouraud's per-vertex and flat's per-centroid intensities."""
+    for i in range(P.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = illuminate(
+            P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2],
+            lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)

@@ -1,0 +1,124 @@
+"""The illumination model's inputs: material, lights, and how they are packed for the kernels.
+
+Per RGB channel, in world space (the kernel is shade.kernels.lighting.illuminate):
+    I = ka Ia + sum_l fatt_l spot_l Il ( kd max(N.L, 0) + ks max(V.R, 0)^ns ),  R = 2 (N.L) N - L
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ShadeError
+from .kernels.lighting import DIRECTIONAL, LIGHT_WIDTH, POINT, SPOT
+
+SPECULAR = ("phong", "blinn")
+VIEWER = ("local", "infinite")
+
+Ia_DEFAULT = (0.2, 0.2, 0.2)
+
+
+def rgb(value, name: str, low: float = 0.0) -> tuple[float, float, float]:
+    """One number (grey) or three numbers r,g,b; finite and >= low."""
+    v = np.asarray(value, dtype=np.float64).reshape(-1)
+    if v.size == 1:
+        v = np.repeat(v, 3)
+    if v.size != 3 or not np.isfinite(v).all():
+        raise ShadeError(f"{name} must be one number or three numbers r,g,b, got {value!r}")
+    if (v < low).any():
+        raise ShadeError(f"{name} must not be negative, got {tuple(float(x) for x in v)}")
+    return tuple(float(x) for x in v)
+
+
+@dataclass(frozen=True)
+class Material:
+    """Phong material: ambient ka, diffuse kd, specular ks reflectances (RGB) and exponent ns."""
+
+    ka: tuple = (0.8, 0.8, 0.8)
+    kd: tuple = (0.8, 0.8, 0.8)
+    ks: tuple = (0.5, 0.5, 0.5)
+    ns: float = 32.0
+
+    def checked(self) -> "Material":
+        ns = float(self.ns)
+        if not (math.isfinite(ns) and ns >= 0.0):
+            raise ShadeError(f"ns must be a number >= 0, got {self.ns}")
+        return Material(rgb(self.ka, "ka"), rgb(self.kd, "kd"), rgb(self.ks, "ks"), ns)
+
+
+@dataclass(frozen=True)
+class DirectionalLight:
+    """A light at infinity; `direction` is the way the light travels, so L = normalize(-direction)."""
+
+    direction: tuple = (1.0, -1.0, -1.0)
+    Il: tuple = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """A point light; fatt = min(1, 1 / (a0 + a1 d + a2 d^2)), d the distance to the light."""
+
+    position: tuple = (0.0, 0.0, 0.0)
+    Il: tuple = (1.0, 1.0, 1.0)
+    atten: tuple = (1.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class SpotLight:
+    """OpenGL spot: a point light aimed along `direction`; spot = max(-L.D, 0)^exponent inside `cutoff`."""
+
+    position: tuple = (0.0, 0.0, 0.0)
+    direction: tuple = (0.0, 0.0, -1.0)
+    cutoff: float = 30.0     # half-angle of the cone, degrees; 180 = no cone
+    exponent: float = 0.0
+    Il: tuple = (1.0, 1.0, 1.0)
+    atten: tuple = (1.0, 0.0, 0.0)
+
+
+def default_lights(view) -> list:
+    """DESIGN default: one white directional light from the camera's upper left.
+
+    In eye space the direction toward the light is normalize(-1, 1, 1), so it travels along -(that).
+    """
+    toward = view.eye_to_world_direction(np.array([-1.0, 1.0, 1.0]) / math.sqrt(3.0))
+    return [DirectionalLight(direction=tuple(-toward))]
+
+
+def _unit(v, name: str) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64).reshape(-1)
+    if v.shape != (3,) or not np.isfinite(v).all() or not np.any(v != 0.0):
+        raise ShadeError(f"{name} must be three finite numbers, not all zero, got {tuple(v)}")
+    return v / np.linalg.norm(v)
+
+
+def pack_lights(lights) -> np.ndarray:
+    """Lights as a (n, LIGHT_WIDTH) float64 table; see shade.kernels.lighting for the columns."""
+    table = np.zeros((len(lights), LIGHT_WIDTH))
+    for row, light in zip(table, lights):
+        row[7:10] = rgb(light.Il, "light colour Il")
+        if isinstance(light, DirectionalLight):
+            row[0] = DIRECTIONAL
+            row[1:4] = -_unit(light.direction, "light direction")  # stored as L, toward the light
+            continue
+        pos = np.asarray(light.position, dtype=np.float64).reshape(-1)
+        if pos.shape != (3,) or not np.isfinite(pos).all():
+            raise ShadeError(f"light position must be three finite numbers, got {light.position!r}")
+        a = np.asarray(light.atten, dtype=np.float64).reshape(-1)
+        if a.shape != (3,) or not np.isfinite(a).all() or (a < 0).any() or not (a > 0).any():
+            raise ShadeError(f"attenuation a0,a1,a2 must be three numbers >= 0, not all zero, got {light.atten!r}")
+        row[1:4], row[10:13] = pos, a
+        if isinstance(light, SpotLight):
+            if not (0.0 < light.cutoff <= 90.0 or light.cutoff == 180.0):
+                raise ShadeError(f"spot cutoff must be in (0, 90] degrees or 180, got {light.cutoff}")
+            if not light.exponent >= 0.0:
+                raise ShadeError(f"spot exponent must be >= 0, got {light.exponent}")
+            row[0] = SPOT
+            row[4:7] = _unit(light.direction, "spot direction")
+            row[13] = math.cos(math.radians(light.cutoff))
+            row[14] = light.exponent
+        elif isinstance(light, PointLight):
+            row[0] = POINT
+        else:
+            raise ShadeError(f"not a light: {light!r}")
+    return table

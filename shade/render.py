@@ -1,0 +1,97 @@
+"""The pipeline in one function chain: mesh -> camera -> vertex stage -> clip -> scan conversion."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .camera import Camera, resolve
+from .errors import ShadeError
+from .framebuffer import Image
+from .lighting import SPECULAR, VIEWER, Ia_DEFAULT, Material, default_lights, pack_lights, rgb
+from .mesh import Mesh, load_mesh
+from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
+
+INTERP = ("perspective", "screen")
+CULL = ("none", "back", "front")
+MAX_PIXELS = 16384 * 16384  # a framebuffer of this size needs about 10 GiB
+
+
+def _choice(value, choices, name):
+    if value not in choices:
+        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
+    return choices.index(value)
+
+
+def _size(size) -> tuple[int, int]:
+    try:
+        W, H = (int(s) for s in size)
+        ok = (W, H) == tuple(size)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or W <= 0 or H <= 0:
+        raise ShadeError(f"size must be two positive whole numbers (W, H), got {size!r}")
+    if W * H > MAX_PIXELS:
+        raise ShadeError(f"size {W}x{H} is larger than the {MAX_PIXELS} pixel limit")
+    return W, H
+
+
+def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
+           lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
+           interp: str = "perspective", normals: str = "mean", specular: str = "phong",
+           viewer: str = "local", two_sided: bool = False, cull: str = "none",
+           background=(0.0, 0.0, 0.0), threads: int | None = None) -> Image:
+    """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
+    import numba
+
+    from .kernels.raster import draw
+
+    mode_id = _choice(mode, MODES, "mode")
+    perspective = _choice(interp, INTERP, "interpolation") == 0
+    blinn = _choice(specular, SPECULAR, "specular model") == 1
+    infinite = _choice(viewer, VIEWER, "viewer") == 1
+    cull_id = _choice(cull, CULL, "cull mode")
+    W, H = _size(size)
+    bg = rgb(background, "background")
+    if max(bg) > 1.0:
+        raise ShadeError(f"background must lie in [0, 1], got {bg}")
+    Ia = np.array(rgb(ambient, "ambient Ia"))
+    mat = (material or Material()).checked()
+    if threads is None:
+        threads = numba.config.NUMBA_NUM_THREADS
+    if not (isinstance(threads, int) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
+        raise ShadeError(f"threads must be between 1 and {numba.config.NUMBA_NUM_THREADS}, got {threads!r}")
+
+    if not isinstance(mesh, Mesh):
+        mesh = load_mesh(mesh, normals=normals)
+    view = resolve(camera or Camera(), mesh.bounds, W, H)
+    lighting = Lighting(
+        lights=pack_lights(default_lights(view) if lights is None else list(lights)),
+        ka=np.array(mat.ka), kd=np.array(mat.kd), ks=np.array(mat.ks), ns=mat.ns, Ia=Ia,
+        eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided))
+
+    C = clip_coordinates(mesh.vertices, view.clip_from_world)
+    attr, face_rgb = vertex_stage(mesh, mode, lighting)
+    from .kernels.clip import assemble
+
+    (sx, sy, sz, sq, sa, poly_off, poly_idx, poly_face, poly_r0, poly_r1, counts) = assemble(
+        C, mesh.faces, attr, perspective, cull_id, W, H)
+
+    color = np.empty((H, W, 3), dtype=np.float32)
+    color[:] = np.array(bg, dtype=np.float32)
+    depth = np.full((H, W), np.inf)
+    face = np.full((H, W), -1, dtype=np.int32)
+    fragments = np.zeros((H, W), dtype=np.int32)
+    before = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        draw(mode_id, poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa,
+             face_rgb, *lighting.args(), color, depth, face, fragments)
+    finally:
+        numba.set_num_threads(before)
+    mask = face >= 0
+    stats = dict(zip(("outside", "clipped", "culled", "degenerate", "empty", "drawn"),
+                     (int(c) for c in counts)))
+    stats.update(faces=len(mesh.faces), fragments=int(fragments.sum()), pixels=int(mask.sum()))
+    return Image(color=color, depth=depth.astype(np.float32), mask=mask, face=face,
+                 fragments=fragments, stats=stats)

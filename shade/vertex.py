@@ -1,0 +1,60 @@
+"""Pipeline stage 3, the vertex stage: clip coordinates and what each mode interpolates.
+
+  flat     the lighting model once per triangle, at its centroid (v0 + v1 + v2)/3 with Nf
+  gouraud  the lighting model at each vertex with Nv, clamped to [0, 1] before interpolation
+  phong    nothing lit yet: the vertex normal N and world position P are interpolated
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernels.lighting import shade_points
+from .kernels.vertex import to_clip
+
+MODES = ("flat", "gouraud", "phong")
+
+
+@dataclass(frozen=True, eq=False)
+class Lighting:
+    """Everything the lighting kernel takes, packed once per draw."""
+
+    lights: np.ndarray  # (n, LIGHT_WIDTH)
+    ka: np.ndarray
+    kd: np.ndarray
+    ks: np.ndarray
+    ns: float
+    Ia: np.ndarray
+    eye: np.ndarray
+    Vd: np.ndarray      # the distant viewer's constant V: toward the camera
+    blinn: bool
+    infinite: bool
+    two_sided: bool
+
+    def args(self):
+        return (self.lights, self.ka, self.kd, self.ks, self.ns, self.Ia, self.eye, self.Vd,
+                self.blinn, self.infinite, self.two_sided)
+
+    def at(self, P: np.ndarray, N: np.ndarray) -> np.ndarray:
+        """The clamped intensity at each point P[i] with normal N[i]."""
+        out = np.empty((len(P), 3))
+        shade_points(np.ascontiguousarray(P), np.ascontiguousarray(N), *self.args(), out)
+        return out
+
+
+def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
+    out = np.empty((len(vertices), 4))
+    to_clip(vertices, np.ascontiguousarray(clip_from_world), out)
+    return out
+
+
+def vertex_stage(mesh, mode: str, lighting: Lighting):
+    """Per-vertex attributes (n, K) and per-face colours (m, 3) for `mode`."""
+    V, F = mesh.vertices, mesh.faces
+    if mode == "flat":
+        centroids = (V[F[:, 0]] + V[F[:, 1]] + V[F[:, 2]]) / 3.0
+        return np.empty((len(V), 0)), lighting.at(centroids, mesh.face_normals)
+    if mode == "gouraud":
+        return lighting.at(V, mesh.vertex_normals), np.empty((0, 3))
+    return np.ascontiguousarray(np.hstack([mesh.vertex_normals, V])), np.empty((0, 3))
