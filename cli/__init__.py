@@ -1,0 +1,1 @@
+"""The `shade` command (installed as the `shade_cli` package)."""

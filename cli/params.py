@@ -1,0 +1,114 @@
+"""click parameter types for the lecture's notation: vectors x,y,z, colours, sizes, light specs."""
+from __future__ import annotations
+
+import math
+
+import click
+
+
+def _numbers(text: str, what: str, count: tuple[int, ...]) -> tuple[float, ...]:
+    parts = text.split(",")
+    if len(parts) not in count:
+        want = " or ".join(str(c) for c in count)
+        raise ValueError(f"{what} needs {want} comma-separated numbers, got {text!r}")
+    values = []
+    for i, p in enumerate(parts):
+        try:
+            v = float(p)
+        except ValueError:
+            raise ValueError(f"{what}: part {i + 1} ({p.strip()!r}) of {text!r} is not a number") from None
+        if not math.isfinite(v):
+            raise ValueError(f"{what}: part {i + 1} of {text!r} is not finite")
+        values.append(v)
+    return tuple(values)
+
+
+class Vec3(click.ParamType):
+    """x,y,z"""
+
+    name = "x,y,z"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        try:
+            return _numbers(value, "vector", (3,))
+        except ValueError as exc:
+            self.fail(str(exc), param, ctx)
+
+
+class Color(click.ParamType):
+    """r,g,b or one number for grey."""
+
+    name = "r,g,b"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        try:
+            v = _numbers(value, "colour", (1, 3))
+        except ValueError as exc:
+            self.fail(str(exc), param, ctx)
+        if any(c < 0 for c in v):
+            self.fail(f"values must not be negative, got {value!r}", param, ctx)
+        return v * 3 if len(v) == 1 else v
+
+
+class Size(click.ParamType):
+    """WxH in pixels."""
+
+    name = "WxH"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        parts = value.lower().split("x")
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            W, H = int(parts[0]), int(parts[1])
+        except ValueError:
+            self.fail(f"{value!r} is not WIDTHxHEIGHT, e.g. 800x600", param, ctx)
+        if W <= 0 or H <= 0:
+            self.fail(f"width and height must be positive, got {value!r}", param, ctx)
+        return W, H
+
+
+class LightSpec(click.ParamType):
+    """point:x,y,z[:r,g,b] | dir:dx,dy,dz[:r,g,b] | spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]"""
+
+    name = "KIND:..."
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        kind, _, rest = value.partition(":")
+        parts = rest.split(":") if rest else []
+        try:
+            if kind == "point" and len(parts) in (1, 2):
+                pos = _numbers(parts[0], "point light position", (3,))
+                Il = _numbers(parts[1], "light colour", (1, 3)) if len(parts) == 2 else (1.0,)
+                return ("point", pos, _grey(Il))
+            if kind == "dir" and len(parts) in (1, 2):
+                d = _numbers(parts[0], "light direction", (3,))
+                if not any(d):
+                    raise ValueError("light direction must not be 0,0,0")
+                Il = _numbers(parts[1], "light colour", (1, 3)) if len(parts) == 2 else (1.0,)
+                return ("dir", d, _grey(Il))
+            if kind == "spot" and 3 <= len(parts) <= 5:
+                pos = _numbers(parts[0], "spot position", (3,))
+                d = _numbers(parts[1], "spot direction", (3,))
+                (cutoff,) = _numbers(parts[2], "spot cutoff", (1,))
+                (exponent,) = _numbers(parts[3], "spot exponent", (1,)) if len(parts) > 3 else (0.0,)
+                Il = _numbers(parts[4], "light colour", (1, 3)) if len(parts) == 5 else (1.0,)
+                return ("spot", pos, _grey(Il), d, cutoff, exponent)
+        except ValueError as exc:
+            self.fail(f"{exc} (in {value!r})", param, ctx)
+        self.fail(f"{value!r} is not a light; use point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] "
+                  "or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]", param, ctx)
+
+
+def _grey(c):
+    if any(v < 0 for v in c):
+        raise ValueError("light colour must not be negative")
+    return c * 3 if len(c) == 1 else c
