@@ -1,0 +1,82 @@
+"""Generate the sample meshes in this folder with trimesh: python meshes/make_meshes.py
+
+  sphere_coarse.obj  icosphere, 1 subdivision (80 faces): the facets the lecture starts from
+  sphere_fine.obj    icosphere, 4 subdivisions (5120 faces)
+  torus.obj          torus R = 1, r = 0.35 (48 x 24 quads, 2304 faces)
+  cube.obj           unit cube, 8 shared vertices (12 faces): smooth normals round its corners
+  knot.obj           (2,3) torus knot tube (200 x 16 quads, 6400 faces)
+
+Every file stores the exact analytic vertex normals (`--normals file`) where the surface has
+them (spheres, torus, knot); the cube stores none.
+"""
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+HERE = Path(__file__).resolve().parent
+
+
+def _grid_faces(n_u: int, n_v: int) -> np.ndarray:
+    """Triangles of a grid closed in both directions, vertex (i, j) at index i * n_v + j."""
+    i, j = np.meshgrid(np.arange(n_u), np.arange(n_v), indexing="ij")
+    a = i * n_v + j
+    b = ((i + 1) % n_u) * n_v + j
+    c = ((i + 1) % n_u) * n_v + (j + 1) % n_v
+    d = i * n_v + (j + 1) % n_v
+    return np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+
+
+def tube(curve, n_u: int, n_v: int, radius: float) -> trimesh.Trimesh:
+    """A tube of `radius` around a closed curve(phi), phi in [0, 2 pi); normals are exact."""
+    phi = np.linspace(0, 2 * np.pi, n_u, endpoint=False)
+    C = curve(phi)
+    h = 1e-5
+    T = (curve(phi + h) - curve(phi - h)) / (2 * h)
+    T /= np.linalg.norm(T, axis=1, keepdims=True)
+    N = np.cross(T, [0.0, 0.0, 1.0])  # T is never parallel to z for the curves used here
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    B = np.cross(T, N)
+    theta = np.linspace(0, 2 * np.pi, n_v, endpoint=False)
+    dirs = np.cos(theta)[None, :, None] * N[:, None, :] + np.sin(theta)[None, :, None] * B[:, None, :]
+    V = (C[:, None, :] + radius * dirs).reshape(-1, 3)
+    return _oriented(V, _grid_faces(n_u, n_v), dirs.reshape(-1, 3))
+
+
+def _oriented(V, F, normals=None) -> trimesh.Trimesh:
+    mesh = trimesh.Trimesh(V, F, vertex_normals=normals, process=False)
+    if mesh.volume < 0:  # make CCW (front) face outward
+        mesh = trimesh.Trimesh(V, F[:, ::-1], vertex_normals=normals, process=False)
+    return mesh
+
+
+def torus_knot(phi, p=2, q=3):
+    r = np.cos(q * phi) + 2.0
+    return np.stack([r * np.cos(p * phi), r * np.sin(p * phi), -np.sin(q * phi)], axis=-1)
+
+
+def circle(phi):
+    return np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=-1)
+
+
+def main() -> None:
+    meshes = {}
+    for name, level in (("sphere_coarse", 1), ("sphere_fine", 4)):
+        s = trimesh.creation.icosphere(subdivisions=level)
+        meshes[name] = _oriented(s.vertices, s.faces, s.vertices / np.linalg.norm(s.vertices, axis=1, keepdims=True))
+    meshes["torus"] = tube(circle, 48, 24, 0.35)
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    meshes["cube"] = _oriented(box.vertices, box.faces)
+    meshes["knot"] = tube(torus_knot, 200, 16, 0.3)
+    for name, mesh in meshes.items():
+        has_normals = name != "cube"
+        text = trimesh.exchange.obj.export_obj(mesh, include_normals=has_normals, include_texture=False,
+                                               header=f"shade sample mesh {name} (meshes/make_meshes.py)",
+                                               digits=6)
+        (HERE / f"{name}.obj").write_text(text)
+        print(f"{name}.obj: {len(mesh.faces)} faces, {len(mesh.vertices)} vertices, "
+              f"watertight {mesh.is_watertight}")
+
+
+if __name__ == "__main__":
+    main()
