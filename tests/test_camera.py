@@ -1,0 +1,72 @@
+"""Camera stage: gluLookAt / gluPerspective semantics, viewport orientation, auto-framing."""
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+import shade
+from shade.camera import Camera, look_at, perspective, resolve
+from shade.errors import ShadeError
+
+BOX = np.array([[-1.0, -2.0, -0.5], [3.0, 2.0, 0.5]])
+
+
+def test_look_at_maps_eye_to_origin_and_target_down_minus_z():
+    eye, target, up = np.array([1.0, 2.0, 3.0]), np.array([4.0, -1.0, 0.5]), np.array([0.0, 1.0, 0.0])
+    M = look_at(eye, target, up)
+    assert M @ np.append(eye, 1) == pytest.approx([0, 0, 0, 1])
+    d = np.linalg.norm(target - eye)
+    assert M @ np.append(target, 1) == pytest.approx([0, 0, -d, 1])
+    assert np.linalg.det(M[:3, :3]) == pytest.approx(1.0)
+    up_eye = M[:3, :3] @ up
+    assert up_eye[1] > 0 and up_eye[0] == pytest.approx(0)
+
+
+def test_perspective_maps_the_frustum_to_ndc():
+    P = perspective(60.0, 2.0, 0.5, 20.0)
+    ndc = lambda p: (P @ np.append(p, 1))[:3] / (P @ np.append(p, 1))[3]  # noqa: E731
+    assert ndc([0, 0, -0.5])[2] == pytest.approx(-1)
+    assert ndc([0, 0, -20])[2] == pytest.approx(1)
+    t = math.tan(math.radians(30))
+    assert ndc([2 * t * 7, t * 7, -7])[:2] == pytest.approx([1, 1])
+
+
+def test_auto_framing_formula():
+    v = resolve(Camera(), BOX, 400, 300)
+    c, r = np.array([1.0, 0.0, 0.0]), math.sqrt(16 + 16 + 1) / 2
+    az, el = math.radians(30), math.radians(20)
+    d = np.array([math.cos(el) * math.sin(az), math.sin(el), math.cos(el) * math.cos(az)])
+    dist = 1.1 * r / math.sin(math.radians(35) / 2)
+    assert v.eye == pytest.approx(c + d * dist)
+    assert v.near == pytest.approx(0.9 * (dist - r)) and v.far == pytest.approx(1.1 * (dist + r))
+    v = resolve(Camera(azimuth=90, elevation=0, fov=50), BOX, 400, 300)
+    assert v.eye == pytest.approx(c + np.array([1, 0, 0]) * 1.1 * r / math.sin(math.radians(25)))
+
+
+def test_near_never_reaches_zero_inside_the_box():
+    v = resolve(Camera(eye=(1, 0, 0.2)), BOX, 100, 100)  # inside the box, 0.2 from its centre
+    r = math.sqrt(33) / 2
+    assert v.near == pytest.approx(1e-3 * r) and v.far == pytest.approx(1.1 * (0.2 + r))
+
+
+def test_image_orientation_row0_is_up_and_x_grows_right():
+    # A small triangle up and to the right of the view centre lands in the top-right quadrant.
+    tri = trimesh.Trimesh([[0.5, 0.5, 0], [0.9, 0.5, 0], [0.5, 0.9, 0]], [[0, 1, 2]], process=False)
+    img = shade.render(tri, size=(40, 30), camera=Camera(eye=(0, 0, 3), target=(0, 0, 0), near=0.1, far=10))
+    rows, cols = np.nonzero(img.mask)
+    assert len(rows) > 0 and rows.max() < 15 and cols.min() >= 20
+
+
+@pytest.mark.parametrize("camera, message", [
+    (Camera(fov=0), "fov must be between 0 and 180"),
+    (Camera(fov=180), "fov must be between 0 and 180"),
+    (Camera(near=0), "near must be a positive distance"),
+    (Camera(near=2, far=1), r"far must be greater than near \(2.0\)"),
+    (Camera(eye=(1, 0, 0), target=(1, 0, 0)), "eye and target are the same point"),
+    (Camera(eye=(0, 5, 0), target=(0, 0, 0)), "is parallel to the view direction"),
+    (Camera(eye=(0, 0, float("nan"))), "eye must be three finite numbers"),
+])
+def test_bad_cameras_are_refused(camera, message):
+    with pytest.raises(ShadeError, match=message):
+        resolve(camera, BOX, 100, 100)

@@ -1,0 +1,94 @@
+"""Mesh stage: loading, face normals, the vertex-normal methods and their fallback."""
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+import shade
+from shade.errors import ShadeError
+from shade.mesh import face_normals, vertex_normals
+from conftest import MESHES
+
+# A "roof": two faces meeting at the ridge v0-v1, one steep and small, one shallow and large.
+ROOF_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 1], [0, -3, 1]], float)
+ROOF_F = np.array([[0, 1, 2], [1, 0, 3]])
+
+
+def test_face_normal_is_ccw_cross_product():
+    Nf, cross = face_normals(np.array([[0, 0, 0], [2, 0, 0], [0, 3, 0.0]]), np.array([[0, 1, 2]]))
+    assert Nf[0] == pytest.approx([0, 0, 1])
+    assert cross[0] == pytest.approx([0, 0, 6])
+    Nf, _ = face_normals(np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2.0]]), np.array([[0, 1, 2]]))
+    assert (Nf == 0).all()  # zero area: zero normal
+
+
+def test_mean_area_and_angle_normals_by_hand():
+    n1 = np.array([0, -1, 1]) / math.sqrt(2)  # (v1-v0) x (v2-v0) = (1,0,0) x (0,1,1) = (0,-1,1)
+    n2 = np.array([0, 1, 3]) / math.sqrt(10)  # (v0-v1) x (v3-v1) = (-1,0,0) x (-1,-3,1) = (0,1,3)
+    unit = lambda v: v / np.linalg.norm(v)  # noqa: E731
+    mean = vertex_normals(ROOF_V, ROOF_F, "mean")
+    assert mean[0] == pytest.approx(unit(n1 + n2))
+    assert mean[2] == pytest.approx(n1) and mean[3] == pytest.approx(n2)
+    area = vertex_normals(ROOF_V, ROOF_F, "area")
+    assert area[0] == pytest.approx(unit(np.array([0, -1, 1]) + np.array([0, 1, 3])))
+    # corner angles at v0: face 1 between (1,0,0) and (0,1,1) = 90 deg; face 2 between (1,0,0), (0,-3,1) = 90 deg
+    # at v1: face 1 between (-1,0,0), (-1,1,1): acos(1/sqrt3); face 2 between (-1,0,0), (-1,-3,1): acos(1/sqrt11)
+    angle = vertex_normals(ROOF_V, ROOF_F, "angle")
+    assert angle[0] == pytest.approx(unit(n1 + n2))
+    a1, a2 = math.acos(1 / math.sqrt(3)), math.acos(1 / math.sqrt(11))
+    assert angle[1] == pytest.approx(unit(a1 * n1 + a2 * n2))
+    assert not np.allclose(angle[1], mean[1])
+    assert not np.allclose(area[0], mean[0])
+
+
+def test_cancelling_normals_fall_back_to_a_face_normal():
+    # The same triangle twice with opposite winding: every sum is zero.
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]])
+    F = np.array([[0, 1, 2], [0, 2, 1]])
+    for method in ("mean", "area", "angle"):
+        assert vertex_normals(V, F, method) == pytest.approx(np.tile([0, 0, 1.0], (3, 1)))
+
+
+def test_file_normals_are_read_and_required():
+    m = shade.load_mesh(MESHES / "sphere_coarse.obj", normals="file")
+    exact = m.vertices / np.linalg.norm(m.vertices, axis=1, keepdims=True)
+    assert np.abs(m.vertex_normals - exact).max() < 1e-5
+    # on the knot's diagonal-split grid the mean of facet normals is not the exact surface normal
+    stored = shade.load_mesh(MESHES / "knot.obj", normals="file")
+    mean = shade.load_mesh(MESHES / "knot.obj")
+    assert np.abs(stored.vertex_normals - mean.vertex_normals).max() > 1e-3
+    with pytest.raises(ShadeError, match="stores no vertex normals"):
+        shade.load_mesh(MESHES / "cube.obj", normals="file")
+
+
+def test_load_errors_say_what_is_wrong(tmp_path):
+    with pytest.raises(ShadeError, match="mesh file not found: .*nope.obj"):
+        shade.load_mesh(tmp_path / "nope.obj")
+    with pytest.raises(ShadeError, match="is a folder"):
+        shade.load_mesh(tmp_path)
+    points = tmp_path / "points.obj"
+    points.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    with pytest.raises(ShadeError, match="has no triangle faces"):
+        shade.load_mesh(points)
+    nan = tmp_path / "nan.obj"
+    nan.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nv 1 1 0\nf 1 3 4\n")
+    with pytest.raises(ShadeError, match=r"1 vertices have NaN or infinite coordinates \(first: vertex"):
+        shade.load_mesh(trimesh.Trimesh([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False))
+    with pytest.raises(ShadeError, match="unknown normals method 'smooth'"):
+        shade.load_mesh(MESHES / "cube.obj", normals="smooth")
+
+
+def test_scene_geometries_are_all_loaded_with_their_transforms():
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box(), transform=trimesh.transformations.translation_matrix([5, 0, 0]))
+    scene.add_geometry(trimesh.creation.box())
+    m = shade.load_mesh(scene)
+    assert len(m.faces) == 24
+    assert m.bounds[1][0] == pytest.approx(5.5) and m.bounds[0][0] == pytest.approx(-0.5)
+
+
+def test_sample_meshes_are_closed_and_outward():
+    for name in ("sphere_coarse", "sphere_fine", "torus", "cube", "knot"):
+        tm = trimesh.load(MESHES / f"{name}.obj", force="mesh")
+        assert tm.is_watertight and tm.volume > 0, name
