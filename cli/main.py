@@ -103,7 +103,7 @@ Examples:
               help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
                    "the light travels) or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]. "
                    "[default: one white directional light from the camera's upper left]")
-@click.option("--atten", type=Vec3(), default="1,0,0", show_default=True,
+@click.option("--atten", type=Vec3(), default="1,0,0", show_default=True, metavar="A0,A1,A2",
               help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2)).")
 @click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia.")
 @click.option("--ka", type=Color(), default="0.8", show_default=True, help="Ambient reflectance.")
