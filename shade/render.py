@@ -44,7 +44,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
     import numba
 
-    from .kernels.raster import draw
+    from .kernels.raster import DRAW
 
     mode_id = _choice(mode, MODES, "mode")
     perspective = _choice(interp, INTERP, "interpolation") == 0
@@ -85,7 +85,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
-        draw(mode_id, poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa,
+        DRAW[mode_id](poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa,
              face_rgb, *lighting.args(), color, depth, face, fragments)
     finally:
         numba.set_num_threads(before)

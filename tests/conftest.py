@@ -6,7 +6,7 @@ import pytest
 
 from shade.kernels.clip import CULL_NONE, assemble
 from shade.kernels.lighting import DIRECTIONAL, LIGHT_WIDTH
-from shade.kernels.raster import draw
+from shade.kernels.raster import DRAW
 
 REPO = Path(__file__).resolve().parents[1]
 MESHES = REPO / "meshes"
@@ -47,6 +47,6 @@ def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, light
     depth = np.full((H, W), np.inf)
     face = np.full((H, W), -1, np.int32)
     frags = np.zeros((H, W), np.int32)
-    draw(mode, off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *(lighting or light_args()),
+    DRAW[mode](off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *(lighting or light_args()),
          color, depth, face, frags)
     return dict(color=color, depth=depth, face=face, fragments=frags, sx=sx, sy=sy, counts=counts)

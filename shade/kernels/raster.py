@@ -10,11 +10,14 @@ and finally a = a' / q (q = 1 in screen-space mode). Fill rule top-left: a pixel
 
 Rows are split into fixed bands of BAND rows, each written by one thread that visits the
 polygons in index order, so the pixels do not depend on the number of threads.
+
+`make_draw(mode)` builds one kernel per mode, with the mode a compile-time constant: the
+choice is made once per draw, never per pixel.
 """
 import math
 
 import numpy as np
-from numba import literally, prange
+from numba import prange
 
 from . import jit
 from .lighting import illuminate
@@ -61,91 +64,98 @@ def edge_table(p, poly_off, poly_idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, 
     return ne
 
 
-@jit(parallel=True)
-def draw(mode, poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
-         lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
-         color, depth, face_id, frags):
-    """Scan-convert every polygon into the buffers; `mode` is compiled in (one kernel per mode)."""
-    literally(mode)
-    H, W = depth.shape
-    K = sa.shape[1]
-    npoly = poly_face.shape[0]
-    for band in prange((H + BAND - 1) // BAND):
-        b0 = band * BAND
-        b1 = min(H, b0 + BAND)
-        r0 = np.empty(MAXE, np.int64)
-        r1 = np.empty(MAXE, np.int64)
-        order = np.empty(MAXE, np.int64)
-        x, dx, z, dz = np.empty(MAXE), np.empty(MAXE), np.empty(MAXE), np.empty(MAXE)
-        q, dq = np.empty(MAXE), np.empty(MAXE)
-        a, da = np.empty((MAXE, K)), np.empty((MAXE, K))
-        ael = np.empty(MAXE, np.int64)
-        ael_x = np.empty(MAXE)
-        I4, dI = np.empty(K), np.empty(K)
-        for p in range(npoly):
-            if poly_r1[p] <= b0 or poly_r0[p] >= b1:
-                continue
-            ne = edge_table(p, poly_off, poly_idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order)
-            f = poly_face[p]
-            nact = 0
-            nxt = 0
-            for y in range(max(b0, poly_r0[p]), min(b1, poly_r1[p])):
-                # active-edge list: drop edges that ended, add those the edge table starts here
-                kept = 0
-                for j in range(nact):
-                    if r1[ael[j]] > y:
-                        ael[kept] = ael[j]
-                        kept += 1
-                nact = kept
-                while nxt < ne and r0[order[nxt]] <= y:
-                    if r1[order[nxt]] > y:
-                        ael[nact] = order[nxt]
-                        nact += 1
-                    nxt += 1
-                for j in range(nact):
-                    e = ael[j]
-                    ael_x[j] = x[e] + (y - r0[e]) * dx[e]
-                    m = j  # keep the list sorted by x
-                    while m > 0 and ael_x[m - 1] > ael_x[m]:
-                        ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
-                        ael[m - 1], ael[m] = ael[m], ael[m - 1]
-                        m -= 1
-                for j in range(0, nact - 1, 2):
-                    e4, e5 = ael[j], ael[j + 1]
-                    x4, x5 = ael_x[j], ael_x[j + 1]
-                    i0 = max(0, math.ceil(x4 - 0.5))
-                    i1 = min(W, math.ceil(x5 - 0.5))
-                    if i0 >= i1:
-                        continue
-                    k4, k5 = y - r0[e4], y - r0[e5]
-                    inv = 1.0 / (x5 - x4)  # per span, not per pixel
-                    z4 = z[e4] + k4 * dz[e4]
-                    dzx = (z[e5] + k5 * dz[e5] - z4) * inv
-                    q4 = q[e4] + k4 * dq[e4]
-                    dqx = (q[e5] + k5 * dq[e5] - q4) * inv
-                    for c in range(K):
-                        I4[c] = a[e4, c] + k4 * da[e4, c]
-                        dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
-                    for i in range(i0, i1):
-                        t = i + 0.5 - x4
-                        zp = z4 + t * dzx
-                        frags[y, i] += 1
-                        if not zp < depth[y, i]:
-                            continue  # depth test before any shading
-                        depth[y, i] = zp
-                        face_id[y, i] = f
-                        if mode == FLAT:
-                            color[y, i, 0] = face_rgb[f, 0]
-                            color[y, i, 1] = face_rgb[f, 1]
-                            color[y, i, 2] = face_rgb[f, 2]
-                        elif mode == GOURAUD:
-                            w = 1.0 / (q4 + t * dqx)
-                            color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                            color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                            color[y, i, 2] = (I4[2] + t * dI[2]) * w
-                        else:
-                            w = 1.0 / (q4 + t * dqx)
-                            color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+def make_draw(mode):
+    """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG)."""
+
+    @jit(parallel=True)
+    def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
+             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
+             color, depth, face_id, frags):
+        """Scan-convert every polygon, in index order, into the buffers."""
+        H, W = depth.shape
+        K = sa.shape[1]
+        npoly = poly_face.shape[0]
+        for band in prange((H + BAND - 1) // BAND):
+            b0 = band * BAND
+            b1 = min(H, b0 + BAND)
+            r0 = np.empty(MAXE, np.int64)
+            r1 = np.empty(MAXE, np.int64)
+            order = np.empty(MAXE, np.int64)
+            x, dx, z, dz = np.empty(MAXE), np.empty(MAXE), np.empty(MAXE), np.empty(MAXE)
+            q, dq = np.empty(MAXE), np.empty(MAXE)
+            a, da = np.empty((MAXE, K)), np.empty((MAXE, K))
+            ael = np.empty(MAXE, np.int64)
+            ael_x = np.empty(MAXE)
+            I4, dI = np.empty(K), np.empty(K)
+            for p in range(npoly):
+                if poly_r1[p] <= b0 or poly_r0[p] >= b1:
+                    continue
+                ne = edge_table(p, poly_off, poly_idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order)
+                f = poly_face[p]
+                nact = 0
+                nxt = 0
+                for y in range(max(b0, poly_r0[p]), min(b1, poly_r1[p])):
+                    # active-edge list: drop edges that ended, add those the edge table starts here
+                    kept = 0
+                    for j in range(nact):
+                        if r1[ael[j]] > y:
+                            ael[kept] = ael[j]
+                            kept += 1
+                    nact = kept
+                    while nxt < ne and r0[order[nxt]] <= y:
+                        if r1[order[nxt]] > y:
+                            ael[nact] = order[nxt]
+                            nact += 1
+                        nxt += 1
+                    for j in range(nact):
+                        e = ael[j]
+                        ael_x[j] = x[e] + (y - r0[e]) * dx[e]
+                        m = j  # keep the list sorted by x
+                        while m > 0 and ael_x[m - 1] > ael_x[m]:
+                            ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
+                            ael[m - 1], ael[m] = ael[m], ael[m - 1]
+                            m -= 1
+                    for j in range(0, nact - 1, 2):
+                        e4, e5 = ael[j], ael[j + 1]
+                        x4, x5 = ael_x[j], ael_x[j + 1]
+                        i0 = max(0, math.ceil(x4 - 0.5))
+                        i1 = min(W, math.ceil(x5 - 0.5))
+                        if i0 >= i1:
+                            continue
+                        k4, k5 = y - r0[e4], y - r0[e5]
+                        inv = 1.0 / (x5 - x4)  # per span, not per pixel
+                        z4 = z[e4] + k4 * dz[e4]
+                        dzx = (z[e5] + k5 * dz[e5] - z4) * inv
+                        q4 = q[e4] + k4 * dq[e4]
+                        dqx = (q[e5] + k5 * dq[e5] - q4) * inv
+                        for c in range(K):
+                            I4[c] = a[e4, c] + k4 * da[e4, c]
+                            dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
+                        for i in range(i0, i1):
+                            t = i + 0.5 - x4
+                            zp = z4 + t * dzx
+                            frags[y, i] += 1
+                            if not zp < depth[y, i]:
+                                continue  # depth test before any shading
+                            depth[y, i] = zp
+                            face_id[y, i] = f
+                            if mode == FLAT:
+                                color[y, i, 0] = face_rgb[f, 0]
+                                color[y, i, 1] = face_rgb[f, 1]
+                                color[y, i, 2] = face_rgb[f, 2]
+                            elif mode == GOURAUD:
+                                w = 1.0 / (q4 + t * dqx)
+                                color[y, i, 0] = (I4[0] + t * dI[0]) * w
+                                color[y, i, 1] = (I4[1] + t * dI[1]) * w
+                                color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                            else:
+                                w = 1.0 / (q4 + t * dqx)
+                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
+                                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
+                                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
+                                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+
+    return draw
+
+
+DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG)}
