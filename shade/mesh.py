@@ -11,7 +11,7 @@ A sum that is zero (normals that cancel) falls back to the normal of one face of
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,11 +31,13 @@ class Mesh:
     name: str = "mesh"
     normals: str = "mean"
 
-    @property
-    def bounds(self) -> np.ndarray:
-        """(2, 3) bounding box of the vertices that faces use."""
-        used = self.vertices[np.unique(self.faces)]
-        return np.array([used.min(axis=0), used.max(axis=0)])
+    def __post_init__(self):
+        used = np.zeros(len(self.vertices), dtype=bool)
+        used[self.faces.ravel()] = True
+        v = self.vertices[used]
+        object.__setattr__(self, "bounds", np.array([v.min(axis=0), v.max(axis=0)]))
+
+    bounds: np.ndarray = field(init=False, repr=False)  # (2, 3) box of the vertices faces use
 
 
 def _normalize_rows(v: np.ndarray) -> np.ndarray:
