@@ -44,7 +44,8 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
     import numba
 
-    from .kernels.raster import DRAW
+    from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE, setup
+    from .kernels.raster import BAND, DRAW, bin_faces
 
     mode_id = _choice(mode, MODES, "mode")
     perspective = _choice(interp, INTERP, "interpolation") == 0
@@ -72,26 +73,26 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting)
-    from .kernels.clip import assemble
-
-    (sx, sy, sz, sq, sa, poly_off, poly_idx, poly_face, poly_r0, poly_r1, counts) = assemble(
-        C, mesh.faces, attr, perspective, cull_id, W, H)
-
     color = np.empty((H, W, 3), dtype=np.float32)
-    color[:] = np.array(bg, dtype=np.float32)
-    depth = np.full((H, W), np.inf)
-    face = np.full((H, W), -1, dtype=np.int32)
-    fragments = np.zeros((H, W), dtype=np.int32)
+    depth = np.empty((H, W), dtype=np.float32)
+    face = np.empty((H, W), dtype=np.int32)
+    fragments = np.empty((H, W), dtype=np.int32)
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
-        DRAW[mode_id](poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa,
-             face_rgb, *lighting.args(), color, depth, face, fragments)
+        sx, sy, sz, sq, sa, status, r0, r1, clip_of, poly_off, poly_idx = setup(
+            C, mesh.faces, attr, perspective, cull_id, W, H)
+        band_off, band_items = bin_faces(r0, r1, (H + BAND - 1) // BAND)
+        DRAW[mode_id](threads, band_off, band_items, mesh.faces, r0, clip_of, poly_off, poly_idx,
+                      sx, sy, sz, sq, sa, face_rgb, *lighting.args(), np.array(bg, dtype=np.float32),
+                      color, depth, face, fragments)
     finally:
         numba.set_num_threads(before)
     mask = face >= 0
-    stats = dict(zip(("outside", "clipped", "culled", "degenerate", "empty", "drawn"),
-                     (int(c) for c in counts)))
-    stats.update(faces=len(mesh.faces), fragments=int(fragments.sum()), pixels=int(mask.sum()))
-    return Image(color=color, depth=depth.astype(np.float32), mask=mask, face=face,
+    counts = np.bincount(status, minlength=6)
+    stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
+                 outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
+                 degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
+                 faces=len(mesh.faces), fragments=int(fragments.sum()), pixels=int(mask.sum()))
+    return Image(color=color, depth=depth, mask=mask, face=face,
                  fragments=fragments, stats=stats)

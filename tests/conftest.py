@@ -4,9 +4,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shade.kernels.clip import CULL_NONE, assemble
+from shade.kernels.clip import CULL_NONE, setup
 from shade.kernels.lighting import DIRECTIONAL, LIGHT_WIDTH
-from shade.kernels.raster import DRAW
+from shade.kernels.raster import BAND, DRAW, bin_faces
 
 REPO = Path(__file__).resolve().parents[1]
 MESHES = REPO / "meshes"
@@ -42,11 +42,13 @@ def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, light
     faces = np.ascontiguousarray(faces, dtype=np.int64)
     attr = np.empty((n, 0)) if attr is None else np.ascontiguousarray(attr, dtype=np.float64)
     face_rgb = np.zeros((len(faces), 3)) if face_rgb is None else np.asarray(face_rgb, dtype=np.float64)
-    sx, sy, sz, sq, sa, off, idx, pface, r0, r1, counts = assemble(C, faces, attr, True, CULL_NONE, W, H)
-    color = np.zeros((H, W, 3), np.float32)
-    depth = np.full((H, W), np.inf)
-    face = np.full((H, W), -1, np.int32)
-    frags = np.zeros((H, W), np.int32)
-    DRAW[mode](off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *(lighting or light_args()),
-         color, depth, face, frags)
-    return dict(color=color, depth=depth, face=face, fragments=frags, sx=sx, sy=sy, counts=counts)
+    sx, sy, sz, sq, sa, status, r0, r1, clip_of, off, idx = setup(C, faces, attr, True, CULL_NONE, W, H)
+    band_off, band_items = bin_faces(r0, r1, (H + BAND - 1) // BAND)
+    color = np.empty((H, W, 3), np.float32)
+    depth = np.empty((H, W), np.float32)
+    face = np.empty((H, W), np.int32)
+    frags = np.empty((H, W), np.int32)
+    DRAW[mode](2, band_off, band_items, faces, r0, clip_of, off, idx, sx, sy, sz, sq, sa, face_rgb,
+               *(lighting or light_args()), np.zeros(3, np.float32), color, depth, face, frags)
+    return dict(color=color, depth=depth, face=face, fragments=frags, sx=sx, sy=sy,
+                status=np.bincount(status, minlength=6))

@@ -150,5 +150,5 @@ def test_zero_area_and_between_centre_triangles_draw_nothing():
     r = screen_draw([[2, 2], [10, 10], [18, 18], [5.1, 5.1], [5.4, 5.1], [5.2, 5.4]],
                     [[0, 1, 2], [3, 4, 5]], (20, 20))
     assert r["fragments"].sum() == 0
-    outside, clipped, culled, degenerate, empty, drawn = r["counts"]
+    drawn, outside, clipped, culled, degenerate, empty = r["status"]
     assert degenerate == 1 and empty == 1 and drawn == 0

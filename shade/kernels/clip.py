@@ -13,6 +13,7 @@ attribute itself and q = 1, so the scan converter's a = a' / q is the same code 
 import math
 
 import numpy as np
+from numba import prange
 
 from . import jit
 
@@ -102,91 +103,111 @@ def _clip(poly, n, tmp, planes, perspective):
     return n, src
 
 
-@jit
-def assemble(C, faces, attr, perspective, cull, W, H):
-    """Clip, project and set up every triangle, in index order, for the scan converter.
+# Status of a face after setup (counted into Image.stats)
+DRAWN, OUTSIDE, CLIPPED, CULLED, DEGENERATE, EMPTY = 0, 1, 2, 3, 4, 5
 
-    Returns screen vertices (sx, sy, sz, sq, sa: the mesh's own vertices, then those made by
-    clipping), polygons (offsets into an index list, source face, scan-line rows [r0, r1) they
-    touch) and counts (outside, clipped, culled, degenerate, empty, drawn).
+
+@jit(inline="always")
+def _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1):
+    """Facing, culling and the scan-line rows [r0, r1) of a projected polygon of signed area `area`."""
+    r0[f] = r1[f] = 0
+    if not area != 0.0:  # zero area (or NaN): a degenerate face covers nothing
+        status[f] = DEGENERATE
+        return
+    front = area < 0.0  # screen y points down: CCW in NDC, the front, has negative area here
+    if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
+        status[f] = CULLED
+        return
+    top = max(0, int(math.ceil(ymin - 0.5)))
+    bottom = min(H, int(math.ceil(ymax - 0.5)))
+    if top >= bottom or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
+        status[f] = EMPTY  # no pixel centre inside the image
+        return
+    r0[f], r1[f] = top, bottom
+
+
+@jit
+def _finish(f, n, idx, sx, sy, cull, W, H, status, r0, r1):
+    """_classify a polygon with vertex ids idx[:n] (shoelace area, summed in vertex order)."""
+    area = 0.0
+    ymin, ymax, xmin, xmax = np.inf, -np.inf, np.inf, -np.inf
+    for k in range(n):
+        i, j = idx[k], idx[(k + 1) % n]
+        area += sx[i] * sy[j] - sx[j] * sy[i]
+        ymin, ymax = min(ymin, sy[i]), max(ymax, sy[i])
+        xmin, xmax = min(xmin, sx[i]), max(xmax, sx[i])
+    _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1)
+
+
+@jit(inline="always")
+def _finish_triangle(f, a, b, c, sx, sy, cull, W, H, status, r0, r1):
+    """_finish for a triangle, unrolled; the same sums in the same order, so the same bits."""
+    area = 0.0
+    area += sx[a] * sy[b] - sx[b] * sy[a]
+    area += sx[b] * sy[c] - sx[c] * sy[b]
+    area += sx[c] * sy[a] - sx[a] * sy[c]
+    _classify(f, area, min(sy[a], sy[b], sy[c]), max(sy[a], sy[b], sy[c]),
+              min(sx[a], sx[b], sx[c]), max(sx[a], sx[b], sx[c]), cull, W, H, status, r0, r1)
+
+
+@jit(parallel=True)
+def setup(C, faces, attr, perspective, cull, W, H):
+    """Clip, project and set up every triangle for the scan converter.
+
+    Unclipped triangles keep their mesh vertices (projected once each, in parallel); a
+    triangle that needs clipping becomes polygon clip_of[f] of (poly_off, poly_idx), with
+    new screen vertices appended after the mesh's. Per face: status and rows [r0, r1).
     """
     nv, nf, K = C.shape[0], faces.shape[0], attr.shape[1]
     codes = np.empty(nv, np.int64)
-    for v in range(nv):
+    for v in prange(nv):
         codes[v] = _outcode(C, v)
-    nclip = 0
-    for f in range(nf):
+    status = np.empty(nf, np.int8)
+    for f in prange(nf):
         a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
-        if (a & b & c) == 0 and (a | b | c) != 0:
-            nclip += 1
-    total = nv + nclip * MAXV
+        status[f] = OUTSIDE if a & b & c else (CLIPPED if a | b | c else DRAWN)
+    clipped = np.flatnonzero(status == CLIPPED)
+    total = nv + len(clipped) * MAXV
     sx, sy, sz, sq = np.empty(total), np.empty(total), np.empty(total), np.empty(total)
     sa = np.empty((total, K))
-    for v in range(nv):
+    for v in prange(nv):
         if codes[v] & 1:  # behind the near plane: only clipped copies of it are ever drawn
             sx[v] = sy[v] = sz[v] = sq[v] = np.nan
             sa[v, :] = np.nan
         else:
             _project(C[v], attr[v], perspective, W, H, v, sx, sy, sz, sq, sa)
-    poly_off = np.empty(nf + 1, np.int64)
-    poly_idx = np.empty(3 * nf + 6 * nclip, np.int64)
-    poly_face = np.empty(nf, np.int64)
-    poly_r0 = np.empty(nf, np.int64)
-    poly_r1 = np.empty(nf, np.int64)
-    counts = np.zeros(6, np.int64)
+    r0 = np.zeros(nf, np.int64)
+    r1 = np.zeros(nf, np.int64)
+    for f in prange(nf):
+        if status[f] == DRAWN:
+            _finish_triangle(f, faces[f, 0], faces[f, 1], faces[f, 2], sx, sy, cull, W, H, status, r0, r1)
+    # the few clipped triangles, in face order
+    clip_of = np.full(nf, -1, np.int64)
+    poly_off = np.zeros(len(clipped) + 1, np.int64)
+    poly_idx = np.empty(len(clipped) * MAXV, np.int64)
     buf = np.empty((MAXV + 1, 4 + K))
     tmp = np.empty((MAXV + 1, 4 + K))
     nextv = nv
     npoly = 0
-    poly_off[0] = 0
-    for f in range(nf):
-        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
-        if a & b & c:
-            counts[0] += 1
+    for f in clipped:
+        for k in range(3):
+            v = faces[f, k]
+            buf[k, :4] = C[v]
+            buf[k, 4:] = attr[v]
+        planes = codes[faces[f, 0]] | codes[faces[f, 1]] | codes[faces[f, 2]]
+        n, out = _clip(buf, 3, tmp, planes, perspective)
+        if n < 3:
+            status[f] = OUTSIDE
             continue
         start = poly_off[npoly]
-        if (a | b | c) == 0:
-            for k in range(3):
-                poly_idx[start + k] = faces[f, k]
-            n = 3
-        else:
-            counts[1] += 1
-            for k in range(3):
-                v = faces[f, k]
-                buf[k, :4] = C[v]
-                buf[k, 4:] = attr[v]
-            n, out = _clip(buf, 3, tmp, a | b | c, perspective)
-            if n < 3:
-                counts[0] += 1
-                continue
-            for k in range(n):
-                _project(out[k, :4], out[k, 4:], perspective, W, H, nextv, sx, sy, sz, sq, sa)
-                poly_idx[start + k] = nextv
-                nextv += 1
-        # signed area in screen space (y down): CCW in NDC, the front, is negative here
-        area = 0.0
-        ymin, ymax, xmin, xmax = np.inf, -np.inf, np.inf, -np.inf
         for k in range(n):
-            i, j = poly_idx[start + k], poly_idx[start + (k + 1) % n]
-            area += sx[i] * sy[j] - sx[j] * sy[i]
-            ymin, ymax = min(ymin, sy[i]), max(ymax, sy[i])
-            xmin, xmax = min(xmin, sx[i]), max(xmax, sx[i])
-        if not area != 0.0:  # zero area (or NaN): a degenerate face covers nothing
-            counts[3] += 1
-            continue
-        front = area < 0.0
-        if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
-            counts[2] += 1
-            continue
-        r0 = max(0, int(math.ceil(ymin - 0.5)))
-        r1 = min(H, int(math.ceil(ymax - 0.5)))
-        if r0 >= r1 or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
-            counts[4] += 1  # no pixel centre inside the image
-            continue
-        poly_face[npoly], poly_r0[npoly], poly_r1[npoly] = f, r0, r1
-        npoly += 1
-        poly_off[npoly] = start + n
-        counts[5] += 1
-    return (sx[:nextv], sy[:nextv], sz[:nextv], sq[:nextv], sa[:nextv],
-            poly_off[:npoly + 1], poly_idx[:poly_off[npoly]], poly_face[:npoly],
-            poly_r0[:npoly], poly_r1[:npoly], counts)
+            _project(out[k, :4], out[k, 4:], perspective, W, H, nextv, sx, sy, sz, sq, sa)
+            poly_idx[start + k] = nextv
+            nextv += 1
+        _finish(f, n, poly_idx[start:start + n], sx, sy, cull, W, H, status, r0, r1)
+        if r1[f] > r0[f]:
+            clip_of[f] = npoly
+            npoly += 1
+            poly_off[npoly] = start + n
+    return (sx[:nextv], sy[:nextv], sz[:nextv], sq[:nextv], sa[:nextv], status, r0, r1,
+            clip_of, poly_off[:npoly + 1], poly_idx[:poly_off[npoly]])

@@ -27,36 +27,46 @@ BAND = 16
 MAXE = 9  # edges of a clipped triangle
 
 
+@jit(inline="always")
+def _edge(e, top, bot, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
+    """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
+    scan-lines [r0, r1), and x, z, q, a' at the first scan-line centre with their per-line steps.
+    Returns False when no scan-line centre lies on the edge."""
+    first = math.ceil(sy[top] - 0.5)
+    last = math.ceil(sy[bot] - 0.5)
+    if first >= last:
+        return False
+    inv = 1.0 / (sy[bot] - sy[top])
+    off = first + 0.5 - sy[top]  # from the top vertex to the first scan-line centre
+    r0[e], r1[e] = first, last
+    dx[e] = (sx[bot] - sx[top]) * inv
+    x[e] = sx[top] + off * dx[e]
+    dz[e] = (sz[bot] - sz[top]) * inv
+    z[e] = sz[top] + off * dz[e]
+    dq[e] = (sq[bot] - sq[top]) * inv
+    q[e] = sq[top] + off * dq[e]
+    for c in range(sa.shape[1]):
+        da[e, c] = (sa[bot, c] - sa[top, c]) * inv
+        a[e, c] = sa[top, c] + off * da[e, c]
+    return True
+
+
 @jit
-def edge_table(p, poly_off, poly_idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order):
-    """Fill the edge table of polygon p; return its edge count. `order` lists edges by r0."""
-    o = poly_off[p]
-    n = poly_off[p + 1] - o
+def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order):
+    """Fill the edge table of the polygon with vertex ids idx; return its edge count.
+    `order` lists the edges by their first scan-line r0."""
+    n = idx.shape[0]
     ne = 0
     for k in range(n):
-        i, j = poly_idx[o + k], poly_idx[o + (k + 1) % n]
+        i, j = idx[k], idx[(k + 1) % n]
         if sy[i] == sy[j]:
             continue  # horizontal: crosses no scan-line centre on its own
         top, bot = (i, j) if sy[i] < sy[j] else (j, i)
-        first = math.ceil(sy[top] - 0.5)
-        last = math.ceil(sy[bot] - 0.5)
-        if first >= last:
+        if not _edge(ne, top, bot, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
             continue  # lies between two scan-line centres
-        inv = 1.0 / (sy[bot] - sy[top])
-        off = first + 0.5 - sy[top]  # from the top vertex to the first scan-line centre
-        r0[ne], r1[ne] = first, last
-        dx[ne] = (sx[bot] - sx[top]) * inv
-        x[ne] = sx[top] + off * dx[ne]
-        dz[ne] = (sz[bot] - sz[top]) * inv
-        z[ne] = sz[top] + off * dz[ne]
-        dq[ne] = (sq[bot] - sq[top]) * inv
-        q[ne] = sq[top] + off * dq[ne]
-        for c in range(sa.shape[1]):
-            da[ne, c] = (sa[bot, c] - sa[top, c]) * inv
-            a[ne, c] = sa[top, c] + off * da[ne, c]
         # insertion into the y-sorted edge table
         m = ne
-        while m > 0 and r0[order[m - 1]] > first:
+        while m > 0 and r0[order[m - 1]] > r0[ne]:
             order[m] = order[m - 1]
             m -= 1
         order[m] = ne
@@ -64,20 +74,92 @@ def edge_table(p, poly_off, poly_idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, 
     return ne
 
 
+@jit
+def bin_faces(r0, r1, nbands):
+    """Faces per band, in index order: band b lists (items[off[b]:off[b+1]]) every face whose
+    scan-lines [r0, r1) meet rows [b BAND, (b + 1) BAND)."""
+    count = np.zeros(nbands + 1, np.int64)
+    for f in range(r0.shape[0]):
+        if r1[f] > r0[f]:
+            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
+                count[b + 1] += 1
+    off = np.cumsum(count)
+    items = np.empty(off[-1], np.int64)
+    fill = off[:-1].copy()
+    for f in range(r0.shape[0]):
+        if r1[f] > r0[f]:
+            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
+                items[fill[b]] = f
+                fill[b] += 1
+    return off, items
+
+
+def make_span(mode):
+    """The span routine of one mode (FLAT, GOURAUD or PHONG)."""
+
+    @jit
+    def span(y, e4, e5, x4, x5, f, r0, z, dz, q, dq, a, da, I4, dI, zrow, face_rgb,
+             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, color, face_id, frags):
+        """One span between active edges e4 (left, at x4) and e5 (right, at x5) on scan-line y:
+        I4, I5 from the edges, Ip = I4 + (xp - x4) (I5 - I4)/(x5 - x4) across, depth test, shade."""
+        W = zrow.shape[0]
+        i0 = max(0, math.ceil(x4 - 0.5))
+        i1 = min(W, math.ceil(x5 - 0.5))
+        if i0 >= i1:
+            return
+        K = a.shape[1]
+        k4, k5 = y - r0[e4], y - r0[e5]
+        inv = 1.0 / (x5 - x4)  # per span, not per pixel
+        z4 = z[e4] + k4 * dz[e4]
+        dzx = (z[e5] + k5 * dz[e5] - z4) * inv
+        q4 = q[e4] + k4 * dq[e4]
+        dqx = (q[e5] + k5 * dq[e5] - q4) * inv
+        for c in range(K):
+            I4[c] = a[e4, c] + k4 * da[e4, c]
+            dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
+        for i in range(i0, i1):
+            t = i + 0.5 - x4
+            zp = z4 + t * dzx
+            frags[y, i] += 1
+            if not zp < zrow[i]:
+                continue  # depth test before any shading
+            zrow[i] = zp
+            face_id[y, i] = f
+            if mode == FLAT:
+                color[y, i, 0] = face_rgb[f, 0]
+                color[y, i, 1] = face_rgb[f, 1]
+                color[y, i, 2] = face_rgb[f, 2]
+            elif mode == GOURAUD:
+                w = 1.0 / (q4 + t * dqx)
+                color[y, i, 0] = (I4[0] + t * dI[0]) * w
+                color[y, i, 1] = (I4[1] + t * dI[1]) * w
+                color[y, i, 2] = (I4[2] + t * dI[2]) * w
+            else:
+                w = 1.0 / (q4 + t * dqx)
+                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
+                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
+                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
+                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+
+
+    return span
+
+
 def make_draw(mode):
     """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG)."""
 
+    span = make_span(mode)
+
     @jit(parallel=True)
-    def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
-             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
+    def draw(workers, band_off, band_items, faces, r0f, clip_of, poly_off, poly_idx, sx, sy, sz, sq, sa,
+             face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, background,
              color, depth, face_id, frags):
-        """Scan-convert every polygon, in index order, into the buffers."""
+        """Clear, scan-convert the band's faces in index order, resolve depth; band by band.
+        Worker w owns bands w, w + workers, ...; the pixels do not depend on `workers`."""
         H, W = depth.shape
         K = sa.shape[1]
-        npoly = poly_face.shape[0]
-        for band in prange((H + BAND - 1) // BAND):
-            b0 = band * BAND
-            b1 = min(H, b0 + BAND)
+        nbands = (H + BAND - 1) // BAND
+        for worker in prange(workers):
             r0 = np.empty(MAXE, np.int64)
             r1 = np.empty(MAXE, np.int64)
             order = np.empty(MAXE, np.int64)
@@ -87,73 +169,89 @@ def make_draw(mode):
             ael = np.empty(MAXE, np.int64)
             ael_x = np.empty(MAXE)
             I4, dI = np.empty(K), np.empty(K)
-            for p in range(npoly):
-                if poly_r1[p] <= b0 or poly_r0[p] >= b1:
-                    continue
-                ne = edge_table(p, poly_off, poly_idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order)
-                f = poly_face[p]
-                nact = 0
-                nxt = 0
-                for y in range(max(b0, poly_r0[p]), min(b1, poly_r1[p])):
-                    # active-edge list: drop edges that ended, add those the edge table starts here
-                    kept = 0
-                    for j in range(nact):
-                        if r1[ael[j]] > y:
-                            ael[kept] = ael[j]
-                            kept += 1
-                    nact = kept
-                    while nxt < ne and r0[order[nxt]] <= y:
-                        if r1[order[nxt]] > y:
-                            ael[nact] = order[nxt]
-                            nact += 1
-                        nxt += 1
-                    for j in range(nact):
-                        e = ael[j]
-                        ael_x[j] = x[e] + (y - r0[e]) * dx[e]
-                        m = j  # keep the list sorted by x
-                        while m > 0 and ael_x[m - 1] > ael_x[m]:
-                            ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
-                            ael[m - 1], ael[m] = ael[m], ael[m - 1]
-                            m -= 1
-                    for j in range(0, nact - 1, 2):
-                        e4, e5 = ael[j], ael[j + 1]
-                        x4, x5 = ael_x[j], ael_x[j + 1]
-                        i0 = max(0, math.ceil(x4 - 0.5))
-                        i1 = min(W, math.ceil(x5 - 0.5))
-                        if i0 >= i1:
+            zbuf = np.empty((BAND, W))
+            # bands are dealt out in turn, so both threads get work wherever the mesh is
+            for band in range(worker, nbands, workers):
+                b0 = band * BAND
+                b1 = min(H, b0 + BAND)
+                for y in range(b0, b1):
+                    for i in range(W):
+                        zbuf[y - b0, i] = np.inf
+                        color[y, i, 0] = background[0]
+                        color[y, i, 1] = background[1]
+                        color[y, i, 2] = background[2]
+                        face_id[y, i] = -1
+                        frags[y, i] = 0
+                for item in range(band_off[band], band_off[band + 1]):
+                    f = band_items[item]
+                    cp = clip_of[f]
+                    if cp < 0:
+                        # A whole triangle: its edge table is the long edge top-bottom and the two
+                        # short ones top-mid, mid-bottom; the active pair is (long, one short).
+                        v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
+                        if sy[v1] < sy[v0]:
+                            v0, v1 = v1, v0
+                        if sy[v2] < sy[v1]:
+                            v1, v2 = v2, v1
+                            if sy[v1] < sy[v0]:
+                                v0, v1 = v1, v0
+                        if not _edge(0, v0, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
                             continue
-                        k4, k5 = y - r0[e4], y - r0[e5]
-                        inv = 1.0 / (x5 - x4)  # per span, not per pixel
-                        z4 = z[e4] + k4 * dz[e4]
-                        dzx = (z[e5] + k5 * dz[e5] - z4) * inv
-                        q4 = q[e4] + k4 * dq[e4]
-                        dqx = (q[e5] + k5 * dq[e5] - q4) * inv
-                        for c in range(K):
-                            I4[c] = a[e4, c] + k4 * da[e4, c]
-                            dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
-                        for i in range(i0, i1):
-                            t = i + 0.5 - x4
-                            zp = z4 + t * dzx
-                            frags[y, i] += 1
-                            if not zp < depth[y, i]:
-                                continue  # depth test before any shading
-                            depth[y, i] = zp
-                            face_id[y, i] = f
-                            if mode == FLAT:
-                                color[y, i, 0] = face_rgb[f, 0]
-                                color[y, i, 1] = face_rgb[f, 1]
-                                color[y, i, 2] = face_rgb[f, 2]
-                            elif mode == GOURAUD:
-                                w = 1.0 / (q4 + t * dqx)
-                                color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                                color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                                color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                        upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                        lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                        for y in range(max(b0, r0[0]), min(b1, r1[0])):
+                            if upper and y < r1[1]:
+                                e = 1
+                            elif lower:
+                                e = 2
                             else:
-                                w = 1.0 / (q4 + t * dqx)
-                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+                                continue
+                            xl = x[0] + (y - r0[0]) * dx[0]
+                            xs = x[e] + (y - r0[e]) * dx[e]
+                            if xs < xl:
+                                span(y, e, 0, xs, xl, f, r0, z, dz, q, dq, a, da, I4, dI, zbuf[y - b0],
+                                      face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
+                                      two_sided, color, face_id, frags)
+                            else:
+                                span(y, 0, e, xl, xs, f, r0, z, dz, q, dq, a, da, I4, dI, zbuf[y - b0],
+                                      face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
+                                      two_sided, color, face_id, frags)
+                        continue
+                    # The polygon clipping made of a triangle: the general edge table and active-edge list.
+                    ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
+                                    r0, r1, x, dx, z, dz, q, dq, a, da, order)
+                    nact = 0
+                    nxt = 0
+                    for y in range(max(b0, r0f[f]), b1):
+                        # drop edges that ended, add those the edge table starts here
+                        kept = 0
+                        for j in range(nact):
+                            if r1[ael[j]] > y:
+                                ael[kept] = ael[j]
+                                kept += 1
+                        nact = kept
+                        while nxt < ne and r0[order[nxt]] <= y:
+                            if r1[order[nxt]] > y:
+                                ael[nact] = order[nxt]
+                                nact += 1
+                            nxt += 1
+                        if nact == 0 and nxt == ne:
+                            break  # the polygon ends above this scan-line
+                        for j in range(nact):
+                            e = ael[j]
+                            ael_x[j] = x[e] + (y - r0[e]) * dx[e]
+                            m = j  # keep the list sorted by x
+                            while m > 0 and ael_x[m - 1] > ael_x[m]:
+                                ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
+                                ael[m - 1], ael[m] = ael[m], ael[m - 1]
+                                m -= 1
+                        for j in range(0, nact - 1, 2):
+                            span(y, ael[j], ael[j + 1], ael_x[j], ael_x[j + 1], f, r0, z, dz, q, dq,
+                                  a, da, I4, dI, zbuf[y - b0], face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd,
+                                  blinn, infinite, two_sided, color, face_id, frags)
+                for y in range(b0, b1):
+                    for i in range(W):
+                        depth[y, i] = zbuf[y - b0, i]
 
     return draw
 

@@ -1,0 +1,224 @@
+"""Optional OpenGL reference renderer: the same Phong frame as shade, drawn by Mesa's llvmpipe.
+
+Used by benchmarks to compare shade's speed with software OpenGL, headless, without a GPU or
+a display (EGL, no X server). It is no dependency of shade and is never part of the tests.
+
+Needs (Debian 12):
+    apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri libgl1
+        libegl1 + libegl-mesa0: EGL through glvnd; libgl1-mesa-dri: swrast_dri.so (llvmpipe);
+        libgl1: glcontext loads the GL entry points from libGL.so.1.
+    pip install moderngl glcontext          (tested: moderngl 5.13.0, glcontext 3.1.0, Mesa 22.3.6)
+
+Threads: llvmpipe reads LP_NUM_THREADS once per process, when the first GL context is
+created; changing it later has no effect. So this module makes ONE context per process, sets
+LP_NUM_THREADS just before creating it (from `threads`, else from the environment, else 2),
+and refuses a later request for another count. `GLRenderer.threads` reports the rasteriser
+threads that llvmpipe really started (its `llvmpipe-N` threads). llvmpipe's vertex stage
+(transform, clip, setup) runs on the calling thread; only rasterisation and fragment shading
+are spread over the LP_NUM_THREADS threads.
+
+The frame: clear colour and depth, one indexed draw of the mesh, glFinish. Colour buffer RGBA8
+(default, `color="rgba8"`) or RGBA32F (`color="rgba32f"`), depth renderbuffer
+GL_DEPTH_COMPONENT24, depth test LESS, no culling, black background. Lighting is per pixel in
+world space, shade's model with one directional light of colour Il (default white):
+    N = normalize(interpolated vertex normal), V = normalize(eye - P), R = 2 (N.L) N - L,
+    I = clamp(ka Ia + Il (kd max(N.L, 0) + ks max(V.R, 0)^ns  [specular only where N.L > 0]), 0, 1)
+Positions, normals and matrices go to GL as float32 (shade computes in float64).
+"""
+from __future__ import annotations
+
+import glob
+import os
+import statistics
+import time
+
+import numpy as np
+
+_VERTEX = """
+#version 330
+uniform mat4 clip_from_world;
+in vec3 in_pos;
+in vec3 in_normal;
+out vec3 P;
+smooth out vec3 Nv;
+void main() {
+    P = in_pos;
+    Nv = in_normal;
+    gl_Position = clip_from_world * vec4(in_pos, 1.0);
+}
+"""
+
+_FRAGMENT = """
+#version 330
+uniform vec3 eye, L, ka, kd, ks, Ia, Il;
+uniform float ns;
+in vec3 P;
+smooth in vec3 Nv;
+out vec4 colour;
+void main() {
+    vec3 I = ka * Ia;
+    float len = length(Nv);
+    if (len > 0.0) {                      // a zero normal gives ambient only, as in shade
+        vec3 N = Nv / len;
+        float NL = dot(N, L);
+        if (NL > 0.0) {
+            vec3 V = normalize(eye - P);
+            vec3 R = 2.0 * NL * N - L;
+            float spec = ns > 0.0 ? pow(max(dot(V, R), 0.0), ns) : 1.0;   // x^0 = 1
+            I += Il * (kd * NL + ks * spec);
+        }
+    }
+    colour = vec4(clamp(I, 0.0, 1.0), 1.0);
+}
+"""
+
+_shared = {}  # the one context of this process: {"ctx": ..., "threads": int} or {"error": str}
+
+
+def _context(threads=None):
+    """The process's GL context, created on first use with LP_NUM_THREADS set just before."""
+    want = int(threads if threads is not None else os.environ.get("LP_NUM_THREADS", 2))
+    if not _shared:
+        try:
+            import moderngl
+            os.environ["LP_NUM_THREADS"] = str(want)
+            _shared["ctx"] = moderngl.create_context(standalone=True, backend="egl", require=330)
+            _shared["threads"] = want
+        except Exception as exc:  # missing module, libraries or driver: say which
+            _shared["error"] = f"{type(exc).__name__}: {exc}".strip()
+    if "error" in _shared:
+        raise RuntimeError(f"no OpenGL context: {_shared['error']}")
+    if threads is not None and want != _shared["threads"]:
+        raise RuntimeError(f"llvmpipe already runs with LP_NUM_THREADS={_shared['threads']}; "
+                           f"it is read once per process, so start a new process for {want}")
+    return _shared["ctx"]
+
+
+def available(threads=None) -> tuple[bool, str]:
+    """(True, GL_RENDERER) when a headless EGL context on llvmpipe works, else (False, reason).
+
+    Creates the process's one context if there is none yet, so `threads` fixes LP_NUM_THREADS."""
+    try:
+        renderer = _context(threads).info["GL_RENDERER"]
+    except Exception as exc:
+        return False, str(exc)
+    if "llvmpipe" not in renderer:
+        return False, f"renderer is {renderer!r}, not Mesa llvmpipe"
+    return True, renderer
+
+
+def _llvmpipe_threads() -> int:
+    count = 0
+    for path in glob.glob("/proc/self/task/*/comm"):
+        try:
+            with open(path) as f:
+                count += f.read().startswith("llvmpipe")
+        except OSError:
+            pass
+    return count
+
+
+class GLRenderer:
+    """An offscreen width x height framebuffer on the process's llvmpipe context."""
+
+    def __init__(self, width: int, height: int, color: str = "rgba8", threads=None):
+        formats = {"rgba8": "f1", "rgba32f": "f4"}
+        if color not in formats:
+            raise ValueError(f"color must be one of {', '.join(formats)}, got {color!r}")
+        self.ctx = ctx = _context(threads)
+        self.width, self.height, self.dtype = int(width), int(height), formats[color]
+        self.threads = _llvmpipe_threads()
+        self.fbo = ctx.framebuffer(
+            color_attachments=[ctx.renderbuffer((self.width, self.height), 4, dtype=self.dtype)],
+            depth_attachment=ctx.depth_renderbuffer((self.width, self.height)))
+        self.program = ctx.program(vertex_shader=_VERTEX, fragment_shader=_FRAGMENT)
+        self._mesh = None  # (vertices, faces, normals, vao, buffers): uploaded once per mesh
+
+    def _upload(self, vertices, faces, vertex_normals):
+        m = self._mesh
+        if m is not None and m[0] is vertices and m[1] is faces and m[2] is vertex_normals:
+            return m[3]
+        if m is not None:
+            for obj in m[3:]:
+                obj.release()
+        data = np.hstack([np.asarray(vertices, "f4").reshape(-1, 3),
+                          np.asarray(vertex_normals, "f4").reshape(-1, 3)])
+        vbo = self.ctx.buffer(np.ascontiguousarray(data).tobytes())
+        ibo = self.ctx.buffer(np.ascontiguousarray(faces, dtype="u4").tobytes())
+        vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f", "in_pos", "in_normal")],
+                                    index_buffer=ibo, index_element_size=4)
+        self._mesh = (vertices, faces, vertex_normals, vao, vbo, ibo)
+        return vao
+
+    def _setup(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+               ka, kd, ks, ns, Ia, Il=(1.0, 1.0, 1.0)):
+        """Upload the mesh (if new) and the uniforms; return the function that draws one frame."""
+        import moderngl
+        vao = self._upload(vertices, faces, vertex_normals)
+        M = np.asarray(clip_from_world, dtype=np.float64).reshape(4, 4)
+        self.program["clip_from_world"].write(M.T.astype("f4").tobytes())  # GL is column-major
+        L = np.asarray(light_L, dtype=np.float64)
+        for name, value in (("eye", eye), ("L", L / np.linalg.norm(L)), ("ka", ka), ("kd", kd),
+                            ("ks", ks), ("Ia", Ia), ("Il", Il)):
+            self.program[name].value = tuple(float(x) for x in np.broadcast_to(value, 3))
+        self.program["ns"].value = float(ns)
+        ctx, fbo = self.ctx, self.fbo
+
+        def frame():
+            fbo.use()
+            ctx.enable_only(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
+            fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            vao.render(moderngl.TRIANGLES)
+            ctx.finish()
+        return frame
+
+    def _read(self) -> np.ndarray:
+        """glReadPixels of the colour buffer into a new H x W x 4 numpy array (row 0 = bottom)."""
+        raw = self.fbo.read(components=4, dtype=self.dtype)
+        return np.frombuffer(raw, dtype=np.uint8 if self.dtype == "f1" else np.float32).reshape(
+            self.height, self.width, 4)
+
+    def _median_ms(self, frame, runs: int) -> float:
+        for _ in range(2):  # warm-up: shader compilation in llvmpipe, first-touch of buffers
+            frame()
+        times = []
+        for _ in range(max(1, int(runs))):
+            t = time.perf_counter()
+            frame()
+            times.append(time.perf_counter() - t)
+        return 1000.0 * statistics.median(times)
+
+    def frame_ms(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+                 ka, kd, ks, ns, Ia, runs: int = 7, **kw) -> float:
+        """Median wall time (ms) of clear + draw + glFinish over `runs` frames, after 2 warm-ups.
+
+        The mesh is uploaded once (untimed); `Il=` (light colour) may be given in kw."""
+        frame = self._setup(vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+                            ka, kd, ks, ns, Ia, **kw)
+        return self._median_ms(frame, runs)
+
+    def frame_readback_ms(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+                          ka, kd, ks, ns, Ia, runs: int = 7, **kw) -> float:
+        """As frame_ms, plus glReadPixels of the RGBA colour buffer into numpy in each frame."""
+        frame = self._setup(vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+                            ka, kd, ks, ns, Ia, **kw)
+        return self._median_ms(lambda: (frame(), self._read()), runs)
+
+    def render(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+               ka, kd, ks, ns, Ia, **kw) -> np.ndarray:
+        """The same frame as an H x W x 3 float32 image in [0, 1], row 0 at the top."""
+        self._setup(vertices, faces, vertex_normals, clip_from_world, eye, light_L,
+                    ka, kd, ks, ns, Ia, **kw)()
+        rgba = self._read()[::-1, :, :3]
+        if self.dtype == "f1":
+            return rgba.astype(np.float32) / np.float32(255.0)
+        return np.ascontiguousarray(rgba)
+
+    def release(self) -> None:
+        """Free this renderer's GL objects (the shared context stays for the process)."""
+        for obj in (self._mesh or ())[3:]:
+            obj.release()
+        self._mesh = None
+        self.program.release()
+        self.fbo.release()
