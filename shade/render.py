@@ -83,7 +83,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         sx, sy, sz, sq, sa, status, r0, r1, clip_of, poly_off, poly_idx = setup(
             C, mesh.faces, attr, perspective, cull_id, W, H)
         band_off, band_items = bin_faces(r0, r1, (H + BAND - 1) // BAND)
-        DRAW[mode_id](threads, band_off, band_items, mesh.faces, r0, clip_of, poly_off, poly_idx,
+        DRAW[mode_id](threads, band_off, band_items, mesh.faces, r0, r1, clip_of, poly_off, poly_idx,
                       sx, sy, sz, sq, sa, face_rgb, *lighting.args(), np.array(bg, dtype=np.float32),
                       color, depth, face, fragments)
     finally:

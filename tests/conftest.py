@@ -48,7 +48,7 @@ def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, light
     depth = np.empty((H, W), np.float32)
     face = np.empty((H, W), np.int32)
     frags = np.empty((H, W), np.int32)
-    DRAW[mode](2, band_off, band_items, faces, r0, clip_of, off, idx, sx, sy, sz, sq, sa, face_rgb,
+    DRAW[mode](2, band_off, band_items, faces, r0, r1, clip_of, off, idx, sx, sy, sz, sq, sa, face_rgb,
                *(lighting or light_args()), np.zeros(3, np.float32), color, depth, face, frags)
     return dict(color=color, depth=depth, face=face, fragments=frags, sx=sx, sy=sy,
                 status=np.bincount(status, minlength=6))

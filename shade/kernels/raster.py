@@ -94,64 +94,11 @@ def bin_faces(r0, r1, nbands):
     return off, items
 
 
-def make_span(mode):
-    """The span routine of one mode (FLAT, GOURAUD or PHONG)."""
-
-    @jit
-    def span(y, e4, e5, x4, x5, f, r0, z, dz, q, dq, a, da, I4, dI, zrow, face_rgb,
-             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, color, face_id, frags):
-        """One span between active edges e4 (left, at x4) and e5 (right, at x5) on scan-line y:
-        I4, I5 from the edges, Ip = I4 + (xp - x4) (I5 - I4)/(x5 - x4) across, depth test, shade."""
-        W = zrow.shape[0]
-        i0 = max(0, math.ceil(x4 - 0.5))
-        i1 = min(W, math.ceil(x5 - 0.5))
-        if i0 >= i1:
-            return
-        K = a.shape[1]
-        k4, k5 = y - r0[e4], y - r0[e5]
-        inv = 1.0 / (x5 - x4)  # per span, not per pixel
-        z4 = z[e4] + k4 * dz[e4]
-        dzx = (z[e5] + k5 * dz[e5] - z4) * inv
-        q4 = q[e4] + k4 * dq[e4]
-        dqx = (q[e5] + k5 * dq[e5] - q4) * inv
-        for c in range(K):
-            I4[c] = a[e4, c] + k4 * da[e4, c]
-            dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
-        for i in range(i0, i1):
-            t = i + 0.5 - x4
-            zp = z4 + t * dzx
-            frags[y, i] += 1
-            if not zp < zrow[i]:
-                continue  # depth test before any shading
-            zrow[i] = zp
-            face_id[y, i] = f
-            if mode == FLAT:
-                color[y, i, 0] = face_rgb[f, 0]
-                color[y, i, 1] = face_rgb[f, 1]
-                color[y, i, 2] = face_rgb[f, 2]
-            elif mode == GOURAUD:
-                w = 1.0 / (q4 + t * dqx)
-                color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                color[y, i, 2] = (I4[2] + t * dI[2]) * w
-            else:
-                w = 1.0 / (q4 + t * dqx)
-                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
-
-
-    return span
-
-
 def make_draw(mode):
     """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG)."""
 
-    span = make_span(mode)
-
     @jit(parallel=True)
-    def draw(workers, band_off, band_items, faces, r0f, clip_of, poly_off, poly_idx, sx, sy, sz, sq, sa,
+    def draw(workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx, sx, sy, sz, sq, sa,
              face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, background,
              color, depth, face_id, frags):
         """Clear, scan-convert the band's faces in index order, resolve depth; band by band.
@@ -186,8 +133,8 @@ def make_draw(mode):
                     f = band_items[item]
                     cp = clip_of[f]
                     if cp < 0:
-                        # A whole triangle: its edge table is the long edge top-bottom and the two
-                        # short ones top-mid, mid-bottom; the active pair is (long, one short).
+                        # A whole triangle: its edge table is the long edge top-bottom (0) and the
+                        # short ones top-mid (1) and mid-bottom (2); the active pair is (0, 1 or 2).
                         v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
                         if sy[v1] < sy[v0]:
                             v0, v1 = v1, v0
@@ -195,60 +142,89 @@ def make_draw(mode):
                             v1, v2 = v2, v1
                             if sy[v1] < sy[v0]:
                                 v0, v1 = v1, v0
-                        if not _edge(0, v0, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
-                            continue
+                        _edge(0, v0, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
                         upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
                         lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
-                        for y in range(max(b0, r0[0]), min(b1, r1[0])):
-                            if upper and y < r1[1]:
-                                e = 1
-                            elif lower:
-                                e = 2
-                            else:
+                    else:
+                        # The polygon clipping made of a triangle: the general edge table.
+                        ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
+                                        r0, r1, x, dx, z, dz, q, dq, a, da, order)
+                        nact = 0
+                        nxt = 0
+                    for y in range(max(b0, r0f[f]), min(b1, r1f[f])):
+                        if cp < 0:
+                            e = 1 if upper and y < r1[1] else 2
+                            if e == 2 and not lower:
                                 continue
-                            xl = x[0] + (y - r0[0]) * dx[0]
-                            xs = x[e] + (y - r0[e]) * dx[e]
-                            if xs < xl:
-                                span(y, e, 0, xs, xl, f, r0, z, dz, q, dq, a, da, I4, dI, zbuf[y - b0],
-                                      face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
-                                      two_sided, color, face_id, frags)
-                            else:
-                                span(y, 0, e, xl, xs, f, r0, z, dz, q, dq, a, da, I4, dI, zbuf[y - b0],
-                                      face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
-                                      two_sided, color, face_id, frags)
-                        continue
-                    # The polygon clipping made of a triangle: the general edge table and active-edge list.
-                    ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
-                                    r0, r1, x, dx, z, dz, q, dq, a, da, order)
-                    nact = 0
-                    nxt = 0
-                    for y in range(max(b0, r0f[f]), b1):
-                        # drop edges that ended, add those the edge table starts here
-                        kept = 0
-                        for j in range(nact):
-                            if r1[ael[j]] > y:
-                                ael[kept] = ael[j]
-                                kept += 1
-                        nact = kept
-                        while nxt < ne and r0[order[nxt]] <= y:
-                            if r1[order[nxt]] > y:
-                                ael[nact] = order[nxt]
-                                nact += 1
-                            nxt += 1
-                        if nact == 0 and nxt == ne:
-                            break  # the polygon ends above this scan-line
-                        for j in range(nact):
-                            e = ael[j]
-                            ael_x[j] = x[e] + (y - r0[e]) * dx[e]
-                            m = j  # keep the list sorted by x
-                            while m > 0 and ael_x[m - 1] > ael_x[m]:
-                                ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
-                                ael[m - 1], ael[m] = ael[m], ael[m - 1]
-                                m -= 1
+                            ael[0], ael[1] = 0, e
+                            ael_x[0] = x[0] + (y - r0[0]) * dx[0]
+                            ael_x[1] = x[e] + (y - r0[e]) * dx[e]
+                            if ael_x[1] < ael_x[0]:
+                                ael[0], ael[1] = e, 0
+                                ael_x[0], ael_x[1] = ael_x[1], ael_x[0]
+                            nact = 2
+                        else:
+                            # active-edge list: drop edges that ended, add those starting here
+                            kept = 0
+                            for j in range(nact):
+                                if r1[ael[j]] > y:
+                                    ael[kept] = ael[j]
+                                    kept += 1
+                            nact = kept
+                            while nxt < ne and r0[order[nxt]] <= y:
+                                if r1[order[nxt]] > y:
+                                    ael[nact] = order[nxt]
+                                    nact += 1
+                                nxt += 1
+                            for j in range(nact):
+                                e = ael[j]
+                                ael_x[j] = x[e] + (y - r0[e]) * dx[e]
+                                m = j  # keep the list sorted by x
+                                while m > 0 and ael_x[m - 1] > ael_x[m]:
+                                    ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
+                                    ael[m - 1], ael[m] = ael[m], ael[m - 1]
+                                    m -= 1
+                        zrow = zbuf[y - b0]
                         for j in range(0, nact - 1, 2):
-                            span(y, ael[j], ael[j + 1], ael_x[j], ael_x[j + 1], f, r0, z, dz, q, dq,
-                                  a, da, I4, dI, zbuf[y - b0], face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd,
-                                  blinn, infinite, two_sided, color, face_id, frags)
+                            # the span between active edges e4 (left, at x4) and e5 (right, at x5)
+                            e4, e5 = ael[j], ael[j + 1]
+                            x4, x5 = ael_x[j], ael_x[j + 1]
+                            i0 = max(0, math.ceil(x4 - 0.5))
+                            i1 = min(W, math.ceil(x5 - 0.5))
+                            if i0 >= i1:
+                                continue
+                            k4, k5 = y - r0[e4], y - r0[e5]
+                            inv = 1.0 / (x5 - x4)  # per span, not per pixel
+                            z4 = z[e4] + k4 * dz[e4]
+                            dzx = (z[e5] + k5 * dz[e5] - z4) * inv
+                            q4 = q[e4] + k4 * dq[e4]
+                            dqx = (q[e5] + k5 * dq[e5] - q4) * inv
+                            for c in range(K):
+                                I4[c] = a[e4, c] + k4 * da[e4, c]
+                                dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
+                            for i in range(i0, i1):
+                                t = i + 0.5 - x4
+                                zp = z4 + t * dzx
+                                frags[y, i] += 1
+                                if not zp < zrow[i]:
+                                    continue  # depth test before any shading
+                                zrow[i] = zp
+                                face_id[y, i] = f
+                                if mode == FLAT:
+                                    color[y, i, 0] = face_rgb[f, 0]
+                                    color[y, i, 1] = face_rgb[f, 1]
+                                    color[y, i, 2] = face_rgb[f, 2]
+                                elif mode == GOURAUD:
+                                    w = 1.0 / (q4 + t * dqx)
+                                    color[y, i, 0] = (I4[0] + t * dI[0]) * w
+                                    color[y, i, 1] = (I4[1] + t * dI[1]) * w
+                                    color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                                else:
+                                    w = 1.0 / (q4 + t * dqx)
+                                    color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
+                                        (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
+                                        (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
+                                        lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
                 for y in range(b0, b1):
                     for i in range(W):
                         depth[y, i] = zbuf[y - b0, i]
