@@ -31,6 +31,7 @@ import glob
 import os
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -42,8 +43,7 @@ in vec3 in_normal;
 out vec3 P;
 smooth out vec3 Nv;
 void main() {
-    P = in_pos;
-    Nv = in_normal;
+    P = in_pos; Nv = in_normal;
     gl_Position = clip_from_world * vec4(in_pos, 1.0);
 }
 """
@@ -108,14 +108,9 @@ def available(threads=None) -> tuple[bool, str]:
 
 
 def _llvmpipe_threads() -> int:
-    count = 0
-    for path in glob.glob("/proc/self/task/*/comm"):
-        try:
-            with open(path) as f:
-                count += f.read().startswith("llvmpipe")
-        except OSError:
-            pass
-    return count
+    """How many llvmpipe-N rasteriser threads this process runs (Linux /proc)."""
+    names = [Path(p).read_text() for p in glob.glob("/proc/self/task/*/comm")]
+    return sum(n.startswith("llvmpipe") for n in names)
 
 
 class GLRenderer:
@@ -135,12 +130,11 @@ class GLRenderer:
         self._mesh = None  # (vertices, faces, normals, vao, buffers): uploaded once per mesh
 
     def _upload(self, vertices, faces, vertex_normals):
-        m = self._mesh
-        if m is not None and m[0] is vertices and m[1] is faces and m[2] is vertex_normals:
+        m = self._mesh or (None,) * 3
+        if m[0] is vertices and m[1] is faces and m[2] is vertex_normals:
             return m[3]
-        if m is not None:
-            for obj in m[3:]:
-                obj.release()
+        for obj in m[3:]:
+            obj.release()
         data = np.hstack([np.asarray(vertices, "f4").reshape(-1, 3),
                           np.asarray(vertex_normals, "f4").reshape(-1, 3)])
         vbo = self.ctx.buffer(np.ascontiguousarray(data).tobytes())
@@ -164,7 +158,7 @@ class GLRenderer:
         self.program["ns"].value = float(ns)
         ctx, fbo = self.ctx, self.fbo
 
-        def frame():
+        def frame():  # one complete frame, finished
             fbo.use()
             ctx.enable_only(moderngl.DEPTH_TEST)
             ctx.depth_func = "<"
@@ -190,26 +184,24 @@ class GLRenderer:
         return 1000.0 * statistics.median(times)
 
     def frame_ms(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
-                 ka, kd, ks, ns, Ia, runs: int = 7, **kw) -> float:
+                 ka, kd, ks, ns, Ia, runs: int = 7, Il=(1.0, 1.0, 1.0)) -> float:
         """Median wall time (ms) of clear + draw + glFinish over `runs` frames, after 2 warm-ups.
 
-        The mesh is uploaded once (untimed); `Il=` (light colour) may be given in kw."""
+        vertices (n,3), faces (m,3), vertex_normals (n,3); clip_from_world 4x4 (OpenGL
+        conventions); eye (3,); light_L unit vector toward the light; ka, kd, ks, Ia, Il RGB;
+        ns the exponent. The mesh is uploaded once per mesh (untimed) and kept for the next call."""
         frame = self._setup(vertices, faces, vertex_normals, clip_from_world, eye, light_L,
-                            ka, kd, ks, ns, Ia, **kw)
+                            ka, kd, ks, ns, Ia, Il)
         return self._median_ms(frame, runs)
 
-    def frame_readback_ms(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
-                          ka, kd, ks, ns, Ia, runs: int = 7, **kw) -> float:
-        """As frame_ms, plus glReadPixels of the RGBA colour buffer into numpy in each frame."""
-        frame = self._setup(vertices, faces, vertex_normals, clip_from_world, eye, light_L,
-                            ka, kd, ks, ns, Ia, **kw)
+    def frame_readback_ms(self, *args, runs: int = 7, **kw) -> float:
+        """As frame_ms (same arguments), plus glReadPixels of the RGBA buffer into numpy each frame."""
+        frame = self._setup(*args, **kw)
         return self._median_ms(lambda: (frame(), self._read()), runs)
 
-    def render(self, vertices, faces, vertex_normals, clip_from_world, eye, light_L,
-               ka, kd, ks, ns, Ia, **kw) -> np.ndarray:
-        """The same frame as an H x W x 3 float32 image in [0, 1], row 0 at the top."""
-        self._setup(vertices, faces, vertex_normals, clip_from_world, eye, light_L,
-                    ka, kd, ks, ns, Ia, **kw)()
+    def render(self, *args, **kw) -> np.ndarray:
+        """The same frame (frame_ms's arguments) as an H x W x 3 float32 image, row 0 at the top."""
+        self._setup(*args, **kw)()
         rgba = self._read()[::-1, :, :3]
         if self.dtype == "f1":
             return rgba.astype(np.float32) / np.float32(255.0)

@@ -10,7 +10,7 @@ from importlib import metadata
 
 import click
 
-from .params import Color, LightSpec, Size, Vec3
+from .params import Atten, Color, LightSpec, Number, Size, Vec3
 
 MODES = ("flat", "gouraud", "phong")
 
@@ -92,24 +92,24 @@ Examples:
 @click.option("--eye", type=Vec3(), help="Camera position. [default: framed from --azimuth/--elevation]")
 @click.option("--target", type=Vec3(), help="Point looked at. [default: bounding-box centre]")
 @click.option("--up", type=Vec3(), default="0,1,0", show_default=True, help="Up direction (gluLookAt).")
-@click.option("--fov", type=float, default=35.0, show_default=True, help="Vertical field of view, degrees.")
-@click.option("--near", type=float, help="Near clipping distance. [default: from the bounding box]")
-@click.option("--far", type=float, help="Far clipping distance. [default: from the bounding box]")
-@click.option("--azimuth", type=float, default=30.0, show_default=True,
+@click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True, help="Vertical field of view, degrees.")
+@click.option("--near", type=Number(0, low_open=True), help="Near clipping distance. [default: from the bounding box]")
+@click.option("--far", type=Number(0, low_open=True), help="Far clipping distance. [default: from the bounding box]")
+@click.option("--azimuth", type=Number(), default=30.0, show_default=True,
               help="Auto-framing: degrees about +Y, from +Z toward +X.")
-@click.option("--elevation", type=float, default=20.0, show_default=True,
+@click.option("--elevation", type=Number(), default=20.0, show_default=True,
               help="Auto-framing: degrees above the horizontal.")
 @click.option("--light", "lights", type=LightSpec(), multiple=True,
               help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
                    "the light travels) or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]. "
                    "[default: one white directional light from the camera's upper left]")
-@click.option("--atten", type=Vec3(), default="1,0,0", show_default=True, metavar="A0,A1,A2",
+@click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
               help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2)).")
 @click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia.")
 @click.option("--ka", type=Color(), default="0.8", show_default=True, help="Ambient reflectance.")
 @click.option("--kd", type=Color(), default="0.8", show_default=True, help="Diffuse reflectance.")
 @click.option("--ks", type=Color(), default="0.5", show_default=True, help="Specular reflectance.")
-@click.option("--ns", type=float, default=32.0, show_default=True, help="Specular exponent.")
+@click.option("--ns", type=Number(0), default=32.0, show_default=True, help="Specular exponent.")
 @click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
               help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function).")
 @click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
@@ -117,7 +117,7 @@ Examples:
 @click.option("--two-sided", is_flag=True, help="Flip N toward the viewer where N.V < 0.")
 @click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
               help="Skip back- or front-facing triangles (CCW = front).")
-@click.option("--background", type=Color(), default="0", show_default=True, help="Background colour in [0, 1].")
+@click.option("--background", type=Color(high=1.0), default="0", show_default=True, help="Background colour in [0, 1].")
 @click.option("--threads", type=click.IntRange(min=1), default=None,
               help="Render threads. [default: all cores] The pixels are the same for any number.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
@@ -138,9 +138,16 @@ def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near
         raise click.BadParameter(f"{output!r} must end in .png or .npy", param_hint="'-o' / '--output'")
     if os.path.exists(mesh) and os.path.exists(output) and os.path.samefile(mesh, output):
         raise ShadeError(f"output {output} is the input mesh; choose another -o")
+    if near is not None and far is not None and far <= near:
+        raise click.BadParameter(f"far ({far:g}) must be greater than near ({near:g})", param_hint="'--far'")
     folder = os.path.dirname(os.path.abspath(output))
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
+    import numba
+
+    if threads is not None and threads > numba.config.NUMBA_NUM_THREADS:
+        raise click.BadParameter(f"{threads} is more than the {numba.config.NUMBA_NUM_THREADS} threads "
+                                 "available", param_hint="'--threads'")
     light_objs = None
     if lights:
         light_objs = []

@@ -23,6 +23,34 @@ def _numbers(text: str, what: str, count: tuple[int, ...]) -> tuple[float, ...]:
     return tuple(values)
 
 
+class Number(click.ParamType):
+    """A finite float, optionally bounded: Number(low, high, low_open, high_open)."""
+
+    name = "number"
+
+    def __init__(self, low=None, high=None, low_open=False, high_open=False):
+        self.low, self.high, self.low_open, self.high_open = low, high, low_open, high_open
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            v = value
+        else:
+            try:
+                v = float(value)
+            except ValueError:
+                self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(v):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        lo, hi = self.low, self.high
+        if (lo is not None and (v < lo or (self.low_open and v == lo))) or \
+                (hi is not None and (v > hi or (self.high_open and v == hi))):
+            left = "(" if self.low_open else "["
+            right = ")" if self.high_open else "]"
+            span = f"{left}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{right}"
+            self.fail(f"{value} is not in {span}", param, ctx)
+        return v
+
+
 class Vec3(click.ParamType):
     """x,y,z"""
 
@@ -38,9 +66,12 @@ class Vec3(click.ParamType):
 
 
 class Color(click.ParamType):
-    """r,g,b or one number for grey."""
+    """r,g,b or one number for grey; each in [0, high]."""
 
     name = "r,g,b"
+
+    def __init__(self, high=None):
+        self.high = high
 
     def convert(self, value, param, ctx):
         if isinstance(value, tuple):
@@ -51,7 +82,21 @@ class Color(click.ParamType):
             self.fail(str(exc), param, ctx)
         if any(c < 0 for c in v):
             self.fail(f"values must not be negative, got {value!r}", param, ctx)
+        if self.high is not None and any(c > self.high for c in v):
+            self.fail(f"values must not exceed {self.high:g}, got {value!r}", param, ctx)
         return v * 3 if len(v) == 1 else v
+
+
+class Atten(Vec3):
+    """a0,a1,a2 >= 0, not all zero."""
+
+    name = "a0,a1,a2"
+
+    def convert(self, value, param, ctx):
+        v = super().convert(value, param, ctx)
+        if any(c < 0 for c in v) or not any(v):
+            self.fail(f"a0,a1,a2 must be >= 0 and not all zero, got {value!r}", param, ctx)
+        return v
 
 
 class Size(click.ParamType):

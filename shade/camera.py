@@ -90,6 +90,9 @@ def perspective(fov_y: float, aspect: float, near: float, far: float) -> np.ndar
 def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int) -> View:
     """Fill in what the camera leaves open from the mesh bounds, validate, build the matrices."""
     fov = float(camera.fov)
+    for name in ("azimuth", "elevation"):
+        if not math.isfinite(getattr(camera, name)):
+            raise ShadeError(f"{name} must be a finite number of degrees, got {getattr(camera, name)}")
     if not (0.0 < fov < 180.0):
         raise ShadeError(f"fov must be between 0 and 180 degrees (exclusive), got {camera.fov}")
     lo, hi = np.asarray(bounds, dtype=np.float64)
@@ -109,8 +112,10 @@ def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int) -> View
     if np.linalg.norm(f) == 0.0:
         raise ShadeError("eye and target are the same point; move the eye or the target")
     f = f / np.linalg.norm(f)
-    if np.linalg.norm(up) == 0.0 or np.linalg.norm(np.cross(f, up / np.linalg.norm(up))) < 1e-9:
-        raise ShadeError(f"up {tuple(up)} is parallel to the view direction; choose another up vector")
+    if np.linalg.norm(up) == 0.0:
+        raise ShadeError("up must not be 0,0,0")
+    if not np.linalg.norm(np.cross(f, up / np.linalg.norm(up))) >= 1e-9:
+        raise ShadeError(f"up {_fmt(up)} is parallel to the view direction {_fmt(f)}; choose another up vector")
     dc = float(np.dot(centre - eye, f))
     near = max(0.9 * (dc - r), 1e-3 * r) if camera.near is None else float(camera.near)
     far = max(1.1 * (dc + r), 2.0 * near) if camera.far is None else float(camera.far)
@@ -118,6 +123,16 @@ def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int) -> View
         raise ShadeError(f"near must be a positive distance, got {near}")
     if not (far > near and math.isfinite(far)):
         raise ShadeError(f"far must be greater than near ({near}), got {far}")
-    return View(eye=eye, target=target, up=up, forward=f, fov=fov, near=near, far=far,
+    view = View(eye=eye, target=target, up=up, forward=f, fov=fov, near=near, far=far,
                 width=width, height=height, view=look_at(eye, target, up),
                 projection=perspective(fov, width / height, near, far))
+    with np.errstate(all="ignore"):
+        finite = np.isfinite(view.clip_from_world).all() and np.isfinite(view.eye).all()
+    if not finite:
+        raise ShadeError(f"the camera (eye {_fmt(eye)}, near {near:g}, far {far:g}) overflows double "
+                         "precision; bring eye, near and far to sensible magnitudes")
+    return view
+
+
+def _fmt(v) -> str:
+    return ",".join(f"{float(c):g}" for c in v)

@@ -32,7 +32,7 @@ class Image:
 
     def to_uint8(self) -> np.ndarray:
         """floor(255 I + 0.5) per channel."""
-        return np.floor(np.clip(self.color, 0.0, 1.0) * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
+        return np.floor(np.clip(self.color.astype(np.float64), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
     def save(self, path) -> list[str]:
         """Write .png or .npy (+ _mask.npy) atomically; return the paths written."""
@@ -54,6 +54,12 @@ class Image:
         return [path, mask_path]
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def _atomic_write(path: str, write) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     try:
@@ -63,6 +69,7 @@ def _atomic_write(path: str, write) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
+        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException as exc:
         try:

@@ -39,6 +39,13 @@ class Mesh:
 
     bounds: np.ndarray = field(init=False, repr=False)  # (2, 3) box of the vertices faces use
 
+    def with_normals(self, method: str) -> "Mesh":
+        """The same mesh with its vertex normals recomputed by another method."""
+        if method == "file":
+            raise ShadeError("normals 'file' need the mesh file: pass its path, not a prepared Mesh")
+        return Mesh(self.vertices, self.faces, self.face_normals,
+                    vertex_normals(self.vertices, self.faces, method), name=self.name, normals=method)
+
 
 def _normalize_rows(v: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(v, axis=1, keepdims=True)
@@ -110,7 +117,7 @@ def _read(path: str):
     if os.path.isdir(path):
         raise ShadeError(f"{path} is a folder, not a mesh file")
     try:
-        loaded = trimesh.load(path)
+        loaded = trimesh.load(path, process=False)  # processing would silently drop NaN vertices
     except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ShadeError(f"cannot read mesh {path}: {reason}") from exc
@@ -123,9 +130,7 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
 
     name = "mesh"
     if isinstance(source, Mesh):
-        if normals == source.normals:
-            return source
-        raise ShadeError("a prepared Mesh already has its normals; pass the path or trimesh object instead")
+        return source if normals == source.normals else source.with_normals(normals)
     if isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
         name = os.path.splitext(os.path.basename(path))[0]
@@ -140,16 +145,22 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise ShadeError(
             f"{path} has no triangle faces (empty file or a point cloud?); shade renders triangle meshes")
-    vertices = np.ascontiguousarray(loaded.vertices, dtype=np.float64)
-    faces = np.ascontiguousarray(loaded.faces, dtype=np.int64)
-    if faces.min() < 0 or faces.max() >= len(vertices):
-        raise ShadeError(f"{path}: faces index vertices that do not exist (only {len(vertices)} vertices)")
-    finite = np.isfinite(vertices).all(axis=1)
+    faces = np.asarray(loaded.faces)
+    nv = len(loaded.vertices)
+    if faces.min() < 0 or faces.max() >= nv:
+        raise ShadeError(f"{path}: faces index vertices that do not exist (only {nv} vertices)")
+    finite = np.isfinite(np.asarray(loaded.vertices, dtype=np.float64)).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
         raise ShadeError(
             f"{path}: {len(bad)} vertices have NaN or infinite coordinates (first: vertex {bad[0]}); "
             "repair the mesh before rendering")
+    # Merge vertices that share a position (and normal, when the file has normals), so that
+    # a triangle soup such as STL gets shared vertices and smooth normals.
+    loaded = loaded.copy() if loaded is source else loaded
+    loaded.process(validate=False)
+    vertices = np.ascontiguousarray(loaded.vertices, dtype=np.float64)
+    faces = np.ascontiguousarray(loaded.faces, dtype=np.int64)
     # trimesh keeps normals read from the file in its cache; computed ones are never cached on load.
     stored = loaded._cache.cache.get("vertex_normals") if normals == "file" else None
     if normals == "file" and stored is not None and len(stored) != len(vertices):

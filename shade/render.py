@@ -38,7 +38,7 @@ def _size(size) -> tuple[int, int]:
 
 def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
            lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
-           interp: str = "perspective", normals: str = "mean", specular: str = "phong",
+           interp: str = "perspective", normals: str | None = None, specular: str = "phong",
            viewer: str = "local", two_sided: bool = False, cull: str = "none",
            background=(0.0, 0.0, 0.0), threads: int | None = None) -> Image:
     """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
@@ -64,7 +64,9 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         raise ShadeError(f"threads must be between 1 and {numba.config.NUMBA_NUM_THREADS}, got {threads!r}")
 
     if not isinstance(mesh, Mesh):
-        mesh = load_mesh(mesh, normals=normals)
+        mesh = load_mesh(mesh, normals=normals or "mean")
+    elif normals is not None and normals != mesh.normals:
+        mesh = mesh.with_normals(normals)
     view = resolve(camera or Camera(), mesh.bounds, W, H)
     lighting = Lighting(
         lights=pack_lights(default_lights(view) if lights is None else list(lights)),
@@ -73,10 +75,14 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting)
-    color = np.empty((H, W, 3), dtype=np.float32)
-    depth = np.empty((H, W), dtype=np.float32)
-    face = np.empty((H, W), dtype=np.int32)
-    fragments = np.empty((H, W), dtype=np.int32)
+    try:
+        color = np.empty((H, W, 3), dtype=np.float32)
+        depth = np.empty((H, W), dtype=np.float32)
+        face = np.empty((H, W), dtype=np.int32)
+        fragments = np.empty((H, W), dtype=np.int32)
+    except MemoryError:
+        raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * 24 >> 20} MiB of buffers); "
+                         "choose a smaller size") from None
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:

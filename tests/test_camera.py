@@ -66,6 +66,9 @@ def test_image_orientation_row0_is_up_and_x_grows_right():
     (Camera(eye=(1, 0, 0), target=(1, 0, 0)), "eye and target are the same point"),
     (Camera(eye=(0, 5, 0), target=(0, 0, 0)), "is parallel to the view direction"),
     (Camera(eye=(0, 0, float("nan"))), "eye must be three finite numbers"),
+    (Camera(azimuth=float("inf")), "azimuth must be a finite number of degrees"),
+    (Camera(far=1e308), "overflows double precision"),
+    (Camera(up=(0, 0, 0)), "up must not be 0,0,0"),
 ])
 def test_bad_cameras_are_refused(camera, message):
     with pytest.raises(ShadeError, match=message):

@@ -107,9 +107,16 @@ def test_verbose_reports_counts_on_stderr(tmp_path):
     (["render", TORUS, "--kd", "-1"], 2, "values must not be negative"),
     (["render", TORUS, "-o", "x.jpg"], 2, "'x.jpg' must end in .png or .npy"),
     (["render", TORUS, "-o", "no/such/dir/x.png"], 1, "Error: output folder does not exist"),
-    (["render", TORUS, "--fov", "0"], 1, "Error: fov must be between 0 and 180"),
-    (["render", TORUS, "--near", "2", "--far", "1"], 1, "Error: far must be greater than near"),
-    (["render", TORUS, "--ns", "-2"], 1, "Error: ns must be a number >= 0"),
+    (["render", TORUS, "--fov", "0"], 2, "Error: Invalid value for '--fov': 0 is not in (0, 180)"),
+    (["render", TORUS, "--fov", "nan"], 2, "'nan' is not a finite number"),
+    (["render", TORUS, "--near", "2", "--far", "1"], 2, "Invalid value for '--far': far (1) must be greater than near (2)"),
+    (["render", TORUS, "--near", "-1"], 2, "Invalid value for '--near': -1 is not in (0, inf]"),
+    (["render", TORUS, "--ns", "-2"], 2, "Invalid value for '--ns': -2 is not in [0, inf]"),
+    (["render", TORUS, "--azimuth", "inf"], 2, "Invalid value for '--azimuth': 'inf' is not a finite number"),
+    (["render", TORUS, "--atten", "-1,0,0"], 2, "a0,a1,a2 must be >= 0 and not all zero"),
+    (["render", TORUS, "--background", "2"], 2, "values must not exceed 1"),
+    (["render", TORUS, "--threads", "99"], 2, "99 is more than the"),
+    (["render", TORUS, "--up", "0,0,0"], 1, "Error: up must not be 0,0,0"),
     (["render", TORUS, "--threads", "0"], 2, "Error: Invalid value for '--threads'"),
     (["frobnicate"], 2, "Error: No such command 'frobnicate'."),
 ])
@@ -121,6 +128,17 @@ def test_errors_are_one_line_with_exit_code(tmp_path, monkeypatch, args, code, m
     assert len(lines) == 1 and lines[0].startswith("Error: ") and message in lines[0], r.stderr
     assert r.stdout == "" and "Traceback" not in r.output
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_output_files_get_ordinary_permissions(tmp_path):
+    old = os.umask(0o022)
+    try:
+        run("render", TORUS, "--size", "16x12", "-o", tmp_path / "p.png")
+        run("render", TORUS, "--size", "16x12", "-o", tmp_path / "p.npy")
+    finally:
+        os.umask(old)
+    for name in ("p.png", "p.npy", "p_mask.npy"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o644, name
 
 
 def test_mesh_without_faces_and_output_equal_to_input(tmp_path):

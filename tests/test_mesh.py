@@ -72,11 +72,35 @@ def test_load_errors_say_what_is_wrong(tmp_path):
     with pytest.raises(ShadeError, match="has no triangle faces"):
         shade.load_mesh(points)
     nan = tmp_path / "nan.obj"
-    nan.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nv 1 1 0\nf 1 3 4\n")
-    with pytest.raises(ShadeError, match=r"1 vertices have NaN or infinite coordinates \(first: vertex"):
+    nan.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nv 1 1 0\nf 1 3 4\nf 1 2 3\n")
+    with pytest.raises(ShadeError, match=r"nan.obj: 1 vertices have NaN or infinite coordinates \(first: vertex 1\)"):
+        shade.load_mesh(nan)
+    inf = tmp_path / "inf.obj"
+    inf.write_text("v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(ShadeError, match=r"inf.obj: 1 vertices have NaN or infinite coordinates"):
+        shade.load_mesh(inf)
+    with pytest.raises(ShadeError, match=r"1 vertices have NaN or infinite coordinates \(first: vertex 1\)"):
         shade.load_mesh(trimesh.Trimesh([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False))
     with pytest.raises(ShadeError, match="unknown normals method 'smooth'"):
         shade.load_mesh(MESHES / "cube.obj", normals="smooth")
+
+
+def test_a_soup_gets_merged_vertices_and_the_callers_trimesh_is_untouched():
+    tris = trimesh.creation.icosphere(1).triangles.reshape(-1, 3)
+    soup = trimesh.Trimesh(tris, np.arange(len(tris)).reshape(-1, 3), process=False)
+    m = shade.load_mesh(soup)
+    assert len(soup.vertices) == 240 and len(m.vertices) == 42
+
+
+def test_prepared_mesh_takes_other_normals():
+    mean = shade.load_mesh(MESHES / "knot.obj")
+    area = shade.load_mesh(mean, normals="area")
+    assert area.normals == "area" and not np.allclose(area.vertex_normals, mean.vertex_normals)
+    a = shade.render(mean, size=(40, 30), normals="area")
+    b = shade.render(MESHES / "knot.obj", size=(40, 30), normals="area")
+    assert a.color.tobytes() == b.color.tobytes()
+    with pytest.raises(ShadeError, match="need the mesh file"):
+        shade.load_mesh(mean, normals="file")
 
 
 def test_scene_geometries_are_all_loaded_with_their_transforms():

@@ -141,6 +141,16 @@ def test_png_is_quantised_floor_255I_plus_half_and_npy_is_linear(tmp_path):
     assert np.load(paths[0]).dtype == np.float32 and np.load(paths[1]).dtype == bool
 
 
+def test_quantisation_is_exact_at_the_rounding_boundaries():
+    k = np.arange(255, dtype=np.float64)
+    edge = np.float32((k + 0.5) / 255)  # float32 values on either side of each boundary
+    values = np.concatenate([np.nextafter(edge, np.float32(0)), edge, np.nextafter(edge, np.float32(1))])
+    color = np.repeat(values[None, :, None], 3, axis=2).astype(np.float32)
+    img = shade.Image(color=color, depth=None, mask=None, face=None, fragments=None)
+    expect = np.floor(255 * color.astype(np.float64) + 0.5)
+    np.testing.assert_array_equal(img.to_uint8(), expect.astype(np.uint8))
+
+
 def test_a_failed_write_keeps_the_old_file_and_leaves_no_partial(tmp_path, monkeypatch):
     import imageio.v3 as iio
 

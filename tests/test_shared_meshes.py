@@ -23,14 +23,22 @@ def test_showcase_mesh_renders_in_every_mode(name):
         assert np.isfinite(lit).all() and lit.std() > 0.02  # shaded, not a flat silhouette
 
 
+# the files there that hold no triangles at all; every other one must render
+NO_FACES = {"obj_points.obj", "points_bin.ply", "ply_empty_header.ply", "empty.stl"}
+
+
 @needs_shared
 def test_every_shared_file_renders_or_gives_a_clear_error():
+    refused = set()
     for path in sorted(SHARED.iterdir()):
         if path.suffix.lower() not in (".obj", ".ply", ".stl", ".off", ".glb", ".gltf"):
             continue
         try:
             img = shade.render(path, size=(32, 24))
         except shade.ShadeError as exc:
-            assert str(path) in str(exc) and "\n" not in str(exc)
+            assert str(exc) == f"{path} has no triangle faces (empty file or a point cloud?); " \
+                               "shade renders triangle meshes"
+            refused.add(path.name)
         else:
             assert img.mask.any(), path.name
+    assert refused == NO_FACES

@@ -43,7 +43,7 @@ def _distance(plane, x, y, z, w):
 def _outcode(C, v):
     code = 0
     for plane in range(6):
-        if _distance(plane, C[v, 0], C[v, 1], C[v, 2], C[v, 3]) < 0.0:
+        if not _distance(plane, C[v, 0], C[v, 1], C[v, 2], C[v, 3]) >= 0.0:  # NaN is outside
             code |= 1 << plane
     return code
 
@@ -111,7 +111,7 @@ DRAWN, OUTSIDE, CLIPPED, CULLED, DEGENERATE, EMPTY = 0, 1, 2, 3, 4, 5
 def _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1):
     """Facing, culling and the scan-line rows [r0, r1) of a projected polygon of signed area `area`."""
     r0[f] = r1[f] = 0
-    if not area != 0.0:  # zero area (or NaN): a degenerate face covers nothing
+    if not abs(area) > 0.0:  # zero area (or NaN): a degenerate face covers nothing
         status[f] = DEGENERATE
         return
     front = area < 0.0  # screen y points down: CCW in NDC, the front, has negative area here

@@ -84,7 +84,7 @@ def assemble(C, faces, attr, perspective, cull, W, H):
             area += sx[i] * sy[j] - sx[j] * sy[i]
             ymin, ymax = min(ymin, sy[i]), max(ymax, sy[i])
             xmin, xmax = min(xmin, sx[i]), max(xmax, sx[i])
-        if not area != 0.0:  # zero area (or NaN): a degenerate face covers nothing
+        if not abs(area) > 0.0:  # zero area (or NaN): a degenerate face covers nothing
             counts[3] += 1
             continue
         front = area < 0.0
