@@ -120,10 +120,12 @@ Examples:
 @click.option("--background", type=Color(high=1.0), default="0", show_default=True, help="Background colour in [0, 1].")
 @click.option("--threads", type=click.IntRange(min=1), default=None,
               help="Render threads. [default: all cores] The pixels are the same for any number.")
+@click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
+              help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
 def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near, far, azimuth,
            elevation, lights, atten, ambient, ka, kd, ks, ns, specular, viewer, two_sided, cull,
-           background, threads, verbose):
+           background, threads, png_compression, verbose):
     """Render MESH (any file trimesh reads: OBJ, PLY, STL, OFF, GLB/glTF ...) to an image.
 
     Prints the path of each file written on stdout.
@@ -173,8 +175,25 @@ def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near
                    f"{s['fragments']} fragments, {s['pixels']} pixels covered", err=True)
         if s["pixels"] == 0:
             click.echo("warning: the image is empty (is the mesh behind the camera?)", err=True)
-    for path in image.save(output):
+    for path in image.save(output, png_compression=png_compression):
         click.echo(path)
+
+
+@cli.command()
+def warmup():
+    """Compile every kernel now (about 20 s once), so the first render is fast.
+
+    Numba keeps the compiled kernels in its cache, next to the installed package or, where
+    that folder is read-only, in a per-user cache folder. Reports the time on stderr.
+    """
+    import time
+
+    import shade
+
+    t = time.perf_counter()
+    times = shade.warmup()
+    parts = ", ".join(f"{k} {times[k]:.1f} s" for k in ("flat", "gouraud", "phong", "resolve"))
+    click.echo(f"kernels ready in {time.perf_counter() - t:.1f} s ({parts}); cache: {times['cache']}", err=True)
 
 
 def main():

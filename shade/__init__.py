@@ -4,8 +4,8 @@ from .errors import ShadeError
 from .framebuffer import Image
 from .lighting import DirectionalLight, Material, PointLight, SpotLight
 from .mesh import Mesh, load_mesh
-from .render import render
+from .render import render, warmup
 
 __version__ = "0.1.0"
 __all__ = ["Camera", "DirectionalLight", "Image", "Material", "Mesh", "PointLight", "ShadeError",
-           "SpotLight", "load_mesh", "render", "__version__"]
+           "SpotLight", "load_mesh", "render", "warmup", "__version__"]

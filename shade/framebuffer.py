@@ -15,6 +15,7 @@ import numpy as np
 from .errors import ShadeError
 
 FORMATS = (".png", ".npy")
+PNG_COMPRESSION = 1  # zlib level: 1 writes a 1024x1024 frame about 3x faster than 6, files ~25% larger
 
 
 @dataclass(eq=False)
@@ -31,11 +32,18 @@ class Image:
     stats: dict = field(default_factory=dict)
 
     def to_uint8(self) -> np.ndarray:
-        """floor(255 I + 0.5) per channel."""
-        return np.floor(np.clip(self.color.astype(np.float64), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+        """floor(255 I + 0.5) per channel, I clamped to [0, 1]."""
+        from .kernels.resolve import quantize
 
-    def save(self, path) -> list[str]:
-        """Write .png or .npy (+ _mask.npy) atomically; return the paths written."""
+        out = np.empty(self.color.shape, dtype=np.uint8)
+        quantize(np.ascontiguousarray(self.color), out)
+        return out
+
+    def save(self, path, png_compression: int = PNG_COMPRESSION) -> list[str]:
+        """Write .png or .npy (+ _mask.npy) atomically; return the paths written.
+        png_compression is zlib's level, 0 (none, fastest) to 9 (smallest)."""
+        if png_compression not in range(10):
+            raise ShadeError(f"png compression must be a whole number from 0 to 9, got {png_compression!r}")
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         if ext not in FORMATS:
@@ -46,7 +54,8 @@ class Image:
         if ext == ".png":
             import imageio.v3 as iio
 
-            _atomic_write(path, lambda f: iio.imwrite(f, self.to_uint8(), extension=".png"))
+            rgb8 = self.to_uint8()
+            _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=".png", compress_level=png_compression))
             return [path]
         mask_path = os.path.splitext(path)[0] + "_mask.npy"
         _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))

@@ -10,6 +10,7 @@ A sum that is zero (normals that cancel) falls back to the normal of one face of
 """
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass, field
 
@@ -38,6 +39,11 @@ class Mesh:
         object.__setattr__(self, "bounds", np.array([v.min(axis=0), v.max(axis=0)]))
 
     bounds: np.ndarray = field(init=False, repr=False)  # (2, 3) box of the vertices faces use
+
+    @functools.cached_property
+    def normals_and_positions(self) -> np.ndarray:
+        """(n, 6) [Nv | V]: what Phong interpolates, made once per mesh."""
+        return np.ascontiguousarray(np.hstack([self.vertex_normals, self.vertices]))
 
     def with_normals(self, method: str) -> "Mesh":
         """The same mesh with its vertex normals recomputed by another method."""

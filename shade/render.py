@@ -102,3 +102,31 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
                  faces=len(mesh.faces), fragments=int(fragments.sum()), pixels=int(mask.sum()))
     return Image(color=color, depth=depth, mask=mask, face=face,
                  fragments=fragments, stats=stats)
+
+
+def warmup() -> dict:
+    """Compile (or load from Numba's cache) every kernel a render uses; return seconds per step.
+
+    A tetrahedron whose apex lies behind the camera exercises the triangle and the clipped
+    polygon paths in each mode, and the 8-bit resolve.
+    """
+    import time
+
+    import trimesh
+
+    from .kernels.raster import DRAW
+
+    tet = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 3]], [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
+                          process=False)
+    camera = Camera(eye=(0.3, 0.3, 1.5), target=(0.3, 0.3, 0), near=0.1, far=10)
+    mesh = load_mesh(tet)
+    times = {}
+    for mode in MODES:
+        t = time.perf_counter()
+        image = render(mesh, mode=mode, size=(16, 12), camera=camera)
+        times[mode] = time.perf_counter() - t
+    t = time.perf_counter()
+    image.to_uint8()
+    times["resolve"] = time.perf_counter() - t
+    times["cache"] = DRAW[0].stats.cache_path
+    return times

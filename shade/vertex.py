@@ -57,4 +57,4 @@ def vertex_stage(mesh, mode: str, lighting: Lighting):
         return np.empty((len(V), 0)), lighting.at(centroids, mesh.face_normals)
     if mode == "gouraud":
         return lighting.at(V, mesh.vertex_normals), np.empty((0, 3))
-    return np.ascontiguousarray(np.hstack([mesh.vertex_normals, V])), np.empty((0, 3))
+    return mesh.normals_and_positions, np.empty((0, 3))

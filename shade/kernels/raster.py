@@ -74,23 +74,36 @@ def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, orde
     return ne
 
 
-@jit
-def bin_faces(r0, r1, nbands):
+@jit(parallel=True)
+def bin_faces(r0, r1, nbands, chunks=8):
     """Faces per band, in index order: band b lists (items[off[b]:off[b+1]]) every face whose
-    scan-lines [r0, r1) meet rows [b BAND, (b + 1) BAND)."""
-    count = np.zeros(nbands + 1, np.int64)
-    for f in range(r0.shape[0]):
-        if r1[f] > r0[f]:
-            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
-                count[b + 1] += 1
-    off = np.cumsum(count)
-    items = np.empty(off[-1], np.int64)
-    fill = off[:-1].copy()
-    for f in range(r0.shape[0]):
-        if r1[f] > r0[f]:
-            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
-                items[fill[b]] = f
-                fill[b] += 1
+    scan-lines [r0, r1) meet rows [b BAND, (b + 1) BAND). The faces are cut into `chunks`
+    runs counted and filled in parallel; chunk c's entries precede chunk c + 1's in each band."""
+    nf = r0.shape[0]
+    step = (nf + chunks - 1) // chunks
+    count = np.zeros((chunks, nbands), np.int64)
+    for c in prange(chunks):
+        for f in range(c * step, min(nf, (c + 1) * step)):
+            if r1[f] > r0[f]:
+                for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
+                    count[c, b] += 1
+    off = np.zeros(nbands + 1, np.int64)
+    start = np.empty((chunks, nbands), np.int64)
+    total = 0
+    for b in range(nbands):
+        off[b] = total
+        for c in range(chunks):
+            start[c, b] = total
+            total += count[c, b]
+    off[nbands] = total
+    items = np.empty(total, np.int64)
+    for c in prange(chunks):
+        fill = start[c].copy()
+        for f in range(c * step, min(nf, (c + 1) * step)):
+            if r1[f] > r0[f]:
+                for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
+                    items[fill[b]] = f
+                    fill[b] += 1
     return off, items
 
 
