@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels.lighting import shade_points
+from .kernels.lighting import shade_faces, shade_points
 from .kernels.vertex import to_clip
 
 MODES = ("flat", "gouraud", "phong")
@@ -53,8 +53,9 @@ def vertex_stage(mesh, mode: str, lighting: Lighting):
     """Per-vertex attributes (n, K) and per-face colours (m, 3) for `mode`."""
     V, F = mesh.vertices, mesh.faces
     if mode == "flat":
-        centroids = (V[F[:, 0]] + V[F[:, 1]] + V[F[:, 2]]) / 3.0
-        return np.empty((len(V), 0)), lighting.at(centroids, mesh.face_normals)
+        face_rgb = np.empty((len(F), 3))
+        shade_faces(V, F, mesh.face_normals, *lighting.args(), face_rgb)
+        return np.empty((len(V), 0)), face_rgb
     if mode == "gouraud":
         return lighting.at(V, mesh.vertex_normals), np.empty((0, 3))
     return mesh.normals_and_positions, np.empty((0, 3))

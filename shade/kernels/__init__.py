@@ -3,9 +3,44 @@
 Dtype policy: geometry, attributes and lighting in float64; the colour buffer is float32,
 the depth buffer float64 (so the strict less-than test compares like with like).
 No fastmath: the pixels must be the same on every run and for every thread count.
+
+The JIT cache: Numba checks only the source file of the function it loads, so a kernel that
+inlines code from another module (illuminate, _edge) could be served stale after an upgrade.
+shade therefore keeps its kernels in a folder named by a hash of ALL the kernel sources, under
+NUMBA_CACHE_DIR when that is set, else the per-user cache folder ($XDG_CACHE_HOME or ~/.cache,
+then the temporary folder), which also works when the installed package is read-only.
 """
 import functools
+import hashlib
+import os
+import tempfile
+from pathlib import Path
 
 import numba
+
+
+def _cache_dir() -> str:
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for source in sorted(here.glob("*.py")):
+        digest.update(source.name.encode() + b"\0" + source.read_bytes())
+    name = f"shade-kernels-{digest.hexdigest()[:16]}"
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    bases = [user] if user else [os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+                                 tempfile.gettempdir()]
+    for base in bases:
+        path = os.path.join(base, name) if user else os.path.join(base, "shade", name)
+        try:
+            os.makedirs(path, exist_ok=True)
+            tempfile.TemporaryFile(dir=path).close()
+            return path
+        except OSError:
+            continue
+    return ""  # nothing writable: Numba's own choice (it compiles without caching if it must)
+
+
+CACHE_DIR = _cache_dir()
+if CACHE_DIR:
+    numba.config.CACHE_DIR = CACHE_DIR
 
 jit = functools.partial(numba.njit, cache=True, error_model="numpy")

@@ -7,6 +7,8 @@ A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
 """
 import math
 
+from numba import prange
+
 from . import jit
 
 # Light table columns: kind | 1:4 position (point, spot) or L (directional) | 4:7 spot direction D
@@ -20,7 +22,23 @@ def _clamp01(x):
     return min(max(x, 0.0), 1.0)
 
 
-@jit
+@jit(inline="always")
+def power(x, ns):
+    """x^ns for x >= 0, with x^0 = 1: by repeated squaring when ns is a whole number up to 1024
+    (a handful of multiplies instead of pow's exp/log), else pow."""
+    n = int(ns)
+    if n != ns or n > 1024:
+        return x ** ns
+    r = 1.0
+    while n > 0:
+        if n & 1:
+            r *= x
+        x *= x
+        n >>= 1
+    return r
+
+
+@jit(inline="always")  # a call per pixel would pay reference counting on its seven array arguments
 def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided):
     """RGB intensity at world point P with normal N (normalised here). Returns a clamped (r, g, b)."""
     r = ka[0] * Ia[0]
@@ -57,7 +75,7 @@ def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blin
                     c = -(lx * lights[l, 4] + ly * lights[l, 5] + lz * lights[l, 6])
                     if c < lights[l, 13]:
                         continue  # outside the cone
-                    spot = max(c, 0.0) ** lights[l, 14]
+                    spot = power(max(c, 0.0), lights[l, 14])
             NL = nx * lx + ny * ly + nz * lz
             if NL <= 0.0:
                 continue
@@ -65,10 +83,10 @@ def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blin
                 hx, hy, hz = lx + vx, ly + vy, lz + vz
                 hl = math.sqrt(hx * hx + hy * hy + hz * hz)
                 NH = (nx * hx + ny * hy + nz * hz) / hl if hl > 0.0 else 0.0
-                s = max(NH, 0.0) ** ns
+                s = power(max(NH, 0.0), ns)
             else:
                 Rx, Ry, Rz = 2.0 * NL * nx - lx, 2.0 * NL * ny - ly, 2.0 * NL * nz - lz
-                s = max(Rx * vx + Ry * vy + Rz * vz, 0.0) ** ns
+                s = power(max(Rx * vx + Ry * vy + Rz * vz, 0.0), ns)
             f = fatt * spot
             r += f * lights[l, 7] * (kd[0] * NL + ks[0] * s)
             g += f * lights[l, 8] * (kd[1] * NL + ks[1] * s)
@@ -76,10 +94,21 @@ def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blin
     return _clamp01(r), _clamp01(g), _clamp01(b)
 
 
-@jit
+@jit(parallel=True)
 def shade_points(P, N, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
-    """out[i] = illuminate(P[i], N[i]): Gouraud's per-vertex and flat's per-centroid intensities."""
-    for i in range(P.shape[0]):
+    """out[i] = illuminate(P[i], N[i]): Gouraud's per-vertex intensities."""
+    for i in prange(P.shape[0]):
         out[i, 0], out[i, 1], out[i, 2] = illuminate(
             P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2],
+            lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+
+
+@jit(parallel=True)
+def shade_faces(V, F, Nf, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f]): flat's one intensity per triangle."""
+    for f in prange(F.shape[0]):
+        a, b, c = F[f, 0], F[f, 1], F[f, 2]
+        out[f, 0], out[f, 1], out[f, 2] = illuminate(
+            (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0, (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0,
+            (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0, Nf[f, 0], Nf[f, 1], Nf[f, 2],
             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)

@@ -2,7 +2,8 @@
 
 `assemble` clips and sets up every triangle serially into a compact polygon list; the draw
 kernel lets every band walk every polygon through the general edge-table / active-edge-list
-code. Simple and slow; the tests render scenes both ways and compare the bytes.
+code. Simple and slow; the tests render scenes both ways and compare the bytes. Its span
+loop repeats the fast kernel's on purpose: a comparison against shared code would prove less.
 """
 import math
 
