@@ -117,19 +117,28 @@ def compile_times() -> dict:
 
 
 def peak_memory(level: int, size) -> dict:
-    """Peak RSS of a process that renders an icosphere at `size` in Phong, against the same
-    process stopped before rendering."""
-    code = ("import resource, sys, trimesh, shade; "
-            f"m = shade.load_mesh(trimesh.creation.icosphere(subdivisions={level})); "
-            "base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; "
-            f"shade.render(m, size={tuple(size)}, mode='phong') if sys.argv[1] == '1' else None; "
-            "print(base, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, m.vertices.nbytes + m.faces.nbytes "
-            "+ m.vertex_normals.nbytes + m.face_normals.nbytes)")
-    out = subprocess.run([sys.executable, "-c", code, "1"], check=True, capture_output=True, text=True).stdout
-    base, peak, mesh_bytes = (int(v) for v in out.split())
-    return {"faces": 20 * 4 ** level, "size": list(size), "rss_before_render_MiB": base / 1024,
-            "rss_peak_MiB": peak / 1024, "render_extra_MiB": (peak - base) / 1024,
-            "mesh_arrays_MiB": mesh_bytes / 2 ** 20,
+    """Peak resident memory of a Phong render of an icosphere at `size`: freed heap is returned
+    to the system and the high-water mark reset (/proc/self/clear_refs) after loading, then the
+    mark is read after rendering."""
+    code = f"""
+import re, trimesh, shade
+def status(key):
+    return int(re.search(key + r":\\s+(\\d+) kB", open("/proc/self/status").read()).group(1)) / 1024
+m = shade.load_mesh(trimesh.creation.icosphere(subdivisions={level}))
+shade.render(m, size=(64, 64), mode="phong")  # kernels loaded, threads started
+import ctypes, gc
+gc.collect()
+ctypes.CDLL("libc.so.6").malloc_trim(0)  # give freed heap back, so the baseline is what is live
+base = status("VmRSS")
+open("/proc/self/clear_refs", "w").write("5")
+shade.render(m, size={tuple(size)}, mode="phong")
+mesh = sum(a.nbytes for a in (m.vertices, m.faces, m.vertex_normals, m.face_normals, m.normals_and_positions))
+print(base, status("VmHWM"), mesh / 2 ** 20)
+"""
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    base, peak, mesh = (float(v) for v in out.split())
+    return {"faces": 20 * 4 ** level, "size": list(size), "rss_before_render_MiB": base, "rss_peak_MiB": peak,
+            "render_extra_MiB": peak - base, "mesh_arrays_MiB": mesh,
             "framebuffer_MiB": size[0] * size[1] * (12 + 4 + 4 + 4) / 2 ** 20}
 
 
@@ -233,9 +242,9 @@ def markdown(r: dict) -> str:
         lines += ["", f"Big triangles filling 1080p, Phong, 1 light: {b['threads2']['Mpx_per_s']:.0f} M px/s with "
                       f"2 threads ({b['threads2']['ms']:.1f} ms), {b['threads1']['Mpx_per_s']:.0f} M px/s with 1."]
         m = r["peak_memory"]
-        lines += [f"Peak memory, {m['faces']} triangles at 1920x1080 Phong: {m['rss_peak_MiB']:.0f} MiB RSS, "
-                  f"{m['render_extra_MiB']:.0f} MiB of it for the render (mesh arrays {m['mesh_arrays_MiB']:.0f} MiB, "
-                  f"framebuffer {m['framebuffer_MiB']:.0f} MiB)."]
+        lines += [f"Peak memory, {m['faces']} triangles at 1920x1080 Phong: {m['render_extra_MiB']:.0f} MiB above "
+                  f"the {m['rss_before_render_MiB']:.0f} MiB of the loaded process (the mesh's arrays: "
+                  f"{m['mesh_arrays_MiB']:.0f} MiB; the output buffers: {m['framebuffer_MiB']:.0f} MiB)."]
         p = r["process"]
         lines += [f"Whole process `shade render {p['mesh']} --size 1024x1024`, JIT cache warm: "
                   f"{p['shade_render_s']:.2f} s; `python -c 'import numba'`: {p['import_numba_s']:.2f} s; "
