@@ -6,7 +6,7 @@ Per RGB channel, in world space (the kernel is shade.kernels.lighting.illuminate
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
