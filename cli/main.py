@@ -132,12 +132,13 @@ def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near
     """
     import shade
     from shade.errors import ShadeError
+    from shade.framebuffer import FORMATS
 
     if output is None:
         output = f"{os.path.splitext(os.path.basename(mesh))[0]}_{mode}.png"
     ext = os.path.splitext(output)[1].lower()
-    if ext not in (".png", ".npy"):
-        raise click.BadParameter(f"{output!r} must end in .png or .npy", param_hint="'-o' / '--output'")
+    if ext not in FORMATS:  # checked here too, so that a bad name fails before the render
+        raise click.BadParameter(f"{output!r} must end in {' or '.join(FORMATS)}", param_hint="'-o' / '--output'")
     if os.path.exists(mesh) and os.path.exists(output) and os.path.samefile(mesh, output):
         raise ShadeError(f"output {output} is the input mesh; choose another -o")
     if near is not None and far is not None and far <= near:

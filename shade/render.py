@@ -1,7 +1,6 @@
 """The pipeline in one function chain: mesh -> camera -> vertex stage -> clip -> scan conversion."""
 from __future__ import annotations
 
-
 import numpy as np
 
 from .camera import Camera, resolve

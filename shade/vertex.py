@@ -36,12 +36,6 @@ class Lighting:
         return (self.lights, self.ka, self.kd, self.ks, self.ns, self.Ia, self.eye, self.Vd,
                 self.blinn, self.infinite, self.two_sided)
 
-    def at(self, P: np.ndarray, N: np.ndarray) -> np.ndarray:
-        """The clamped intensity at each point P[i] with normal N[i]."""
-        out = np.empty((len(P), 3))
-        shade_points(np.ascontiguousarray(P), np.ascontiguousarray(N), *self.args(), out)
-        return out
-
 
 def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
     out = np.empty((len(vertices), 4))
@@ -57,5 +51,7 @@ def vertex_stage(mesh, mode: str, lighting: Lighting):
         shade_faces(V, F, mesh.face_normals, *lighting.args(), face_rgb)
         return np.empty((len(V), 0)), face_rgb
     if mode == "gouraud":
-        return lighting.at(V, mesh.vertex_normals), np.empty((0, 3))
+        vertex_rgb = np.empty((len(V), 3))
+        shade_points(V, mesh.vertex_normals, *lighting.args(), vertex_rgb)
+        return vertex_rgb, np.empty((0, 3))
     return mesh.normals_and_positions, np.empty((0, 3))
