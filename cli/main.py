@@ -118,7 +118,7 @@ Examples:
 @click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
               help="Skip back- or front-facing triangles (CCW = front).")
 @click.option("--background", type=Color(high=1.0), default="0", show_default=True, help="Background colour in [0, 1].")
-@click.option("--threads", type=click.IntRange(min=1), default=None,
+@click.option("--threads", type=click.IntRange(1, 256), default=None,
               help="Render threads. [default: all cores] The pixels are the same for any number.")
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
@@ -146,11 +146,6 @@ def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near
     folder = os.path.dirname(os.path.abspath(output))
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
-    import numba
-
-    if threads is not None and threads > numba.config.NUMBA_NUM_THREADS:
-        raise click.BadParameter(f"{threads} is more than the {numba.config.NUMBA_NUM_THREADS} threads "
-                                 "available", param_hint="'--threads'")
     light_objs = None
     if lights:
         light_objs = []

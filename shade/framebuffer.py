@@ -31,12 +31,13 @@ class Image:
     fragments: np.ndarray
     stats: dict = field(default_factory=dict)
 
-    def to_uint8(self) -> np.ndarray:
+    def to_uint8(self, threads: int | None = None) -> np.ndarray:
         """floor(255 I + 0.5) per channel, I clamped to [0, 1]."""
+        from .kernels import cores, launch
         from .kernels.resolve import quantize
 
         out = np.empty(self.color.shape, dtype=np.uint8)
-        quantize(np.ascontiguousarray(self.color), out)
+        launch(quantize, threads or cores(), np.ascontiguousarray(self.color), out)
         return out
 
     def save(self, path, png_compression: int = PNG_COMPRESSION) -> list[str]:

@@ -13,6 +13,7 @@ from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
 INTERP = ("perspective", "screen")
 CULL = ("none", "back", "front")
 MAX_PIXELS = 16384 * 16384  # a framebuffer of this size needs about 10 GiB
+MAX_THREADS = 256
 
 
 def _choice(value, choices, name):
@@ -40,10 +41,10 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
            viewer: str = "local", two_sided: bool = False, cull: str = "none",
            background=(0.0, 0.0, 0.0), threads: int | None = None) -> Image:
     """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
-    import numba
-
-    from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE, setup
-    from .kernels.raster import BAND, DRAW, bin_faces
+    from .clip import setup
+    from .kernels import cores
+    from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
+    from .raster import draw
 
     mode_id = _choice(mode, MODES, "mode")
     perspective = _choice(interp, INTERP, "interpolation") == 0
@@ -57,9 +58,9 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     Ia = np.array(rgb(ambient, "ambient Ia"))
     mat = (material or Material()).checked()
     if threads is None:
-        threads = numba.config.NUMBA_NUM_THREADS
-    if not (isinstance(threads, int) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
-        raise ShadeError(f"threads must be between 1 and {numba.config.NUMBA_NUM_THREADS}, got {threads!r}")
+        threads = cores()
+    if not (isinstance(threads, int) and 1 <= threads <= MAX_THREADS):
+        raise ShadeError(f"threads must be a whole number from 1 to {MAX_THREADS}, got {threads!r}")
 
     if not isinstance(mesh, Mesh):
         mesh = load_mesh(mesh, normals=normals or "mean")
@@ -72,7 +73,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided))
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
-    attr, face_rgb = vertex_stage(mesh, mode, lighting)
+    attr, face_rgb = vertex_stage(mesh, mode, lighting, threads)
     try:
         color = np.empty((H, W, 3), dtype=np.float32)
         depth = np.empty((H, W), dtype=np.float32)
@@ -81,19 +82,10 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     except MemoryError:
         raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * 24 >> 20} MiB of buffers); "
                          "choose a smaller size") from None
-    before = numba.get_num_threads()
-    numba.set_num_threads(threads)
-    try:
-        sx, sy, sz, sq, sa, status, r0, r1, clip_of, poly_off, poly_idx = setup(
-            C, mesh.faces, attr, perspective, cull_id, W, H)
-        band_off, band_items = bin_faces(r0, r1, (H + BAND - 1) // BAND)
-        DRAW[mode_id](threads, band_off, band_items, mesh.faces, r0, r1, clip_of, poly_off, poly_idx,
-                      sx, sy, sz, sq, sa, face_rgb, *lighting.args(), np.array(bg, dtype=np.float32),
-                      color, depth, face, fragments)
-    finally:
-        numba.set_num_threads(before)
+    s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
+    draw(mode_id, threads, s, mesh.faces, face_rgb, lighting.args(), bg, color, depth, face, fragments)
     mask = face >= 0
-    counts = np.bincount(status, minlength=6)
+    counts = np.bincount(s.status, minlength=6)
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
                  outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
                  degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),

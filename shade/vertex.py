@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels import launch
 from .kernels.lighting import shade_faces, shade_points
 from .kernels.vertex import to_clip
 
@@ -43,15 +44,15 @@ def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.nd
     return out
 
 
-def vertex_stage(mesh, mode: str, lighting: Lighting):
+def vertex_stage(mesh, mode: str, lighting: Lighting, workers: int = 1):
     """Per-vertex attributes (n, K) and per-face colours (m, 3) for `mode`."""
     V, F = mesh.vertices, mesh.faces
     if mode == "flat":
         face_rgb = np.empty((len(F), 3))
-        shade_faces(V, F, mesh.face_normals, *lighting.args(), face_rgb)
+        launch(shade_faces, workers, V, F, mesh.face_normals, *lighting.args(), face_rgb)
         return np.empty((len(V), 0)), face_rgb
     if mode == "gouraud":
         vertex_rgb = np.empty((len(V), 3))
-        shade_points(V, mesh.vertex_normals, *lighting.args(), vertex_rgb)
+        launch(shade_points, workers, V, mesh.vertex_normals, *lighting.args(), vertex_rgb)
         return vertex_rgb, np.empty((0, 3))
     return mesh.normals_and_positions, np.empty((0, 3))

@@ -4,9 +4,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shade.kernels.clip import CULL_NONE, setup
+from shade.clip import setup
+from shade.kernels.clip import CULL_NONE
 from shade.kernels.lighting import DIRECTIONAL, LIGHT_WIDTH
-from shade.kernels.raster import BAND, DRAW, bin_faces
+from shade.raster import draw
 
 REPO = Path(__file__).resolve().parents[1]
 MESHES = REPO / "meshes"
@@ -28,7 +29,7 @@ def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
 
 def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, lighting=None):
     """Scan-convert triangles given in screen coordinates (pixels, y down) through the real
-    setup (assemble) and scan-line (draw) kernels, with w = 1. Returns the buffers and the
+    setup and scan-line (draw) stages, with w = 1. Returns the buffers and the
     screen vertices the kernels actually used."""
     W, H = size
     xy = np.asarray(xy, dtype=np.float64)
@@ -42,13 +43,11 @@ def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, light
     faces = np.ascontiguousarray(faces, dtype=np.int64)
     attr = np.empty((n, 0)) if attr is None else np.ascontiguousarray(attr, dtype=np.float64)
     face_rgb = np.zeros((len(faces), 3)) if face_rgb is None else np.asarray(face_rgb, dtype=np.float64)
-    sx, sy, sz, sq, sa, status, r0, r1, clip_of, off, idx = setup(C, faces, attr, True, CULL_NONE, W, H)
-    band_off, band_items = bin_faces(r0, r1, (H + BAND - 1) // BAND)
+    s = setup(C, faces, attr, True, CULL_NONE, W, H, 2)
     color = np.empty((H, W, 3), np.float32)
     depth = np.empty((H, W), np.float32)
     face = np.empty((H, W), np.int32)
     frags = np.empty((H, W), np.int32)
-    DRAW[mode](2, band_off, band_items, faces, r0, r1, clip_of, off, idx, sx, sy, sz, sq, sa, face_rgb,
-               *(lighting or light_args()), np.zeros(3, np.float32), color, depth, face, frags)
-    return dict(color=color, depth=depth, face=face, fragments=frags, sx=sx, sy=sy,
-                status=np.bincount(status, minlength=6))
+    draw(mode, 2, s, faces, face_rgb, lighting or light_args(), np.zeros(3), color, depth, face, frags)
+    return dict(color=color, depth=depth, face=face, fragments=frags, sx=s.sx, sy=s.sy,
+                status=np.bincount(s.status, minlength=6))

@@ -115,7 +115,7 @@ def test_verbose_reports_counts_on_stderr(tmp_path):
     (["render", TORUS, "--azimuth", "inf"], 2, "Invalid value for '--azimuth': 'inf' is not a finite number"),
     (["render", TORUS, "--atten", "-1,0,0"], 2, "a0,a1,a2 must be >= 0 and not all zero"),
     (["render", TORUS, "--background", "2"], 2, "values must not exceed 1"),
-    (["render", TORUS, "--threads", "99"], 2, "99 is more than the"),
+    (["render", TORUS, "--threads", "999"], 2, "Invalid value for '--threads': 999 is not in the range 1<=x<=256."),
     (["render", TORUS, "--up", "0,0,0"], 1, "Error: up must not be 0,0,0"),
     (["render", TORUS, "--threads", "0"], 2, "Error: Invalid value for '--threads'"),
     (["frobnicate"], 2, "Error: No such command 'frobnicate'."),

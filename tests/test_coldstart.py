@@ -51,7 +51,7 @@ def test_jit_cache_lives_in_a_user_folder_keyed_by_the_kernel_sources(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env.update(PYTHONPATH=str(tmp_path / "site"), XDG_CACHE_HOME=str(tmp_path / "cache"), HOME=str(tmp_path))
     code = ("import numpy as np, shade.kernels.resolve as r; out = np.empty((2, 2, 3), np.uint8); "
-            "r.quantize(np.full((2, 2, 3), 0.5, np.float32), out); print(r.__file__, out[0, 0, 0], "
+            "r.quantize(0, 1, np.full((2, 2, 3), 0.5, np.float32), out); print(r.__file__, out[0, 0, 0], "
             "r.quantize.stats.cache_path)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
     assert p.returncode == 0, p.stderr

@@ -2,7 +2,6 @@
 determinism, image files."""
 import math
 
-import numba
 import numpy as np
 import pytest
 import trimesh
@@ -97,10 +96,10 @@ def test_perspective_and_screen_interpolation_differ_on_a_receding_plane():
     assert np.abs(p.color - s.color).max() > 0.02
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
 @pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
 def test_bit_identical_for_any_thread_count_and_across_runs(mode):
-    runs = [shade.render(MESHES / "knot.obj", mode=mode, size=(200, 150), threads=t) for t in (1, 2, 2)]
+    # 3 and 7 threads deal the 10 bands and the faces out unevenly, even on a 2-core machine
+    runs = [shade.render(MESHES / "knot.obj", mode=mode, size=(200, 150), threads=t) for t in (1, 2, 2, 3, 7)]
     for img in runs[1:]:
         assert img.color.tobytes() == runs[0].color.tobytes()
         assert img.depth.tobytes() == runs[0].depth.tobytes()
@@ -175,6 +174,6 @@ def test_bad_render_arguments_are_refused():
                     (dict(interp="linear"), "unknown interpolation"),
                     (dict(cull="both"), "unknown cull mode"),
                     (dict(background=(2, 0, 0)), "background must lie in"),
-                    (dict(threads=0), "threads must be between 1")]:
+                    (dict(threads=0), "threads must be a whole number from 1 to 256, got 0")]:
         with pytest.raises(shade.ShadeError, match=msg):
             shade.render(MESHES / "cube.obj", **kw)

@@ -44,3 +44,37 @@ if CACHE_DIR:
     numba.config.CACHE_DIR = CACHE_DIR
 
 jit = functools.partial(numba.njit, cache=True, error_model="numpy")
+"""The kernels' decorator. Kernels that run per element and allocate nothing also pass
+_nrt=False: with reference counting on, every array argument of an inlined helper costs an
+atomic increment and decrement per call (measured: 5x slower scan conversion, 2-4x slower
+lighting)."""
+
+
+
+def cores() -> int:
+    """The CPU cores this process may run on: the default number of worker threads."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def launch(kernel, workers: int, *args, scratch=None) -> None:
+    """Run kernel(w, workers, *args[, *scratch()]) for w = 0 .. workers-1, each on its own thread.
+
+    The kernels compile with nogil=True, so plain Python threads run them side by side; parfors
+    (prange) would double each kernel's compile time and tie shade to Numba's threading layer.
+    Every kernel splits its work by w alone, so its output does not depend on `workers`."""
+    def run(w):
+        kernel(w, workers, *args, *(scratch() if scratch else ()))
+
+    if workers == 1:
+        run(0)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(workers - 1) as pool:
+        rest = [pool.submit(run, w) for w in range(1, workers)]
+        run(0)
+        for job in rest:
+            job.result()

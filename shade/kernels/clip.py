@@ -13,8 +13,6 @@ attribute itself and q = 1, so the scan converter's a = a' / q is the same code 
 import math
 
 import numpy as np
-from numba import prange
-
 from . import jit
 
 GUARD = 4.0
@@ -150,45 +148,49 @@ def _finish_triangle(f, a, b, c, sx, sy, cull, W, H, status, r0, r1):
               min(sx[a], sx[b], sx[c]), max(sx[a], sx[b], sx[c]), cull, W, H, status, r0, r1)
 
 
-@jit(parallel=True)
-def setup(C, faces, attr, perspective, cull, W, H):
-    """Clip, project and set up every triangle for the scan converter.
-
-    Unclipped triangles keep their mesh vertices (projected once each, in parallel); a
-    triangle that needs clipping becomes polygon clip_of[f] of (poly_off, poly_idx), with
-    new screen vertices appended after the mesh's. Per face: status and rows [r0, r1).
-    """
-    nv, nf, K = C.shape[0], faces.shape[0], attr.shape[1]
-    codes = np.empty(nv, np.int64)
-    for v in prange(nv):
+@jit(nogil=True, _nrt=False)
+def project_vertices(w, workers, C, attr, perspective, W, H, codes, sx, sy, sz, sq, sa):
+    """Chunk w of the vertices: outcode and screen image (NaN behind the near plane, where only
+    clipped copies of a vertex are ever drawn)."""
+    nv = C.shape[0]
+    for v in range(w * nv // workers, (w + 1) * nv // workers):
         codes[v] = _outcode(C, v)
-    status = np.empty(nf, np.int8)
-    for f in prange(nf):
-        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
-        status[f] = OUTSIDE if a & b & c else (CLIPPED if a | b | c else DRAWN)
-    clipped = np.flatnonzero(status == CLIPPED)
-    total = nv + len(clipped) * MAXV
-    sx, sy, sz, sq = np.empty(total), np.empty(total), np.empty(total), np.empty(total)
-    sa = np.empty((total, K))
-    for v in prange(nv):
-        if codes[v] & 1:  # behind the near plane: only clipped copies of it are ever drawn
+        if codes[v] & 1:
             sx[v] = sy[v] = sz[v] = sq[v] = np.nan
             sa[v, :] = np.nan
         else:
             _project(C[v], attr[v], perspective, W, H, v, sx, sy, sz, sq, sa)
-    r0 = np.zeros(nf, np.int64)
-    r1 = np.zeros(nf, np.int64)
-    for f in prange(nf):
-        if status[f] == DRAWN:
+
+
+@jit(nogil=True, _nrt=False)
+def setup_triangles(w, workers, faces, codes, sx, sy, cull, W, H, status, r0, r1):
+    """Chunk w of the faces: OUTSIDE (all vertices beyond one plane), CLIPPED (some vertex beyond
+    a plane: left to clip_polygons) or a whole triangle, classified with its rows [r0, r1)."""
+    nf = faces.shape[0]
+    for f in range(w * nf // workers, (w + 1) * nf // workers):
+        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
+        r0[f] = r1[f] = 0
+        if a & b & c:
+            status[f] = OUTSIDE
+        elif a | b | c:
+            status[f] = CLIPPED
+        else:
+            status[f] = DRAWN
             _finish_triangle(f, faces[f, 0], faces[f, 1], faces[f, 2], sx, sy, cull, W, H, status, r0, r1)
-    # the few clipped triangles, in face order
-    clip_of = np.full(nf, -1, np.int64)
-    poly_off = np.zeros(len(clipped) + 1, np.int64)
-    poly_idx = np.empty(len(clipped) * MAXV, np.int64)
+
+
+@jit
+def clip_polygons(clipped, C, faces, attr, codes, perspective, cull, W, H, sx, sy, sz, sq, sa,
+                  status, r0, r1, clip_of, poly_off, poly_idx):
+    """Clip the faces listed in `clipped` (in face order) into polygons whose new screen vertices
+    follow the mesh's in sx.. (room for MAXV each); polygon p of a face f (clip_of[f] = p) has the
+    vertex ids poly_idx[poly_off[p]:poly_off[p + 1]]. Returns (vertices used, polygons)."""
+    K = attr.shape[1]
     buf = np.empty((MAXV + 1, 4 + K))
     tmp = np.empty((MAXV + 1, 4 + K))
-    nextv = nv
+    nextv = C.shape[0]
     npoly = 0
+    poly_off[0] = 0
     for f in clipped:
         for k in range(3):
             v = faces[f, k]
@@ -209,5 +211,4 @@ def setup(C, faces, attr, perspective, cull, W, H):
             clip_of[f] = npoly
             npoly += 1
             poly_off[npoly] = start + n
-    return (sx[:nextv], sy[:nextv], sz[:nextv], sq[:nextv], sa[:nextv], status, r0, r1,
-            clip_of, poly_off[:npoly + 1], poly_idx[:poly_off[npoly]])
+    return nextv, npoly

@@ -7,8 +7,6 @@ A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
 """
 import math
 
-from numba import prange
-
 from . import jit
 
 # Light table columns: kind | 1:4 position (point, spot) or L (directional) | 4:7 spot direction D
@@ -94,19 +92,22 @@ def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blin
     return _clamp01(r), _clamp01(g), _clamp01(b)
 
 
-@jit(parallel=True)
-def shade_points(P, N, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
-    """out[i] = illuminate(P[i], N[i]): Gouraud's per-vertex intensities."""
-    for i in prange(P.shape[0]):
+@jit(nogil=True, _nrt=False)
+def shade_points(w, workers, P, N, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[i] = illuminate(P[i], N[i]) over chunk w of the points: Gouraud's vertex intensities."""
+    n = P.shape[0]
+    for i in range(w * n // workers, (w + 1) * n // workers):
         out[i, 0], out[i, 1], out[i, 2] = illuminate(
             P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2],
             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
 
 
-@jit(parallel=True)
-def shade_faces(V, F, Nf, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
-    """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f]): flat's one intensity per triangle."""
-    for f in prange(F.shape[0]):
+@jit(nogil=True, _nrt=False)
+def shade_faces(w, workers, V, F, Nf, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f]) over chunk w of the faces: flat's one
+    intensity per triangle."""
+    n = F.shape[0]
+    for f in range(w * n // workers, (w + 1) * n // workers):
         a, b, c = F[f, 0], F[f, 1], F[f, 2]
         out[f, 0], out[f, 1], out[f, 2] = illuminate(
             (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0, (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0,

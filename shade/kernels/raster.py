@@ -12,12 +12,12 @@ Rows are split into fixed bands of BAND rows, each written by one thread that vi
 polygons in index order, so the pixels do not depend on the number of threads.
 
 `make_draw(mode)` builds one kernel per mode, with the mode a compile-time constant: the
-choice is made once per draw, never per pixel.
+choice is made once per draw, never per pixel. The kernels here release the GIL and take their
+worker number w: shade/raster.py runs them on threads.
 """
 import math
 
 import numpy as np
-from numba import prange
 
 from . import jit
 from .lighting import illuminate
@@ -74,175 +74,168 @@ def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, orde
     return ne
 
 
-@jit(parallel=True)
-def bin_faces(r0, r1, nbands, chunks=8):
-    """Faces per band, in index order: band b lists (items[off[b]:off[b+1]]) every face whose
-    scan-lines [r0, r1) meet rows [b BAND, (b + 1) BAND). The faces are cut into `chunks`
-    runs counted and filled in parallel; chunk c's entries precede chunk c + 1's in each band."""
+@jit(nogil=True)
+def count_bands(w, workers, r0, r1, count):
+    """Binning, pass 1: count[w, b] = the faces of chunk w whose scan-lines [r0, r1) meet band b,
+    rows [b BAND, (b + 1) BAND)."""
     nf = r0.shape[0]
-    step = (nf + chunks - 1) // chunks
-    count = np.zeros((chunks, nbands), np.int64)
-    for c in prange(chunks):
-        for f in range(c * step, min(nf, (c + 1) * step)):
-            if r1[f] > r0[f]:
-                for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
-                    count[c, b] += 1
-    off = np.zeros(nbands + 1, np.int64)
-    start = np.empty((chunks, nbands), np.int64)
-    total = 0
-    for b in range(nbands):
-        off[b] = total
-        for c in range(chunks):
-            start[c, b] = total
-            total += count[c, b]
-    off[nbands] = total
-    items = np.empty(total, np.int64)
-    for c in prange(chunks):
-        fill = start[c].copy()
-        for f in range(c * step, min(nf, (c + 1) * step)):
-            if r1[f] > r0[f]:
-                for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
-                    items[fill[b]] = f
-                    fill[b] += 1
-    return off, items
+    for f in range(w * nf // workers, (w + 1) * nf // workers):
+        if r1[f] > r0[f]:
+            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
+                count[w, b] += 1
+
+
+@jit(nogil=True)
+def fill_bands(w, workers, r0, r1, start, items):
+    """Binning, pass 2: chunk w's faces, in index order, into each band's list from start[w, b]."""
+    nf = r0.shape[0]
+    fill = start[w].copy()
+    for f in range(w * nf // workers, (w + 1) * nf // workers):
+        if r1[f] > r0[f]:
+            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
+                items[fill[b]] = f
+                fill[b] += 1
 
 
 def make_draw(mode):
     """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG)."""
 
-    @jit(parallel=True)
-    def draw(workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx, sx, sy, sz, sq, sa,
-             face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, background,
-             color, depth, face_id, frags):
-        """Clear, scan-convert the band's faces in index order, resolve depth; band by band.
-        Worker w owns bands w, w + workers, ...; the pixels do not depend on `workers`."""
+    @jit(_nrt=False, nogil=True)
+    def draw(worker, workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx,
+             sx, sy, sz, sq, sa, face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
+             two_sided, background, color, depth, face_id, frags, iscratch, fscratch, ascratch, zbuf):
+        """Clear, scan-convert the band's faces in index order, resolve depth; band by band,
+        for the bands worker, worker + workers, ...
+
+        Compiled without reference counting (scratch space comes from the caller): with it, every
+        array an inlined helper takes would pay an atomic increment and decrement per triangle."""
         H, W = depth.shape
         K = sa.shape[1]
         nbands = (H + BAND - 1) // BAND
-        for worker in prange(workers):
-            r0 = np.empty(MAXE, np.int64)
-            r1 = np.empty(MAXE, np.int64)
-            order = np.empty(MAXE, np.int64)
-            x, dx, z, dz = np.empty(MAXE), np.empty(MAXE), np.empty(MAXE), np.empty(MAXE)
-            q, dq = np.empty(MAXE), np.empty(MAXE)
-            a, da = np.empty((MAXE, K)), np.empty((MAXE, K))
-            ael = np.empty(MAXE, np.int64)
-            ael_x = np.empty(MAXE)
-            I4, dI = np.empty(K), np.empty(K)
-            zbuf = np.empty((BAND, W))
-            # bands are dealt out in turn, so both threads get work wherever the mesh is
-            for band in range(worker, nbands, workers):
-                b0 = band * BAND
-                b1 = min(H, b0 + BAND)
-                for y in range(b0, b1):
-                    for i in range(W):
-                        zbuf[y - b0, i] = np.inf
-                        color[y, i, 0] = background[0]
-                        color[y, i, 1] = background[1]
-                        color[y, i, 2] = background[2]
-                        face_id[y, i] = -1
-                        frags[y, i] = 0
-                for item in range(band_off[band], band_off[band + 1]):
-                    f = band_items[item]
-                    cp = clip_of[f]
-                    if cp < 0:
-                        # A whole triangle: its edge table is the long edge top-bottom (0) and the
-                        # short ones top-mid (1) and mid-bottom (2); the active pair is (0, 1 or 2).
-                        v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        r0, r1, order, ael = iscratch[0], iscratch[1], iscratch[2], iscratch[3]
+        x, dx, z, dz, q, dq, ael_x = (fscratch[0], fscratch[1], fscratch[2], fscratch[3], fscratch[4],
+                                      fscratch[5], fscratch[6])
+        a, da = ascratch[0], ascratch[1]
+        I4, dI = fscratch[7, :K], fscratch[8, :K]
+        # bands are dealt out in turn, so both threads get work wherever the mesh is
+        for band in range(worker, nbands, workers):
+            b0 = band * BAND
+            b1 = min(H, b0 + BAND)
+            for y in range(b0, b1):
+                for i in range(W):
+                    zbuf[y - b0, i] = np.inf
+                    color[y, i, 0] = background[0]
+                    color[y, i, 1] = background[1]
+                    color[y, i, 2] = background[2]
+                    face_id[y, i] = -1
+                    frags[y, i] = 0
+            for item in range(band_off[band], band_off[band + 1]):
+                f = band_items[item]
+                cp = clip_of[f]
+                if cp < 0:
+                    # A whole triangle: its edge table is the long edge top-bottom (0) and the
+                    # short ones top-mid (1) and mid-bottom (2); the active pair is (0, 1 or 2).
+                    v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
+                    if sy[v1] < sy[v0]:
+                        v0, v1 = v1, v0
+                    if sy[v2] < sy[v1]:
+                        v1, v2 = v2, v1
                         if sy[v1] < sy[v0]:
                             v0, v1 = v1, v0
-                        if sy[v2] < sy[v1]:
-                            v1, v2 = v2, v1
-                            if sy[v1] < sy[v0]:
-                                v0, v1 = v1, v0
-                        _edge(0, v0, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
-                        upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
-                        lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                    _edge(0, v0, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                    upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                    lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                else:
+                    # The polygon clipping made of a triangle: the general edge table.
+                    ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
+                                    r0, r1, x, dx, z, dz, q, dq, a, da, order)
+                    nact = 0
+                    nxt = 0
+                for y in range(max(b0, r0f[f]), min(b1, r1f[f])):
+                    if cp < 0:
+                        e = 1 if upper and y < r1[1] else 2
+                        if e == 2 and not lower:
+                            continue
+                        ael[0], ael[1] = 0, e
+                        ael_x[0] = x[0] + (y - r0[0]) * dx[0]
+                        ael_x[1] = x[e] + (y - r0[e]) * dx[e]
+                        if ael_x[1] < ael_x[0]:
+                            ael[0], ael[1] = e, 0
+                            ael_x[0], ael_x[1] = ael_x[1], ael_x[0]
+                        nact = 2
                     else:
-                        # The polygon clipping made of a triangle: the general edge table.
-                        ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
-                                        r0, r1, x, dx, z, dz, q, dq, a, da, order)
-                        nact = 0
-                        nxt = 0
-                    for y in range(max(b0, r0f[f]), min(b1, r1f[f])):
-                        if cp < 0:
-                            e = 1 if upper and y < r1[1] else 2
-                            if e == 2 and not lower:
-                                continue
-                            ael[0], ael[1] = 0, e
-                            ael_x[0] = x[0] + (y - r0[0]) * dx[0]
-                            ael_x[1] = x[e] + (y - r0[e]) * dx[e]
-                            if ael_x[1] < ael_x[0]:
-                                ael[0], ael[1] = e, 0
-                                ael_x[0], ael_x[1] = ael_x[1], ael_x[0]
-                            nact = 2
-                        else:
-                            # active-edge list: drop edges that ended, add those starting here
-                            kept = 0
-                            for j in range(nact):
-                                if r1[ael[j]] > y:
-                                    ael[kept] = ael[j]
-                                    kept += 1
-                            nact = kept
-                            while nxt < ne and r0[order[nxt]] <= y:
-                                if r1[order[nxt]] > y:
-                                    ael[nact] = order[nxt]
-                                    nact += 1
-                                nxt += 1
-                            for j in range(nact):
-                                e = ael[j]
-                                ael_x[j] = x[e] + (y - r0[e]) * dx[e]
-                                m = j  # keep the list sorted by x
-                                while m > 0 and ael_x[m - 1] > ael_x[m]:
-                                    ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
-                                    ael[m - 1], ael[m] = ael[m], ael[m - 1]
-                                    m -= 1
-                        zrow = zbuf[y - b0]
-                        for j in range(0, nact - 1, 2):
-                            # the span between active edges e4 (left, at x4) and e5 (right, at x5)
-                            e4, e5 = ael[j], ael[j + 1]
-                            x4, x5 = ael_x[j], ael_x[j + 1]
-                            i0 = max(0, math.ceil(x4 - 0.5))
-                            i1 = min(W, math.ceil(x5 - 0.5))
-                            if i0 >= i1:
-                                continue
-                            k4, k5 = y - r0[e4], y - r0[e5]
-                            inv = 1.0 / (x5 - x4)  # per span, not per pixel
-                            z4 = z[e4] + k4 * dz[e4]
-                            dzx = (z[e5] + k5 * dz[e5] - z4) * inv
-                            q4 = q[e4] + k4 * dq[e4]
-                            dqx = (q[e5] + k5 * dq[e5] - q4) * inv
-                            for c in range(K):
-                                I4[c] = a[e4, c] + k4 * da[e4, c]
-                                dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
-                            for i in range(i0, i1):
-                                t = i + 0.5 - x4
-                                zp = z4 + t * dzx
-                                frags[y, i] += 1
-                                if not zp < zrow[i]:
-                                    continue  # depth test before any shading
-                                zrow[i] = zp
-                                face_id[y, i] = f
-                                if mode == FLAT:
-                                    color[y, i, 0] = face_rgb[f, 0]
-                                    color[y, i, 1] = face_rgb[f, 1]
-                                    color[y, i, 2] = face_rgb[f, 2]
-                                elif mode == GOURAUD:
-                                    w = 1.0 / (q4 + t * dqx)
-                                    color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                                    color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                                    color[y, i, 2] = (I4[2] + t * dI[2]) * w
-                                else:
-                                    w = 1.0 / (q4 + t * dqx)
-                                    color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                        (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                        (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                        lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
-                for y in range(b0, b1):
-                    for i in range(W):
-                        depth[y, i] = zbuf[y - b0, i]
+                        # active-edge list: drop edges that ended, add those starting here
+                        kept = 0
+                        for j in range(nact):
+                            if r1[ael[j]] > y:
+                                ael[kept] = ael[j]
+                                kept += 1
+                        nact = kept
+                        while nxt < ne and r0[order[nxt]] <= y:
+                            if r1[order[nxt]] > y:
+                                ael[nact] = order[nxt]
+                                nact += 1
+                            nxt += 1
+                        for j in range(nact):
+                            e = ael[j]
+                            ael_x[j] = x[e] + (y - r0[e]) * dx[e]
+                            m = j  # keep the list sorted by x
+                            while m > 0 and ael_x[m - 1] > ael_x[m]:
+                                ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
+                                ael[m - 1], ael[m] = ael[m], ael[m - 1]
+                                m -= 1
+                    zrow = zbuf[y - b0]
+                    for j in range(0, nact - 1, 2):
+                        # the span between active edges e4 (left, at x4) and e5 (right, at x5)
+                        e4, e5 = ael[j], ael[j + 1]
+                        x4, x5 = ael_x[j], ael_x[j + 1]
+                        i0 = max(0, math.ceil(x4 - 0.5))
+                        i1 = min(W, math.ceil(x5 - 0.5))
+                        if i0 >= i1:
+                            continue
+                        k4, k5 = y - r0[e4], y - r0[e5]
+                        inv = 1.0 / (x5 - x4)  # per span, not per pixel
+                        z4 = z[e4] + k4 * dz[e4]
+                        dzx = (z[e5] + k5 * dz[e5] - z4) * inv
+                        q4 = q[e4] + k4 * dq[e4]
+                        dqx = (q[e5] + k5 * dq[e5] - q4) * inv
+                        for c in range(K):
+                            I4[c] = a[e4, c] + k4 * da[e4, c]
+                            dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
+                        for i in range(i0, i1):
+                            t = i + 0.5 - x4
+                            zp = z4 + t * dzx
+                            frags[y, i] += 1
+                            if not zp < zrow[i]:
+                                continue  # depth test before any shading
+                            zrow[i] = zp
+                            face_id[y, i] = f
+                            if mode == FLAT:
+                                color[y, i, 0] = face_rgb[f, 0]
+                                color[y, i, 1] = face_rgb[f, 1]
+                                color[y, i, 2] = face_rgb[f, 2]
+                            elif mode == GOURAUD:
+                                w = 1.0 / (q4 + t * dqx)
+                                color[y, i, 0] = (I4[0] + t * dI[0]) * w
+                                color[y, i, 1] = (I4[1] + t * dI[1]) * w
+                                color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                            else:
+                                w = 1.0 / (q4 + t * dqx)
+                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
+                                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
+                                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
+                                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+            for y in range(b0, b1):
+                for i in range(W):
+                    depth[y, i] = zbuf[y - b0, i]
 
     return draw
 
 
 DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG)}
+
+
+def scratch(K, W):
+    """One worker's scratch space for DRAW: edge rows and order, edge values, attributes, z rows."""
+    return (np.empty((4, MAXE), np.int64), np.empty((9, max(MAXE, K))), np.empty((2, MAXE, K)),
+            np.empty((BAND, W)))
