@@ -28,19 +28,29 @@ MAXE = 9  # edges of a clipped triangle
 
 
 @jit(inline="always")
-def _edge(e, top, bot, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
+def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
-    scan-lines [r0, r1), and x, z, q, a' at the first scan-line centre with their per-line steps.
-    Returns False when no scan-line centre lies on the edge."""
+    scan-lines [r0, r1), x at the first scan-line centre and dx/dy. Returns False when no
+    scan-line centre lies on the edge."""
     first = math.ceil(sy[top] - 0.5)
     last = math.ceil(sy[bot] - 0.5)
     if first >= last:
         return False
-    inv = 1.0 / (sy[bot] - sy[top])
-    off = first + 0.5 - sy[top]  # from the top vertex to the first scan-line centre
     r0[e], r1[e] = first, last
-    dx[e] = (sx[bot] - sx[top]) * inv
-    x[e] = sx[top] + off * dx[e]
+    ends[0, e], ends[1, e] = top, bot
+    dx[e] = (sx[bot] - sx[top]) * (1.0 / (sy[bot] - sy[top]))  # the same bits as _edge_values' inv
+    x[e] = sx[top] + (first + 0.5 - sy[top]) * dx[e]
+    return True
+
+
+@jit(inline="always")
+def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
+    """The rest of edge e's entry: z, q and the attributes a' at its first scan-line centre, and
+    their per-line steps. Done only once a span of the polygon covers a pixel: most triangles of
+    a fine mesh cover none."""
+    top, bot = ends[0, e], ends[1, e]
+    inv = 1.0 / (sy[bot] - sy[top])
+    off = r0[e] + 0.5 - sy[top]  # from the top vertex to the first scan-line centre
     dz[e] = (sz[bot] - sz[top]) * inv
     z[e] = sz[top] + off * dz[e]
     dq[e] = (sq[bot] - sq[top]) * inv
@@ -48,11 +58,10 @@ def _edge(e, top, bot, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
     for c in range(sa.shape[1]):
         da[e, c] = (sa[bot, c] - sa[top, c]) * inv
         a[e, c] = sa[top, c] + off * da[e, c]
-    return True
 
 
 @jit
-def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order):
+def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order, ends):
     """Fill the edge table of the polygon with vertex ids idx; return its edge count.
     `order` lists the edges by their first scan-line r0."""
     n = idx.shape[0]
@@ -62,8 +71,9 @@ def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, orde
         if sy[i] == sy[j]:
             continue  # horizontal: crosses no scan-line centre on its own
         top, bot = (i, j) if sy[i] < sy[j] else (j, i)
-        if not _edge(ne, top, bot, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da):
+        if not _edge(ne, top, bot, sx, sy, r0, r1, x, dx, ends):
             continue  # lies between two scan-line centres
+        _edge_values(ne, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
         # insertion into the y-sorted edge table
         m = ne
         while m > 0 and r0[order[m - 1]] > r0[ne]:
@@ -112,7 +122,7 @@ def make_draw(mode):
         H, W = depth.shape
         K = sa.shape[1]
         nbands = (H + BAND - 1) // BAND
-        r0, r1, order, ael = iscratch[0], iscratch[1], iscratch[2], iscratch[3]
+        r0, r1, order, ael, ends = iscratch[0], iscratch[1], iscratch[2], iscratch[3], iscratch[4:6]
         x, dx, z, dz, q, dq, ael_x = (fscratch[0], fscratch[1], fscratch[2], fscratch[3], fscratch[4],
                                       fscratch[5], fscratch[6])
         a, da = ascratch[0], ascratch[1]
@@ -142,13 +152,15 @@ def make_draw(mode):
                         v1, v2 = v2, v1
                         if sy[v1] < sy[v0]:
                             v0, v1 = v1, v0
-                    _edge(0, v0, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
-                    upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
-                    lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da)
+                    _edge(0, v0, v2, sx, sy, r0, r1, x, dx, ends)
+                    upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, r0, r1, x, dx, ends)
+                    lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, r0, r1, x, dx, ends)
+                    ready = False  # the edges' z, q and attributes are set up at the first pixel
                 else:
                     # The polygon clipping made of a triangle: the general edge table.
                     ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
-                                    r0, r1, x, dx, z, dz, q, dq, a, da, order)
+                                    r0, r1, x, dx, z, dz, q, dq, a, da, order, ends)
+                    ready = True
                     nact = 0
                     nxt = 0
                 for y in range(max(b0, r0f[f]), min(b1, r1f[f])):
@@ -193,6 +205,13 @@ def make_draw(mode):
                         i1 = min(W, math.ceil(x5 - 0.5))
                         if i0 >= i1:
                             continue
+                        if not ready:
+                            _edge_values(0, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                            if upper:
+                                _edge_values(1, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                            if lower:
+                                _edge_values(2, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                            ready = True
                         k4, k5 = y - r0[e4], y - r0[e5]
                         inv = 1.0 / (x5 - x4)  # per span, not per pixel
                         z4 = z[e4] + k4 * dz[e4]
@@ -237,5 +256,5 @@ DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG)}
 
 def scratch(K, W):
     """One worker's scratch space for DRAW: edge rows and order, edge values, attributes, z rows."""
-    return (np.empty((4, MAXE), np.int64), np.empty((9, max(MAXE, K))), np.empty((2, MAXE, K)),
+    return (np.empty((6, MAXE), np.int64), np.empty((9, max(MAXE, K))), np.empty((2, MAXE, K)),
             np.empty((BAND, W)))

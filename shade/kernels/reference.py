@@ -123,6 +123,7 @@ def make_draw(mode):
             r0 = np.empty(MAXE, np.int64)
             r1 = np.empty(MAXE, np.int64)
             order = np.empty(MAXE, np.int64)
+            ends = np.empty((2, MAXE), np.int64)
             x, dx, z, dz = np.empty(MAXE), np.empty(MAXE), np.empty(MAXE), np.empty(MAXE)
             q, dq = np.empty(MAXE), np.empty(MAXE)
             a, da = np.empty((MAXE, K)), np.empty((MAXE, K))
@@ -132,7 +133,7 @@ def make_draw(mode):
             for p in range(npoly):
                 if poly_r1[p] <= b0 or poly_r0[p] >= b1:
                     continue
-                ne = edge_table(poly_idx[poly_off[p]:poly_off[p + 1]], sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order)
+                ne = edge_table(poly_idx[poly_off[p]:poly_off[p + 1]], sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order, ends)
                 f = poly_face[p]
                 nact = 0
                 nxt = 0
