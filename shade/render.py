@@ -79,17 +79,18 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         depth = np.empty((H, W), dtype=np.float32)
         face = np.empty((H, W), dtype=np.int32)
         fragments = np.empty((H, W), dtype=np.int32)
+        mask = np.empty((H, W), dtype=np.bool_)
     except MemoryError:
-        raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * 24 >> 20} MiB of buffers); "
+        raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * 25 >> 20} MiB of buffers); "
                          "choose a smaller size") from None
     s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
-    draw(mode_id, threads, s, mesh.faces, face_rgb, lighting.args(), bg, color, depth, face, fragments)
-    mask = face >= 0
+    pixels, fragment_count = draw(mode_id, threads, s, mesh.faces, face_rgb, lighting.args(), bg,
+                                  color, depth, face, fragments, mask)
     counts = np.bincount(s.status, minlength=6)
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
                  outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
                  degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
-                 faces=len(mesh.faces), fragments=int(fragments.sum()), pixels=int(mask.sum()))
+                 faces=len(mesh.faces), fragments=fragment_count, pixels=pixels)
     return Image(color=color, depth=depth, mask=mask, face=face,
                  fragments=fragments, stats=stats)
 

@@ -48,6 +48,9 @@ def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, light
     depth = np.empty((H, W), np.float32)
     face = np.empty((H, W), np.int32)
     frags = np.empty((H, W), np.int32)
-    draw(mode, 2, s, faces, face_rgb, lighting or light_args(), np.zeros(3), color, depth, face, frags)
+    mask = np.empty((H, W), np.bool_)
+    pixels, fragments = draw(mode, 2, s, faces, face_rgb, lighting or light_args(), np.zeros(3), color, depth,
+                             face, frags, mask)
+    assert (mask == (face >= 0)).all() and pixels == mask.sum() and fragments == frags.sum()
     return dict(color=color, depth=depth, face=face, fragments=frags, sx=s.sx, sy=s.sy,
                 status=np.bincount(s.status, minlength=6))

@@ -14,6 +14,7 @@ import functools
 import hashlib
 import os
 import tempfile
+import threading
 from pathlib import Path
 
 import numba
@@ -71,10 +72,25 @@ def launch(kernel, workers: int, *args, scratch=None) -> None:
     if workers == 1:
         run(0)
         return
-    from concurrent.futures import ThreadPoolExecutor
+    rest = [_pool(workers - 1).submit(run, w) for w in range(1, workers)]
+    run(0)
+    for job in rest:
+        job.result()
 
-    with ThreadPoolExecutor(workers - 1) as pool:
-        rest = [pool.submit(run, w) for w in range(1, workers)]
-        run(0)
-        for job in rest:
-            job.result()
+
+_POOL = None
+_POOL_LOCK = threading.Lock()
+
+
+def _pool(size: int):
+    """A process-wide pool of at least `size` threads, kept between frames (starting threads
+    costs about 0.1 ms each)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None or _POOL._max_workers < size:
+            from concurrent.futures import ThreadPoolExecutor
+
+            old, _POOL = _POOL, ThreadPoolExecutor(size, thread_name_prefix="shade")
+            if old is not None:
+                old.shutdown(wait=False)
+        return _POOL

@@ -113,9 +113,11 @@ def make_draw(mode):
     @jit(_nrt=False, nogil=True)
     def draw(worker, workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx,
              sx, sy, sz, sq, sa, face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
-             two_sided, background, color, depth, face_id, frags, iscratch, fscratch, ascratch, zbuf):
-        """Clear, scan-convert the band's faces in index order, resolve depth; band by band,
-        for the bands worker, worker + workers, ...
+             two_sided, background, color, depth, face_id, frags, mask, totals, iscratch, fscratch, ascratch,
+             zbuf):
+        """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
+        by band, for the bands worker, worker + workers, ... totals[worker] = its covered pixels
+        and fragments.
 
         Compiled without reference counting (scratch space comes from the caller): with it, every
         array an inlined helper takes would pay an atomic increment and decrement per triangle."""
@@ -127,6 +129,7 @@ def make_draw(mode):
                                       fscratch[5], fscratch[6])
         a, da = ascratch[0], ascratch[1]
         I4, dI = fscratch[7, :K], fscratch[8, :K]
+        pixels = fragments = 0
         # bands are dealt out in turn, so both threads get work wherever the mesh is
         for band in range(worker, nbands, workers):
             b0 = band * BAND
@@ -247,6 +250,11 @@ def make_draw(mode):
             for y in range(b0, b1):
                 for i in range(W):
                     depth[y, i] = zbuf[y - b0, i]
+                    mask[y, i] = face_id[y, i] >= 0
+                    pixels += mask[y, i]
+                    fragments += frags[y, i]
+        totals[worker, 0] = pixels
+        totals[worker, 1] = fragments
 
     return draw
 
