@@ -112,6 +112,14 @@ def compile_times() -> dict:
         total = time.perf_counter() - t
     times = json.loads(out)
     times["process_total"] = total
+    # what a new user waits for: the first `shade render` (Phong, the default), whole process
+    exe = str(Path(sys.executable).parent / "shade")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        t = time.perf_counter()
+        subprocess.run([exe, "render", str(REPO / "meshes" / "knot.obj"), "-o", os.path.join(cache, "x.png")],
+                       check=True, capture_output=True, env=env)
+        times["first_render_process"] = time.perf_counter() - t
     return times
 
 
@@ -249,7 +257,8 @@ def markdown(r: dict) -> str:
                   f"{p['shade_render_s']:.2f} s; `python -c 'import numba'`: {p['import_numba_s']:.2f} s; "
                   f"`shade --help`: {p['shade_help_s']:.2f} s; pyrender {p['pyrender']}; pyvista {p['pyvista']}."]
         c = r["compile_empty_cache_s"]
-        lines += [f"First run ever (empty JIT cache), `shade.warmup()` in a fresh process: {c['process_total']:.1f} s "
+        lines += [f"First run ever (empty JIT cache): `shade render knot.obj` (Phong) {c['first_render_process']:.1f} s, "
+                  f"whole process; `shade.warmup()` of every mode in a fresh process {c['process_total']:.1f} s "
                   f"(flat {c['flat']:.1f}, gouraud {c['gouraud']:.1f}, phong {c['phong']:.1f}, resolve {c['resolve']:.1f})."]
     return "\n".join(lines) + "\n"
 
