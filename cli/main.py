@@ -120,12 +120,15 @@ Examples:
 @click.option("--background", type=Color(high=1.0), default="0", show_default=True, help="Background colour in [0, 1].")
 @click.option("--threads", type=click.IntRange(1, 256), default=None,
               help="Render threads. [default: all cores] The pixels are the same for any number.")
+@click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
+              help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
+                   "about 1.5 GiB).")
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
 def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near, far, azimuth,
            elevation, lights, atten, ambient, ka, kd, ks, ns, specular, viewer, two_sided, cull,
-           background, threads, png_compression, verbose):
+           background, threads, max_pixels, png_compression, verbose):
     """Render MESH (any file trimesh reads: OBJ, PLY, STL, OFF, GLB/glTF ...) to an image.
 
     Prints the path of each file written on stdout.
@@ -160,19 +163,40 @@ def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near
                                                   exponent=spec[5], Il=Il, atten=atten))
     camera = shade.Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far,
                           azimuth=azimuth, elevation=elevation)
-    image = shade.render(mesh, mode=mode, size=size, camera=camera, lights=light_objs,
+    loaded = shade.load_mesh(mesh, normals=normals)
+    image = shade.render(loaded, mode=mode, size=size, camera=camera, lights=light_objs,
                          material=shade.Material(ka=ka, kd=kd, ks=ks, ns=ns), ambient=ambient,
-                         interp=interp, normals=normals, specular=specular, viewer=viewer,
-                         two_sided=two_sided, cull=cull, background=background, threads=threads)
+                         interp=interp, specular=specular, viewer=viewer, two_sided=two_sided, cull=cull,
+                         background=background, threads=threads, max_pixels=max_pixels)
+    _report(mesh, loaded, image.stats, two_sided, verbose)
+    for path in image.save(output, png_compression=png_compression):
+        click.echo(path)
+
+
+def _report(path, mesh, s, two_sided, verbose):
+    """Counts on stderr with -v; warnings (an empty image, mixed winding) always."""
+    d = mesh.diagnostics
     if verbose:
-        s = image.stats
+        for note in mesh.notes:
+            click.echo(f"note: {path}: {note} (rendered without it)", err=True)
+        click.echo(f"{len(mesh.vertices)} vertices, {s['faces']} faces: {d['zero_area_faces']} of zero area, "
+                   f"{d['duplicate_faces']} duplicates; edges: {d['boundary_edges']} boundary, "
+                   f"{d['non_manifold_edges']} non-manifold, {d['inconsistent_edges']} with mixed winding", err=True)
         click.echo(f"{s['faces']} faces: {s['drawn']} drawn, {s['clipped']} clipped, {s['outside']} outside, "
                    f"{s['culled']} culled, {s['degenerate']} degenerate, {s['empty']} between pixel centres; "
                    f"{s['fragments']} fragments, {s['pixels']} pixels covered", err=True)
-        if s["pixels"] == 0:
-            click.echo("warning: the image is empty (is the mesh behind the camera?)", err=True)
-    for path in image.save(output, png_compression=png_compression):
-        click.echo(path)
+    if d["inconsistent_edges"] and not two_sided:
+        click.echo(f"warning: {path}: {d['inconsistent_edges']} edges join faces of opposite winding, so some "
+                   "faces are lit from behind; --two-sided lights both sides", err=True)
+    if s["pixels"] == 0:
+        if d["zero_area_faces"] == s["faces"]:
+            why = "every face has zero area (all vertices on a line or a point?)"
+        elif s["outside"] + s["culled"] == s["faces"]:
+            why = (f"{s['outside']} faces lie outside the view and {s['culled']} were culled; "
+                   "check --eye, --target, --near and --far")
+        else:
+            why = "no face covers a pixel centre; try a larger --size or move the camera closer"
+        click.echo(f"warning: the image is empty: {why}", err=True)
 
 
 @cli.command()

@@ -11,6 +11,7 @@ A sum that is zero (normals that cancel) falls back to the normal of one face of
 from __future__ import annotations
 
 import functools
+import logging
 import os
 from dataclasses import dataclass, field
 
@@ -19,6 +20,8 @@ import numpy as np
 from .errors import ShadeError
 
 NORMALS = ("mean", "area", "angle", "file")
+MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
+MIN_EXTENT = 1e-100     # the camera's squares and cross products must stay normal float64 numbers
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,6 +34,7 @@ class Mesh:
     vertex_normals: np.ndarray  # (n, 3) float64, unit
     name: str = "mesh"
     normals: str = "mean"
+    notes: tuple = ()           # what the loader noticed (a missing .mtl or texture ...)
 
     def __post_init__(self):
         used = np.zeros(len(self.vertices), dtype=bool)
@@ -45,12 +49,30 @@ class Mesh:
         """(n, 6) [Nv | V]: what Phong interpolates, made once per mesh."""
         return np.ascontiguousarray(np.hstack([self.vertex_normals, self.vertices]))
 
+    @functools.cached_property
+    def diagnostics(self) -> dict:
+        """Counts of what a renderer tolerates but a user may want to know about: zero-area and
+        duplicate faces, boundary and non-manifold edges, and edges whose two faces disagree
+        on the winding (one of them is lit from behind)."""
+        F, n = self.faces, len(self.vertices)
+        zero = int((~np.any(self.face_normals != 0.0, axis=1)).sum())
+        dup = len(F) - len(np.unique(np.sort(F, axis=1), axis=0))
+        # each face once, rotated to start at its lowest index (the winding kept); no repeated index
+        F = F[(F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])]
+        F = np.unique(np.take_along_axis(F, (np.argmin(F, axis=1)[:, None] + np.arange(3)) % 3, axis=1), axis=0)
+        a, b = F.ravel(), F[:, [1, 2, 0]].ravel()
+        _, uses = np.unique(np.minimum(a, b) * n + np.maximum(a, b), return_counts=True)
+        _, same = np.unique(a * n + b, return_counts=True)
+        return dict(zero_area_faces=zero, duplicate_faces=int(dup), boundary_edges=int((uses == 1).sum()),
+                    non_manifold_edges=int((uses > 2).sum()), inconsistent_edges=int((same > 1).sum()))
+
     def with_normals(self, method: str) -> "Mesh":
         """The same mesh with its vertex normals recomputed by another method."""
         if method == "file":
             raise ShadeError("normals 'file' need the mesh file: pass its path, not a prepared Mesh")
         return Mesh(self.vertices, self.faces, self.face_normals,
-                    vertex_normals(self.vertices, self.faces, method), name=self.name, normals=method)
+                    vertex_normals(self.vertices, self.faces, method), name=self.name, normals=method,
+                    notes=self.notes)
 
 
 def _normalize_rows(v: np.ndarray) -> np.ndarray:
@@ -61,10 +83,14 @@ def _normalize_rows(v: np.ndarray) -> np.ndarray:
 
 
 def face_normals(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return (unit Nf, unnormalised cross product (v1-v0) x (v2-v0)) per face."""
-    v0, v1, v2 = (vertices[faces[:, k]] for k in range(3))
+    """Return (unit Nf, cross product (v1-v0) x (v2-v0)) per face. The cross product is taken of
+    the mesh scaled by a power of two (exact) to a unit box, so that its unit normal neither
+    overflows nor underflows at 1e30 or 1e-30."""
+    extent = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
+    scale = 2.0 ** -np.frexp(extent)[1] if extent > 0.0 else 1.0
+    v0, v1, v2 = (vertices[faces[:, k]] * scale for k in range(3))
     cross = np.cross(v1 - v0, v2 - v0)
-    return _normalize_rows(cross), cross
+    return _normalize_rows(cross), cross / (scale * scale)  # exact: the same bits as unscaled
 
 
 def _corner_angles(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -114,63 +140,158 @@ def vertex_normals(vertices, faces, method="mean", file_normals=None) -> np.ndar
     return out
 
 
+# trimesh reports missing companions only in its debug log; these are the ones a user should see
+_LOG_NOTES = ("unable to load materials", "failed to load image", "not loaded")
+
+
+class _Notes(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.DEBUG)
+        self.notes: list[str] = []
+
+    def emit(self, record):
+        message = record.getMessage().splitlines()[0].strip()
+        if any(key in message for key in _LOG_NOTES) and message not in self.notes:
+            self.notes.append(message)
+
+
+def _stl_truncated(path: str) -> str | None:
+    """Why a binary STL is broken, if it is: its header counts triangles the file does not hold."""
+    with open(path, "rb") as f:
+        head = f.read(84)
+    size = os.path.getsize(path)
+    if len(head) < 84 or head[:5].lower() == b"solid":
+        return None
+    n = int.from_bytes(head[80:84], "little")
+    if 84 + 50 * n != size:
+        return (f"a binary STL whose header counts {n} triangles ({84 + 50 * n} bytes) but the file has "
+                f"{size} bytes (truncated or corrupt)")
+    return None
+
+
 def _read(path: str):
-    """trimesh.load with the errors a user can act on."""
+    """trimesh.load with the errors a user can act on; returns (loaded, notes from trimesh's log)."""
     import trimesh
 
     if not os.path.exists(path):
         raise ShadeError(f"mesh file not found: {path}")
     if os.path.isdir(path):
         raise ShadeError(f"{path} is a folder, not a mesh file")
+    if not os.access(path, os.R_OK):
+        raise ShadeError(f"cannot read mesh {path}: permission denied")
+    if os.path.getsize(path) == 0:
+        raise ShadeError(f"{path} is empty (0 bytes); shade renders triangle meshes")
+    if path.lower().endswith(".stl") and (why := _stl_truncated(path)):
+        raise ShadeError(f"cannot read mesh {path}: {why}")
+    log = logging.getLogger("trimesh")
+    notes, level = _Notes(), log.level
+    log.addHandler(notes)
+    log.setLevel(logging.DEBUG)
     try:
         loaded = trimesh.load(path, process=False)  # processing would silently drop NaN vertices
+    except IndexError as exc:
+        raise ShadeError(f"cannot read mesh {path}: a face refers to a vertex the file does not have "
+                         f"({exc})") from exc
     except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, OSError) and exc.strerror:
+            reason = exc.strerror
         raise ShadeError(f"cannot read mesh {path}: {reason}") from exc
-    return loaded
+    finally:
+        log.removeHandler(notes)
+        log.setLevel(level)
+    return loaded, notes.notes
+
+
+def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
+    """(vertices, faces, normals stored in the file or None) of every triangle mesh in `loaded`,
+    a Trimesh or a Scene whose node transforms are applied (normals by the inverse transpose,
+    faces flipped by a mirroring transform so that CCW stays the front)."""
+    import trimesh
+
+    def stored(m):
+        n = m._cache.cache.get("vertex_normals")  # normals read from the file; computed ones are not cached
+        return None if n is None or len(n) != len(m.vertices) else np.asarray(n, dtype=np.float64)
+
+    if isinstance(loaded, trimesh.Trimesh):
+        return [(np.asarray(loaded.vertices, np.float64), np.asarray(loaded.faces, np.int64), stored(loaded))]
+    if not isinstance(loaded, trimesh.Scene):
+        return []
+    parts = []
+    for node in loaded.graph.nodes_geometry:
+        T, name = loaded.graph[node]
+        g = loaded.geometry.get(name)
+        if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
+            continue
+        A, t = np.asarray(T[:3, :3], np.float64), np.asarray(T[:3, 3], np.float64)
+        V = np.asarray(g.vertices, np.float64) @ A.T + t
+        F = np.asarray(g.faces, np.int64)
+        N = stored(g)
+        if N is not None:
+            N = _normalize_rows(N @ np.linalg.inv(A))  # (A^-T n) as rows
+        if np.linalg.det(A) < 0:
+            F = F[:, ::-1]
+        parts.append((V, F, N))
+    return parts
+
+
+def _weld(V, F, N):
+    """Merge vertices with bit-identical positions (and file normals): any scale, no tolerance.
+    Vertices keep the order of their first use; -0.0 and 0.0 count as equal."""
+    key = np.ascontiguousarray(V if N is None else np.hstack([V, N])) + 0.0
+    rows = key.view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty(len(first), np.int64)
+    rank[order] = np.arange(len(first))
+    keep = first[order]
+    return V[keep], rank[inverse.ravel()][F], None if N is None else N[keep]
 
 
 def load_mesh(source, normals: str = "mean") -> Mesh:
     """Load a mesh file (any format trimesh reads) or take a trimesh.Trimesh/Scene; compute normals."""
-    import trimesh
-
-    name = "mesh"
+    name, notes = "mesh", []
     if isinstance(source, Mesh):
         return source if normals == source.normals else source.with_normals(normals)
+    if normals not in NORMALS:
+        raise ShadeError(f"unknown normals method {normals!r}; choose one of {', '.join(NORMALS)}")
     if isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
         name = os.path.splitext(os.path.basename(path))[0]
-        loaded = _read(path)
+        loaded, notes = _read(path)
     else:
         loaded = source
         path = "mesh"
-    if isinstance(loaded, trimesh.Scene):
-        # A scene (glTF, multi-solid STL ...): every geometry with its node transform applied.
-        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)] if loaded.geometry else []
-        loaded = trimesh.util.concatenate(meshes) if meshes else None
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise ShadeError(
-            f"{path} has no triangle faces (empty file or a point cloud?); shade renders triangle meshes")
-    faces = np.asarray(loaded.faces)
-    nv = len(loaded.vertices)
-    if faces.min() < 0 or faces.max() >= nv:
-        raise ShadeError(f"{path}: faces index vertices that do not exist (only {nv} vertices)")
-    finite = np.isfinite(np.asarray(loaded.vertices, dtype=np.float64)).all(axis=1)
+    parts = _parts(loaded)
+    if not parts:
+        raise ShadeError(f"{path} has no triangle faces (empty, truncated, or a point cloud?); "
+                         "shade renders triangle meshes")
+    for V, F, _ in parts:
+        if F.size and (F.min() < 0 or F.max() >= len(V)):
+            raise ShadeError(f"{path}: faces index vertices that do not exist (only {len(V)} vertices)")
+    offsets = np.cumsum([0] + [len(V) for V, _, _ in parts])
+    vertices = np.concatenate([V for V, _, _ in parts])
+    faces = np.concatenate([F + o for (_, F, _), o in zip(parts, offsets)])
+    stored = None if any(N is None for _, _, N in parts) else np.concatenate([N for _, _, N in parts])
+    finite = np.isfinite(vertices).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
         raise ShadeError(
             f"{path}: {len(bad)} vertices have NaN or infinite coordinates (first: vertex {bad[0]}); "
             "repair the mesh before rendering")
+    if np.abs(vertices).max() > MAX_COORDINATE:
+        raise ShadeError(f"{path}: coordinates reach {np.abs(vertices).max():.3g}; shade handles up to "
+                         f"{MAX_COORDINATE:g}: scale the mesh down")
+    extent = float(np.ptp(vertices, axis=0).max())
+    if 0.0 < extent < MIN_EXTENT:
+        raise ShadeError(f"{path}: the mesh is only {extent:.3g} across; shade handles sizes from {MIN_EXTENT:g}: "
+                         "scale the mesh up")
     # Merge vertices that share a position (and normal, when the file has normals), so that
     # a triangle soup such as STL gets shared vertices and smooth normals.
-    loaded = loaded.copy() if loaded is source else loaded
-    loaded.process(validate=False)
-    vertices = np.ascontiguousarray(loaded.vertices, dtype=np.float64)
-    faces = np.ascontiguousarray(loaded.faces, dtype=np.int64)
-    # trimesh keeps normals read from the file in its cache; computed ones are never cached on load.
-    stored = loaded._cache.cache.get("vertex_normals") if normals == "file" else None
-    if normals == "file" and stored is not None and len(stored) != len(vertices):
-        stored = None
+    vertices, faces, stored = _weld(vertices, faces, stored if normals == "file" else None)
+    vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
+    if normals == "file" and stored is None:
+        raise ShadeError(f"{path} stores no vertex normals; use --normals mean, area or angle")
     Nf, _ = face_normals(vertices, faces)
     Nv = vertex_normals(vertices, faces, normals, stored)
-    return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals)
+    return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals, notes=tuple(notes))

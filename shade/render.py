@@ -12,7 +12,8 @@ from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
 
 INTERP = ("perspective", "screen")
 CULL = ("none", "back", "front")
-MAX_PIXELS = 16384 * 16384  # a framebuffer of this size needs about 10 GiB
+BYTES_PER_PIXEL = 25  # colour 12, depth 4, face id 4, fragment count 4, mask 1
+MAX_PIXELS = 64_000_000  # the default cap: about 1.5 GiB of buffers (an 8000 x 8000 image)
 MAX_THREADS = 256
 
 
@@ -22,7 +23,7 @@ def _choice(value, choices, name):
     return choices.index(value)
 
 
-def _size(size) -> tuple[int, int]:
+def _size(size, max_pixels: int) -> tuple[int, int]:
     try:
         W, H = (int(s) for s in size)
         ok = (W, H) == tuple(size)
@@ -30,8 +31,10 @@ def _size(size) -> tuple[int, int]:
         ok = False
     if not ok or W <= 0 or H <= 0:
         raise ShadeError(f"size must be two positive whole numbers (W, H), got {size!r}")
-    if W * H > MAX_PIXELS:
-        raise ShadeError(f"size {W}x{H} is larger than the {MAX_PIXELS} pixel limit")
+    if W * H > max_pixels:
+        need = W * H * BYTES_PER_PIXEL / 2**30
+        raise ShadeError(f"size {W}x{H} ({W * H} pixels) needs about {need:.1f} GiB of buffers, over the cap of "
+                         f"{max_pixels} pixels; raise the cap (--max-pixels, or max_pixels=) to render it anyway")
     return W, H
 
 
@@ -39,7 +42,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
            lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
            interp: str = "perspective", normals: str | None = None, specular: str = "phong",
            viewer: str = "local", two_sided: bool = False, cull: str = "none",
-           background=(0.0, 0.0, 0.0), threads: int | None = None) -> Image:
+           background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS) -> Image:
     """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
     from .clip import setup
     from .kernels import cores
@@ -51,7 +54,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     blinn = _choice(specular, SPECULAR, "specular model") == 1
     infinite = _choice(viewer, VIEWER, "viewer") == 1
     cull_id = _choice(cull, CULL, "cull mode")
-    W, H = _size(size)
+    W, H = _size(size, max_pixels)
     bg = rgb(background, "background")
     if max(bg) > 1.0:
         raise ShadeError(f"background must lie in [0, 1], got {bg}")
@@ -81,8 +84,8 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         fragments = np.empty((H, W), dtype=np.int32)
         mask = np.empty((H, W), dtype=np.bool_)
     except MemoryError:
-        raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * 25 >> 20} MiB of buffers); "
-                         "choose a smaller size") from None
+        raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
+                         "buffers); choose a smaller size") from None
     s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
     pixels, fragment_count = draw(mode_id, threads, s, mesh.faces, face_rgb, lighting.args(), bg,
                                   color, depth, face, fragments, mask)

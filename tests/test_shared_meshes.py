@@ -36,7 +36,7 @@ def test_every_shared_file_renders_or_gives_a_clear_error():
         try:
             img = shade.render(path, size=(32, 24))
         except shade.ShadeError as exc:
-            assert str(exc) == f"{path} has no triangle faces (empty file or a point cloud?); " \
+            assert str(exc) == f"{path} has no triangle faces (empty, truncated, or a point cloud?); " \
                                "shade renders triangle meshes"
             refused.add(path.name)
         else:
