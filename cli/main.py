@@ -201,10 +201,10 @@ def _report(path, mesh, s, two_sided, verbose):
 
 @cli.command()
 def warmup():
-    """Compile every kernel now (about 20 s once), so the first render is fast.
+    """Compile every kernel now (about 20 s, once), so that no render waits for the compiler.
 
-    Numba keeps the compiled kernels in its cache, next to the installed package or, where
-    that folder is read-only, in a per-user cache folder. Reports the time on stderr.
+    The compiled kernels are kept in a per-user cache folder named by a hash of the kernel
+    sources (~/.cache/shade, or NUMBA_CACHE_DIR when set). Reports the time on stderr.
     """
     import time
 

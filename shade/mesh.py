@@ -61,10 +61,15 @@ class Mesh:
         F = F[(F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])]
         F = np.unique(np.take_along_axis(F, (np.argmin(F, axis=1)[:, None] + np.arange(3)) % 3, axis=1), axis=0)
         a, b = F.ravel(), F[:, [1, 2, 0]].ravel()
-        _, uses = np.unique(np.minimum(a, b) * n + np.maximum(a, b), return_counts=True)
-        _, same = np.unique(a * n + b, return_counts=True)
+        undirected = np.minimum(a, b) * n + np.maximum(a, b)
+        order = np.argsort(undirected, kind="stable")
+        keys, start, uses = np.unique(undirected[order], return_index=True, return_counts=True)
+        # a manifold edge (two faces) is consistent when the faces run along it in opposite directions
+        pair = start[uses == 2]
+        forward = (a < b)[order]
+        mixed = int((forward[pair] == forward[pair + 1]).sum())
         return dict(zero_area_faces=zero, duplicate_faces=int(dup), boundary_edges=int((uses == 1).sum()),
-                    non_manifold_edges=int((uses > 2).sum()), inconsistent_edges=int((same > 1).sum()))
+                    non_manifold_edges=int((uses > 2).sum()), inconsistent_edges=mixed)
 
     def with_normals(self, method: str) -> "Mesh":
         """The same mesh with its vertex normals recomputed by another method."""
@@ -288,7 +293,8 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
                          "scale the mesh up")
     # Merge vertices that share a position (and normal, when the file has normals), so that
     # a triangle soup such as STL gets shared vertices and smooth normals.
-    vertices, faces, stored = _weld(vertices, faces, stored if normals == "file" else None)
+    # (Vertices that differ only in texture coordinates are merged: smooth normals across UV seams.)
+    vertices, faces, stored = _weld(vertices, faces, stored)
     vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
     if normals == "file" and stored is None:
         raise ShadeError(f"{path} stores no vertex normals; use --normals mean, area or angle")
