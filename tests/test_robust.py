@@ -65,11 +65,13 @@ def test_files_that_are_not_meshes_get_one_clear_line(tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root reads any file")
-def test_unreadable_file(tmp_path):
+def test_unreadable_file(tmp_path, monkeypatch):
     path = tmp_path / "secret.obj"
     path.write_text(TRI)
     path.chmod(0)
+    if hasattr(os, "geteuid") and os.geteuid() == 0:  # root reads any file: make the check fail as for a user
+        real = os.access
+        monkeypatch.setattr(os, "access", lambda p, mode: False if os.fspath(p) == str(path) else real(p, mode))
     assert error_line("render", path, "-o", tmp_path / "x.png") == \
         f"Error: cannot read mesh {path}: permission denied"
 
