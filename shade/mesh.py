@@ -56,17 +56,18 @@ class Mesh:
         on the winding (one of them is lit from behind)."""
         F, n = self.faces, len(self.vertices)
         zero = int((~np.any(self.face_normals != 0.0, axis=1)).sum())
-        dup = len(F) - len(np.unique(np.sort(F, axis=1), axis=0))
+        dup = len(F) - len(_distinct_rows(np.sort(F, axis=1)))
         # each face once, rotated to start at its lowest index (the winding kept); no repeated index
         F = F[(F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])]
-        F = np.unique(np.take_along_axis(F, (np.argmin(F, axis=1)[:, None] + np.arange(3)) % 3, axis=1), axis=0)
+        F = _distinct_rows(np.take_along_axis(F, (np.argmin(F, axis=1)[:, None] + np.arange(3)) % 3, axis=1))
         a, b = F.ravel(), F[:, [1, 2, 0]].ravel()
-        undirected = np.minimum(a, b) * n + np.maximum(a, b)
-        order = np.argsort(undirected, kind="stable")
-        keys, start, uses = np.unique(undirected[order], return_index=True, return_counts=True)
+        # one sort of (undirected edge, direction bit): each edge's faces end up side by side
+        key = np.sort((np.minimum(a, b) * n + np.maximum(a, b)) * 2 + (a < b))
+        edge, forward = key >> 1, key & 1
+        start = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])
+        uses = np.diff(np.r_[start, len(edge)])
         # a manifold edge (two faces) is consistent when the faces run along it in opposite directions
         pair = start[uses == 2]
-        forward = (a < b)[order]
         mixed = int((forward[pair] == forward[pair + 1]).sum())
         return dict(zero_area_faces=zero, duplicate_faces=int(dup), boundary_edges=int((uses == 1).sum()),
                     non_manifold_edges=int((uses > 2).sum()), inconsistent_edges=mixed)
@@ -78,6 +79,14 @@ class Mesh:
         return Mesh(self.vertices, self.faces, self.face_normals,
                     vertex_normals(self.vertices, self.faces, method), name=self.name, normals=method,
                     notes=self.notes)
+
+
+def _distinct_rows(A: np.ndarray) -> np.ndarray:
+    """The distinct rows of an integer array, sorted (np.unique(axis=0) is many times slower)."""
+    if len(A) == 0:
+        return A
+    s = A[np.lexsort(A.T[::-1])]
+    return s[np.r_[True, np.any(s[1:] != s[:-1], axis=1)]]
 
 
 def _normalize_rows(v: np.ndarray) -> np.ndarray:

@@ -27,6 +27,16 @@ def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
             np.array([0.0, 0.0, 1.0]), False, True, False)
 
 
+def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, workers=2):
+    """Clip-space vertices C through the real setup and draw stages into fresh W x H buffers.
+    Returns (setup, (color, depth, face, fragments, mask), covered pixels, fragments)."""
+    s = setup(C, faces, attr, perspective, CULL_NONE, W, H, workers)
+    out = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32), np.empty((H, W), np.int32),
+           np.empty((H, W), np.int32), np.empty((H, W), np.bool_))
+    pixels, fragments = draw(mode, workers, s, faces, face_rgb, lighting, np.zeros(3), *out)
+    return s, out, pixels, fragments
+
+
 def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, lighting=None):
     """Scan-convert triangles given in screen coordinates (pixels, y down) through the real
     setup and scan-line (draw) stages, with w = 1. Returns the buffers and the
@@ -43,14 +53,8 @@ def screen_draw(xy, faces, size, mode=0, z=None, attr=None, face_rgb=None, light
     faces = np.ascontiguousarray(faces, dtype=np.int64)
     attr = np.empty((n, 0)) if attr is None else np.ascontiguousarray(attr, dtype=np.float64)
     face_rgb = np.zeros((len(faces), 3)) if face_rgb is None else np.asarray(face_rgb, dtype=np.float64)
-    s = setup(C, faces, attr, True, CULL_NONE, W, H, 2)
-    color = np.empty((H, W, 3), np.float32)
-    depth = np.empty((H, W), np.float32)
-    face = np.empty((H, W), np.int32)
-    frags = np.empty((H, W), np.int32)
-    mask = np.empty((H, W), np.bool_)
-    pixels, fragments = draw(mode, 2, s, faces, face_rgb, lighting or light_args(), np.zeros(3), color, depth,
-                             face, frags, mask)
+    s, (color, depth, face, frags, mask), pixels, fragments = clip_draw(C, faces, W, H, mode, attr, face_rgb,
+                                                                       lighting or light_args())
     assert (mask == (face >= 0)).all() and pixels == mask.sum() and fragments == frags.sum()
     return dict(color=color, depth=depth, face=face, fragments=frags, sx=s.sx, sy=s.sy,
                 status=np.bincount(s.status, minlength=6))

@@ -11,10 +11,7 @@ import sys
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from shade.clip import setup
-from shade.kernels.clip import CULL_NONE
-from shade.raster import draw
-from conftest import light_args
+from conftest import clip_draw, light_args
 
 SPECIAL = [0.0, -0.0, 1e-300, -1e-300, 1e-12, 1e12, -1e12, 1e300, -1e300, np.inf, -np.inf, np.nan]
 coordinate = st.one_of(st.floats(-4.0, 4.0), st.floats(-1e6, 1e6), st.sampled_from(SPECIAL))
@@ -39,15 +36,10 @@ def scenes(draw_):
 
 
 def frame(C, faces, W, H, mode, perspective, workers):
-    K = (0, 3, 6)[mode]
     rng = np.random.default_rng(0)
-    attr = rng.uniform(-1, 1, (len(C), K))
+    attr = rng.uniform(-1, 1, (len(C), (0, 3, 6)[mode]))
     face_rgb = rng.uniform(0, 1, (len(faces), 3))
-    s = setup(C, faces, attr, perspective, CULL_NONE, W, H, workers)
-    out = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32), np.empty((H, W), np.int32),
-           np.empty((H, W), np.int32), np.empty((H, W), np.bool_))
-    pixels, fragments = draw(mode, workers, s, faces, face_rgb, light_args(), np.zeros(3), *out)
-    return s, out, pixels, fragments
+    return clip_draw(C, faces, W, H, mode, attr, face_rgb, light_args(), perspective, workers)
 
 
 @settings(max_examples=300, deadline=None, derandomize=True)

@@ -121,7 +121,7 @@ def test_missing_material_and_texture_render_plain_and_say_so_only_with_v(tmp_pa
     (tmp_path / "t.mtl").write_text("newmtl m\nKd 1 0 0\nmap_Kd nothere.png\n")
     (tmp_path / "b.obj").write_text("mtllib t.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
                                     "vt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
-    plain = shade.render(TRI_MESH(tmp_path), size=(40, 30))
+    plain = shade.render(tri_file(tmp_path), size=(40, 30))
     for name, note in (("a.obj", "unable to load materials from: nothere.mtl"), ("b.obj", "failed to load image")):
         assert note in shade.load_mesh(tmp_path / name).notes
         r = run("render", tmp_path / name, "--size", "40x30", "-o", tmp_path / "o.png")
@@ -131,7 +131,7 @@ def test_missing_material_and_texture_render_plain_and_say_so_only_with_v(tmp_pa
         assert (iio.imread(tmp_path / "o.png") == plain.to_uint8()).all()
 
 
-def TRI_MESH(tmp_path):
+def tri_file(tmp_path):
     (tmp_path / "tri.obj").write_text(TRI)
     return tmp_path / "tri.obj"
 
@@ -242,7 +242,7 @@ def test_single_triangle_camera_on_a_vertex_and_inside_the_mesh(tmp_path):
 # ---- options ------------------------------------------------------------------------------------
 
 def test_size_cap_names_the_memory_and_the_override(tmp_path):
-    tri = TRI_MESH(tmp_path)
+    tri = tri_file(tmp_path)
     assert error_line("render", tri, "--size", "9000x9000", "-o", tmp_path / "o.png") == (
         "Error: size 9000x9000 (81000000 pixels) needs about 1.9 GiB of buffers, over the cap of 64000000 "
         "pixels; raise the cap (--max-pixels, or max_pixels=) to render it anyway")

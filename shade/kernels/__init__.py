@@ -51,7 +51,6 @@ atomic increment and decrement per call (measured: 5x slower scan conversion, 2-
 lighting)."""
 
 
-
 def cores() -> int:
     """The CPU cores this process may run on: the default number of worker threads."""
     try:
@@ -78,19 +77,19 @@ def launch(kernel, workers: int, *args, scratch=None) -> None:
         job.result()
 
 
-_POOL = None
+_POOL, _POOL_SIZE = None, 0
 _POOL_LOCK = threading.Lock()
 
 
 def _pool(size: int):
     """A process-wide pool of at least `size` threads, kept between frames (starting threads
     costs about 0.1 ms each)."""
-    global _POOL
+    global _POOL, _POOL_SIZE
     with _POOL_LOCK:
-        if _POOL is None or _POOL._max_workers < size:
+        if _POOL_SIZE < size:
             from concurrent.futures import ThreadPoolExecutor
 
-            old, _POOL = _POOL, ThreadPoolExecutor(size, thread_name_prefix="shade")
+            old, _POOL, _POOL_SIZE = _POOL, ThreadPoolExecutor(size, thread_name_prefix="shade"), size
             if old is not None:
                 old.shutdown(wait=False)
         return _POOL

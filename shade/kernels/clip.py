@@ -13,6 +13,7 @@ attribute itself and q = 1, so the scan converter's a = a' / q is the same code 
 import math
 
 import numpy as np
+
 from . import jit
 
 GUARD = 4.0
