@@ -10,9 +10,8 @@ from importlib import metadata
 
 import click
 
-from .params import Atten, Color, LightSpec, Number, Size, Vec3
-
-MODES = ("flat", "gouraud", "phong")
+from .options import MODES, camera_options, lighting_options, overlay_option, pop_render_args, surface_options
+from .params import Size
 
 
 class ShadeGroup(click.Group):
@@ -72,6 +71,7 @@ def cli():
 @cli.command(epilog="""\b
 Examples:
   shade render meshes/knot.obj                         # Phong, 800x600, knot_phong.png
+  shade render sphere:2 --mode gouraud --overlay edges # a built-in icosphere, its triangles outlined
   shade render bunny.obj --mode gouraud -o g.png --size 1024x1024
   shade render sphere.obj --light point:3,3,3 --light dir:0,-1,0:0.3 --ks 0 --ns 8
   shade render mesh.ply --eye 0,0,5 --target 0,0,0 --fov 40 -o linear.npy
@@ -79,98 +79,57 @@ Examples:
 @click.argument("mesh", metavar="MESH")
 @click.option("--mode", type=click.Choice(MODES), default="phong", show_default=True,
               help="Surface-rendering method.")
-@click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective", show_default=True,
-              help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
-                   "screen: linear in screen space, the lecture's formulas.")
-@click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean", show_default=True,
-              help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
-                   "angle-weighted, or those stored in the file.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="Output file: .png (8-bit RGB) or .npy (float32 linear image + <stem>_mask.npy). "
                    "[default: <mesh stem>_<mode>.png]")
-@click.option("--eye", type=Vec3(), help="Camera position. [default: framed from --azimuth/--elevation]")
-@click.option("--target", type=Vec3(), help="Point looked at. [default: bounding-box centre]")
-@click.option("--up", type=Vec3(), default="0,1,0", show_default=True, help="Up direction (gluLookAt).")
-@click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True, help="Vertical field of view, degrees.")
-@click.option("--near", type=Number(0, low_open=True), help="Near clipping distance. [default: from the bounding box]")
-@click.option("--far", type=Number(0, low_open=True), help="Far clipping distance. [default: from the bounding box]")
-@click.option("--azimuth", type=Number(), default=30.0, show_default=True,
-              help="Auto-framing: degrees about +Y, from +Z toward +X.")
-@click.option("--elevation", type=Number(), default=20.0, show_default=True,
-              help="Auto-framing: degrees above the horizontal.")
-@click.option("--light", "lights", type=LightSpec(), multiple=True,
-              help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
-                   "the light travels) or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]. "
-                   "[default: one white directional light from the camera's upper left]")
-@click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
-              help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2)).")
-@click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia.")
-@click.option("--ka", type=Color(), default="0.8", show_default=True, help="Ambient reflectance.")
-@click.option("--kd", type=Color(), default="0.8", show_default=True, help="Diffuse reflectance.")
-@click.option("--ks", type=Color(), default="0.5", show_default=True, help="Specular reflectance.")
-@click.option("--ns", type=Number(0), default=32.0, show_default=True, help="Specular exponent.")
-@click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
-              help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function).")
-@click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
-              help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer).")
-@click.option("--two-sided", is_flag=True, help="Flip N toward the viewer where N.V < 0.")
-@click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
-              help="Skip back- or front-facing triangles (CCW = front).")
-@click.option("--background", type=Color(high=1.0), default="0", show_default=True, help="Background colour in [0, 1].")
-@click.option("--threads", type=click.IntRange(1, 256), default=None,
-              help="Render threads. [default: all cores] The pixels are the same for any number.")
+@overlay_option
+@surface_options
+@camera_options
+@lighting_options
 @click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
               help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
                    "about 1.5 GiB).")
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
-def render(mesh, mode, interp, normals, size, output, eye, target, up, fov, near, far, azimuth,
-           elevation, lights, atten, ambient, ka, kd, ks, ns, specular, viewer, two_sided, cull,
-           background, threads, max_pixels, png_compression, verbose):
-    """Render MESH (any file trimesh reads: OBJ, PLY, STL, OFF, GLB/glTF ...) to an image.
+def render(mesh, mode, size, output, overlay, max_pixels, png_compression, verbose, **opts):
+    """Render MESH to an image. MESH is any file trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF ...)
+    or a built-in shape: sphere[:K] (icosphere, K subdivisions), torus[:NU,NV], cube.
 
     Prints the path of each file written on stdout.
     """
     import shade
-    from shade.errors import ShadeError
     from shade.framebuffer import FORMATS
+    from shade.mesh import stem
 
     if output is None:
-        output = f"{os.path.splitext(os.path.basename(mesh))[0]}_{mode}.png"
+        output = f"{stem(mesh)}_{mode}.png"
     ext = os.path.splitext(output)[1].lower()
     if ext not in FORMATS:  # checked here too, so that a bad name fails before the render
         raise click.BadParameter(f"{output!r} must end in {' or '.join(FORMATS)}", param_hint="'-o' / '--output'")
+    check_output(mesh, output)
+    args = pop_render_args(opts)
+    loaded = shade.load_mesh(mesh, normals=args.pop("normals"))
+    image = shade.render(loaded, mode=mode, size=size, max_pixels=max_pixels, **args)
+    _report(mesh, loaded, image.stats, args["two_sided"], verbose)
+    if overlay:
+        from shade.views.overlay import overlay as draw_overlay
+
+        image = draw_overlay(image, loaded, overlay)
+    for path in image.save(output, png_compression=png_compression):
+        click.echo(path)
+
+
+def check_output(mesh, output):
+    """Refuse, before any work, an output that is the input or lies in a missing folder."""
+    from shade.errors import ShadeError
+
     if os.path.exists(mesh) and os.path.exists(output) and os.path.samefile(mesh, output):
         raise ShadeError(f"output {output} is the input mesh; choose another -o")
-    if near is not None and far is not None and far <= near:
-        raise click.BadParameter(f"far ({far:g}) must be greater than near ({near:g})", param_hint="'--far'")
     folder = os.path.dirname(os.path.abspath(output))
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
-    light_objs = None
-    if lights:
-        light_objs = []
-        for spec in lights:
-            kind, vec, Il = spec[:3]
-            if kind == "point":
-                light_objs.append(shade.PointLight(position=vec, Il=Il, atten=atten))
-            elif kind == "dir":
-                light_objs.append(shade.DirectionalLight(direction=vec, Il=Il))
-            else:
-                light_objs.append(shade.SpotLight(position=vec, direction=spec[3], cutoff=spec[4],
-                                                  exponent=spec[5], Il=Il, atten=atten))
-    camera = shade.Camera(eye=eye, target=target, up=up, fov=fov, near=near, far=far,
-                          azimuth=azimuth, elevation=elevation)
-    loaded = shade.load_mesh(mesh, normals=normals)
-    image = shade.render(loaded, mode=mode, size=size, camera=camera, lights=light_objs,
-                         material=shade.Material(ka=ka, kd=kd, ks=ks, ns=ns), ambient=ambient,
-                         interp=interp, specular=specular, viewer=viewer, two_sided=two_sided, cull=cull,
-                         background=background, threads=threads, max_pixels=max_pixels)
-    _report(mesh, loaded, image.stats, two_sided, verbose)
-    for path in image.save(output, png_compression=png_compression):
-        click.echo(path)
 
 
 def _report(path, mesh, s, two_sided, verbose):

@@ -22,7 +22,7 @@ PNG_COMPRESSION = 1  # zlib level: 1 writes a 1024x1024 frame about 3x faster th
 class Image:
     """A rendered frame. color: float32 H x W x 3 in [0, 1]; depth: float32 window depth in
     [0, 1] (z_ndc/2 + 1/2), inf where empty; mask: bool coverage; face: int32 index of the
-    visible face, -1 where empty; fragments: int32 fragments scan-converted per pixel."""
+    visible face, -1 where empty; fragments: int32 fragments scan-converted per pixel; view: the resolved camera."""
 
     color: np.ndarray
     depth: np.ndarray
@@ -30,6 +30,7 @@ class Image:
     face: np.ndarray
     fragments: np.ndarray
     stats: dict = field(default_factory=dict)
+    view: object = None  # the camera.View it was rendered with (overlays project with it)
 
     def to_uint8(self, threads: int | None = None) -> np.ndarray:
         """floor(255 I + 0.5) per channel, I clamped to [0, 1]."""

@@ -13,10 +13,12 @@ from __future__ import annotations
 import functools
 import logging
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import shapes
 from .errors import ShadeError
 
 NORMALS = ("mean", "area", "angle", "file")
@@ -262,16 +264,27 @@ def _weld(V, F, N):
     return V[keep], rank[inverse.ravel()][F], None if N is None else N[keep]
 
 
+def stem(source) -> str:
+    """A file name stem for a mesh path or a built-in shape spec ('torus:32,16' -> 'torus-32-16')."""
+    source = os.fspath(source)
+    if shapes.is_shape(source) and not os.path.exists(source):
+        return re.sub(r"[:,]", "-", source)
+    return os.path.splitext(os.path.basename(source))[0]
+
+
 def load_mesh(source, normals: str = "mean") -> Mesh:
-    """Load a mesh file (any format trimesh reads) or take a trimesh.Trimesh/Scene; compute normals."""
+    """Load a mesh file (any format trimesh reads), a built-in shape ('sphere:3', see shapes.py),
+    or take a trimesh.Trimesh/Scene; compute normals."""
     name, notes = "mesh", []
     if isinstance(source, Mesh):
         return source if normals == source.normals else source.with_normals(normals)
     if normals not in NORMALS:
         raise ShadeError(f"unknown normals method {normals!r}; choose one of {', '.join(NORMALS)}")
-    if isinstance(source, (str, os.PathLike)):
+    if isinstance(source, str) and shapes.is_shape(source) and not os.path.exists(source):
+        loaded, path, name = shapes.make(source), source, stem(source)
+    elif isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
-        name = os.path.splitext(os.path.basename(path))[0]
+        name = stem(path)
         loaded, notes = _read(path)
     else:
         loaded = source

@@ -1,6 +1,8 @@
 """The pipeline in one function chain: mesh -> camera -> vertex stage -> clip -> scan conversion."""
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .camera import Camera, resolve
@@ -38,16 +40,27 @@ def _size(size, max_pixels: int) -> tuple[int, int]:
     return W, H
 
 
-def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
-           lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
-           interp: str = "perspective", normals: str | None = None, specular: str = "phong",
-           viewer: str = "local", two_sided: bool = False, cull: str = "none",
-           background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS) -> Image:
-    """Render a mesh (path, trimesh object or shade.Mesh) with flat, Gouraud or Phong shading."""
+class Frame(NamedTuple):
+    """One frame set up to the point of scan conversion: what render() draws and trace() traces."""
+
+    mesh: Mesh
+    view: object          # camera.View
+    lighting: Lighting
+    mode: int             # index into MODES
+    setup: object         # clip.Setup: the screen-space triangles and clipped polygons
+    face_rgb: np.ndarray  # flat: each face's colour
+    background: tuple
+    threads: int
+
+
+def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
+            lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
+            interp: str = "perspective", normals: str | None = None, specular: str = "phong",
+            viewer: str = "local", two_sided: bool = False, cull: str = "none",
+            background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS) -> Frame:
+    """Stages 1 to 4 for render(): validate, load, resolve the camera, light, project and clip."""
     from .clip import setup
     from .kernels import cores
-    from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
-    from .raster import draw
 
     mode_id = _choice(mode, MODES, "mode")
     perspective = _choice(interp, INTERP, "interpolation") == 0
@@ -77,6 +90,23 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting, threads)
+    s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
+    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads)
+
+
+def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
+           lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
+           interp: str = "perspective", normals: str | None = None, specular: str = "phong",
+           viewer: str = "local", two_sided: bool = False, cull: str = "none",
+           background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS) -> Image:
+    """Render a mesh (path, built-in shape such as 'sphere:3', trimesh object or shade.Mesh) with
+    flat, Gouraud or Phong shading."""
+    from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
+    from .raster import draw
+
+    f = prepare(mesh, mode, size, camera, lights, material, ambient, interp, normals, specular, viewer,
+                two_sided, cull, background, threads, max_pixels)
+    W, H = f.view.width, f.view.height
     try:
         color = np.empty((H, W, 3), dtype=np.float32)
         depth = np.empty((H, W), dtype=np.float32)
@@ -86,16 +116,15 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     except MemoryError:
         raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
                          "buffers); choose a smaller size") from None
-    s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
-    pixels, fragment_count = draw(mode_id, threads, s, mesh.faces, face_rgb, lighting.args(), bg,
+    s = f.setup
+    pixels, fragment_count = draw(f.mode, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.args(), f.background,
                                   color, depth, face, fragments, mask)
     counts = np.bincount(s.status, minlength=6)
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
                  outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
                  degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
-                 faces=len(mesh.faces), fragments=fragment_count, pixels=pixels)
-    return Image(color=color, depth=depth, mask=mask, face=face,
-                 fragments=fragments, stats=stats)
+                 faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels)
+    return Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view)
 
 
 def warmup() -> dict:

@@ -1,0 +1,108 @@
+"""Option groups shared by the commands that render (render, compare, trace, error), and the
+one function that turns them into shade.render keyword arguments."""
+from __future__ import annotations
+
+import click
+
+from .params import Atten, Color, LightSpec, Number, Vec3
+
+MODES = ("flat", "gouraud", "phong")
+
+
+def _stack(*options):
+    def apply(f):
+        for option in reversed(options):
+            f = option(f)
+        return f
+    return apply
+
+
+camera_options = _stack(
+    click.option("--eye", type=Vec3(), help="Camera position. [default: framed from --azimuth/--elevation]"),
+    click.option("--target", type=Vec3(), help="Point looked at. [default: bounding-box centre]"),
+    click.option("--up", type=Vec3(), default="0,1,0", show_default=True, help="Up direction (gluLookAt)."),
+    click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True,
+                 help="Vertical field of view, degrees."),
+    click.option("--near", type=Number(0, low_open=True),
+                 help="Near clipping distance. [default: from the bounding box]"),
+    click.option("--far", type=Number(0, low_open=True),
+                 help="Far clipping distance. [default: from the bounding box]"),
+    click.option("--azimuth", type=Number(), default=30.0, show_default=True,
+                 help="Auto-framing: degrees about +Y, from +Z toward +X."),
+    click.option("--elevation", type=Number(), default=20.0, show_default=True,
+                 help="Auto-framing: degrees above the horizontal."),
+)
+
+lighting_options = _stack(
+    click.option("--light", "lights", type=LightSpec(), multiple=True,
+                 help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
+                      "the light travels) or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]. "
+                      "[default: one white directional light from the camera's upper left]"),
+    click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
+                 help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2))."),
+    click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia."),
+    click.option("--ka", type=Color(), default="0.8", show_default=True, help="Ambient reflectance."),
+    click.option("--kd", type=Color(), default="0.8", show_default=True, help="Diffuse reflectance."),
+    click.option("--ks", type=Color(), default="0.5", show_default=True, help="Specular reflectance."),
+    click.option("--ns", type=Number(0), default=32.0, show_default=True, help="Specular exponent."),
+    click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
+                 help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
+    click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
+                 help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
+    click.option("--two-sided", is_flag=True, help="Flip N toward the viewer where N.V < 0."),
+)
+
+surface_options = _stack(
+    click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective",
+                 show_default=True,
+                 help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
+                      "screen: linear in screen space, the lecture's formulas."),
+    click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean",
+                 show_default=True,
+                 help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
+                      "angle-weighted, or those stored in the file."),
+    click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
+                 help="Skip back- or front-facing triangles (CCW = front)."),
+    click.option("--background", type=Color(high=1.0), default="0", show_default=True,
+                 help="Background colour in [0, 1]."),
+    click.option("--threads", type=click.IntRange(1, 256), default=None,
+                 help="Render threads. [default: all cores] The pixels are the same for any number."),
+)
+
+overlay_option = click.option(
+    "--overlay", type=click.Choice(("edges", "normals")), multiple=True,
+    help="Draw over the shaded image (repeatable): edges = the boundary of every visible triangle's "
+         "pixels; normals = vertex normals as short lines (yellow), face normals at the centroids (cyan).")
+
+CAMERA = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation")
+LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
+SURFACE = ("interp", "normals", "cull", "background", "threads")
+
+
+def pop_render_args(opts: dict) -> dict:
+    """Remove the camera, lighting and surface options from `opts` (a command's keyword
+    arguments) and return them as shade.render keyword arguments (camera=, lights=, material=...)."""
+    import shade
+
+    near, far = opts.get("near"), opts.get("far")
+    if near is not None and far is not None and far <= near:
+        raise click.BadParameter(f"far ({far:g}) must be greater than near ({near:g})", param_hint="'--far'")
+    camera = shade.Camera(**{k: opts.pop(k) for k in CAMERA})
+    lit = {k: opts.pop(k) for k in LIGHTING}
+    lights = None
+    if lit["lights"]:
+        lights = []
+        for spec in lit["lights"]:
+            kind, vec, Il = spec[:3]
+            if kind == "point":
+                lights.append(shade.PointLight(position=vec, Il=Il, atten=lit["atten"]))
+            elif kind == "dir":
+                lights.append(shade.DirectionalLight(direction=vec, Il=Il))
+            else:
+                lights.append(shade.SpotLight(position=vec, direction=spec[3], cutoff=spec[4], exponent=spec[5],
+                                              Il=Il, atten=lit["atten"]))
+    material = shade.Material(ka=lit["ka"], kd=lit["kd"], ks=lit["ks"], ns=lit["ns"])
+    out = dict(camera=camera, lights=lights, material=material, ambient=lit["ambient"], specular=lit["specular"],
+               viewer=lit["viewer"], two_sided=lit["two_sided"])
+    out.update({k: opts.pop(k) for k in SURFACE})
+    return out
