@@ -23,6 +23,9 @@ def bin_faces(r0, r1, H: int, workers: int = 1):
     return off, items
 
 
+NO_LOG = (np.empty((0, 0)), np.empty((0, 0)), np.empty((0, 0)), np.zeros(3, np.int64))  # trace logs, unused
+
+
 def draw(mode: int, workers: int, s, faces, face_rgb, lighting_args, background, color, depth, face, fragments,
          mask):
     """Scan-convert the set-up faces `s` (clip.Setup) into the buffers with the mode's kernel;
@@ -31,5 +34,5 @@ def draw(mode: int, workers: int, s, faces, face_rgb, lighting_args, background,
     totals = np.zeros((workers, 2), np.int64)
     launch(DRAW[mode], workers, off, items, faces, s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx,
            s.sx, s.sy, s.sz, s.sq, s.sa, face_rgb, *lighting_args, np.asarray(background, np.float32),
-           color, depth, face, fragments, mask, totals, scratch=lambda: scratch(s.sa.shape[1], depth.shape[1]))
+           color, depth, face, fragments, mask, totals, *NO_LOG, scratch=lambda: scratch(s.sa.shape[1], depth.shape[1]))
     return tuple(int(t) for t in totals.sum(axis=0))

@@ -107,17 +107,19 @@ def fill_bands(w, workers, r0, r1, start, items):
                 fill[b] += 1
 
 
-def make_draw(mode):
-    """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG)."""
+def make_draw(mode, trace=False):
+    """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG). With trace=True, the same
+    kernel also writes down its edge table, spans and pixels (see TRACE): what `shade trace`
+    shows are the renderer's own numbers, not a second implementation's."""
 
     @jit(_nrt=False, nogil=True)
     def draw(worker, workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx,
              sx, sy, sz, sq, sa, face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
-             two_sided, background, color, depth, face_id, frags, mask, totals, iscratch, fscratch, ascratch,
-             zbuf):
+             two_sided, background, color, depth, face_id, frags, mask, totals, log_e, log_s, log_p, nlog,
+             iscratch, fscratch, ascratch, zbuf):
         """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
         by band, for the bands worker, worker + workers, ... totals[worker] = its covered pixels
-        and fragments.
+        and fragments. The log_* arrays and nlog are used only by the trace kernels.
 
         Compiled without reference counting (scratch space comes from the caller): with it, every
         array an inlined helper takes would pay an atomic increment and decrement per triangle."""
@@ -159,6 +161,14 @@ def make_draw(mode):
                     upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, r0, r1, x, dx, ends)
                     lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, r0, r1, x, dx, ends)
                     ready = False  # the edges' z, q and attributes are set up at the first pixel
+                    if trace:
+                        ne = 0
+                        for e in range(3):
+                            if e == 0 or (e == 1 and upper) or (e == 2 and lower):
+                                _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                                order[ne] = e
+                                ne += 1
+                        ready = True
                 else:
                     # The polygon clipping made of a triangle: the general edge table.
                     ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
@@ -166,6 +176,10 @@ def make_draw(mode):
                     ready = True
                     nact = 0
                     nxt = 0
+                if trace and nlog[0] == 0:
+                    for j in range(ne):
+                        _log_edge(log_e, j, order[j], r0, r1, ends, x, dx, z, dz, q, dq, a, da)
+                    nlog[0] = ne
                 for y in range(max(b0, r0f[f]), min(b1, r1f[f])):
                     if cp < 0:
                         e = 1 if upper and y < r1[1] else 2
@@ -224,6 +238,9 @@ def make_draw(mode):
                         for c in range(K):
                             I4[c] = a[e4, c] + k4 * da[e4, c]
                             dI[c] = (a[e5, c] + k5 * da[e5, c] - I4[c]) * inv
+                        if trace:
+                            _log_span(log_s, nlog[1], y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, k5)
+                            nlog[1] += 1
                         for i in range(i0, i1):
                             t = i + 0.5 - x4
                             zp = z4 + t * dzx
@@ -247,6 +264,9 @@ def make_draw(mode):
                                     (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
                                     (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
                                     lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+                            if trace:
+                                _log_pixel(log_p, nlog[2], mode, y, i, t, zp, q4 + t * dqx, I4, dI, color)
+                                nlog[2] += 1
             for y in range(b0, b1):
                 for i in range(W):
                     depth[y, i] = zbuf[y - b0, i]
@@ -259,7 +279,52 @@ def make_draw(mode):
     return draw
 
 
+@jit(inline="always")
+def _log_edge(log, row, e, r0, r1, ends, x, dx, z, dz, q, dq, a, da):
+    """Trace: edge e as [e, r0, r1, top, bottom, x, dx, z, dz, q, dq, a'(K), da'(K)]."""
+    K = a.shape[1]
+    log[row, 0], log[row, 1], log[row, 2], log[row, 3], log[row, 4] = e, r0[e], r1[e], ends[0, e], ends[1, e]
+    log[row, 5], log[row, 6], log[row, 7], log[row, 8], log[row, 9], log[row, 10] = x[e], dx[e], z[e], dz[e], q[e], dq[e]
+    for c in range(K):
+        log[row, 11 + c] = a[e, c]
+        log[row, 11 + K + c] = da[e, c]
+
+
+@jit(inline="always")
+def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, k5):
+    """Trace: a span as [y, e4, e5, x4, x5, i0, i1, z4, dz/dx, q4, dq/dx, I4'(K), I5'(K)]."""
+    K = a.shape[1]
+    log[row, 0], log[row, 1], log[row, 2], log[row, 3], log[row, 4], log[row, 5], log[row, 6] = (
+        y, e4, e5, x4, x5, i0, i1)
+    log[row, 7], log[row, 8], log[row, 9], log[row, 10] = z4, dzx, q4, dqx
+    for c in range(K):
+        log[row, 11 + c] = I4[c]
+        log[row, 11 + K + c] = a[e5, c] + k5 * da[e5, c]
+
+
+@jit(inline="always")
+def _log_pixel(log, row, mode, y, i, t, zp, qp, I4, dI, color):
+    """Trace: a fragment as [y, i, t, z, q, a(K) = a'/q, N/|N| (3, Phong only), rgb(3)]: the
+    interpolated values exactly as the kernel computes them (the same expressions, the same order)."""
+    K = I4.shape[0]
+    log[row, 0], log[row, 1], log[row, 2], log[row, 3], log[row, 4] = y, i, t, zp, qp
+    if mode != FLAT:
+        w = 1.0 / qp
+        for c in range(K):
+            log[row, 5 + c] = (I4[c] + t * dI[c]) * w
+    if mode == PHONG:
+        nx, ny, nz = log[row, 5], log[row, 6], log[row, 7]  # Phong's attributes: N, then P
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        log[row, 5 + K], log[row, 6 + K], log[row, 7 + K] = nx / nn, ny / nn, nz / nn
+    log[row, log.shape[1] - 3] = color[y, i, 0]
+    log[row, log.shape[1] - 2] = color[y, i, 1]
+    log[row, log.shape[1] - 1] = color[y, i, 2]
+
+
 DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG)}
+TRACE = {m: make_draw(m, trace=True) for m in (FLAT, GOURAUD, PHONG)}
+"""The trace kernels: DRAW plus a record of the edge table (log_e), the spans (log_s) and every
+fragment (log_p); nlog counts the rows written. Run on one face, one worker."""
 
 
 def scratch(K, W):

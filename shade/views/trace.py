@@ -1,0 +1,406 @@
+"""`shade trace`: the scan conversion of one polygon, step by step, in the lecture's notation.
+
+The numbers come from the renderer's own kernel: kernels/raster.py compiles each mode's draw
+kernel a second time with trace=True, which writes down what it computes while it draws one face
+-- its edge table, each scan-line's span (active edges e4, e5 at x4, x5 with the attributes
+there) and every fragment (t = xc - x4, the interpolated attributes, for Phong N/|N|, and the
+colour it stores). A face of a mesh is traced after the usual stages 1-4 (render.prepare), so
+its pixels are exactly those of `shade render` wherever the face is visible.
+
+A triangle given directly in screen coordinates (trace_triangle) is traced in the lecture's
+setting: screen-space interpolation (q = 1/w = 1), an eye frame with x right, y up, z toward the
+viewer, the distant viewer V = (0, 0, 1), and by default one directional light toward
+normalize(-1, 1, 1). Its vertices carry intensities I (Gouraud; flat uses their mean) or normals
+N (Phong; Gouraud lights them at the vertices, flat at normalize(N0 + N1 + N2)).
+"""
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ShadeError
+
+MAX_FRAGMENTS = 1_000_000
+ATTRS = {"flat": (), "gouraud": ("r", "g", "b"), "phong": ("Nx", "Ny", "Nz", "Px", "Py", "Pz")}
+
+
+@dataclass(eq=False)
+class Trace:
+    """One polygon's scan conversion. Rows as the trace kernel wrote them (see _log_edge,
+    _log_span, _log_pixel in kernels/raster.py): edges [e, r0, r1, top, bottom, x, dx, z, dz,
+    q, dq, a'(K), da'(K)], spans [y, e4, e5, x4, x5, i0, i1, z4, dz/dx, q4, dq/dx, I4'(K),
+    I5'(K)], pixels [y, i, t, z, q, a(K), N/|N| (3), r, g, b]. a' = a q is what is interpolated
+    (a itself in screen mode, where q = 1)."""
+
+    mode: str
+    interp: str
+    size: tuple
+    face: int | None
+    vertex_ids: np.ndarray   # the polygon's vertices, ids into the set-up screen vertices
+    screen: np.ndarray       # (n, 4 + K): x, y, z, q, a' of those vertices
+    face_rgb: np.ndarray     # flat: the face's colour
+    edges: np.ndarray
+    spans: np.ndarray
+    pixels: np.ndarray
+    title: str = ""
+    attrs: tuple = field(default=())
+
+    @property
+    def K(self) -> int:
+        return len(self.attrs)
+
+    def rgb(self) -> np.ndarray:
+        """(n, 3) float32 colour of every traced pixel, as stored in the colour buffer."""
+        return self.pixels[:, -3:].astype(np.float32)
+
+    def xy(self) -> np.ndarray:
+        """(n, 2) int pixel (column x, row y) of every traced pixel."""
+        return self.pixels[:, [1, 0]].astype(np.int64)
+
+    # --- the lecture's view of the rows -------------------------------------------------
+    def _grey(self) -> bool:
+        """Gouraud attributes and all colours equal in r, g, b: show one intensity I."""
+        cols = [self.pixels[:, -3:]]
+        if self.mode == "gouraud":
+            cols.append(self.screen[:, 4:7])
+        return all(np.array_equal(c[:, 0], c[:, 1]) and np.array_equal(c[:, 0], c[:, 2]) for c in cols)
+
+    def as_dict(self) -> dict:
+        """Everything, as plain numbers (JSON floats keep every bit: repr round-trips)."""
+        K, names = self.K, self.attrs
+
+        def attrs(row, start):
+            return {n: float(row[start + c]) for c, n in enumerate(names)}
+
+        edges = [dict(edge=int(r[0]), top=int(r[3]), bottom=int(r[4]),
+                      first_line=int(r[1]), end_line=int(r[2]), x=float(r[5]), dx_dy=float(r[6]), z=float(r[7]),
+                      dz_dy=float(r[8]), q=float(r[9]), dq_dy=float(r[10]), a=attrs(r, 11), da_dy=attrs(r, 11 + K))
+                 for r in self.edges]
+        pix_by_line: dict[int, list] = {}
+        for r in self.pixels:
+            p = dict(x=int(r[1]), xc=float(r[1]) + 0.5, t=float(r[2]), z=float(r[3]), q=float(r[4]),
+                     a=attrs(r, 5), rgb=[float(v) for v in r[-3:]])
+            if self.mode == "phong":
+                p["N_unit"] = [float(v) for v in r[5 + K:8 + K]]
+            pix_by_line.setdefault(int(r[0]), []).append(p)
+        lines = []
+        for r in self.spans:
+            y = int(r[0])
+            lines.append(dict(y=y, yc=y + 0.5, e4=int(r[1]), e5=int(r[2]), x4=float(r[3]), x5=float(r[4]),
+                              first_pixel=int(r[5]), end_pixel=int(r[6]), z4=float(r[7]), dz_dx=float(r[8]),
+                              q4=float(r[9]), dq_dx=float(r[10]), a4=attrs(r, 11), a5=attrs(r, 11 + K),
+                              pixels=[p for p in pix_by_line.get(y, []) if r[5] <= p["x"] < r[6]]))
+        verts = [dict(vertex=int(v), x=float(s[0]), y=float(s[1]), z=float(s[2]),
+                      q=float(s[3]), a={n: float(s[4 + c]) for c, n in enumerate(names)})
+                 for v, s in zip(self.vertex_ids, self.screen)]
+        out = dict(title=self.title, mode=self.mode, interp=self.interp, size=list(self.size), face=self.face,
+                   attributes=list(names), vertices=verts, edges=edges, scanlines=lines)
+        if self.mode == "flat":
+            out["face_rgb"] = [float(v) for v in self.face_rgb]
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.as_dict(), indent=1)
+
+    def to_csv(self) -> str:
+        """One row per pixel: the scan-line's span and the pixel's values (full precision)."""
+        K, names = self.K, self.attrs
+        head = ["y", "x", "xc", "x4", "x5", "t", "z", "q"]
+        head += [f"{n}4" for n in names] + [f"{n}5" for n in names] + [f"{n}p" for n in names]
+        if self.mode == "phong":
+            head += ["Nx_unit", "Ny_unit", "Nz_unit"]
+        head += ["R", "G", "B"]
+        span_of = {int(r[0]): r for r in self.spans}
+        out = io.StringIO()
+        out.write(",".join(head) + "\n")
+        for r in self.pixels:
+            s = span_of[int(r[0])]
+            q4 = s[9] if self.interp == "perspective" else 1.0
+            vals = [int(r[0]), int(r[1]), r[1] + 0.5, s[3], s[4], r[2], r[3], r[4]]
+            vals += [s[11 + c] / q4 for c in range(K)] + [s[11 + K + c] / _q5(s) for c in range(K)]
+            vals += list(r[5:5 + K])
+            if self.mode == "phong":
+                vals += list(r[5 + K:8 + K])
+            vals += list(r[-3:])
+            out.write(",".join(str(int(v)) if isinstance(v, int) else repr(float(v)) for v in vals) + "\n")
+        return out.getvalue()
+
+    def table(self) -> str:
+        """The lecture's table: vertices, edge table, then per scan-line the span and its pixels."""
+        K, grey, persp = self.K, self._grey(), self.interp == "perspective"
+        g = lambda v: f"{v:.6g}"  # noqa: E731
+        tri = lambda v: ",".join(f"{c:.4f}" for c in v)  # noqa: E731
+
+        def attr(vals):
+            if self.mode == "gouraud":
+                return g(vals[0]) if grey else tri(vals[:3])
+            if self.mode == "phong":
+                return tri(vals[:3])
+            return ""
+
+        aname = {"flat": "", "gouraud": "I" if grey else "I(r,g,b)", "phong": "N"}[self.mode]
+        wname = f"{aname}/w" if persp else aname
+        lines = [self.title, ""]
+        lines.append("polygon vertices (screen x right, y down; pixel centres at half-integers)")
+        head = f"  {'v':>6} {'x':>10} {'y':>10} {'z':>10}" + (f" {'1/w':>10}" if persp else "")
+        lines.append(head + (f"  {wname}" if K else ""))
+        for v, s in zip(self.vertex_ids, self.screen):
+            row = f"  {v:>6} {g(s[0]):>10} {g(s[1]):>10} {g(s[2]):>10}" + (f" {g(s[3]):>10}" if persp else "")
+            lines.append(row + (f"  {attr(s[4:])}" if K else ""))
+        if self.mode == "flat":
+            lines.append(f"  flat: one intensity for the whole polygon, I = {attr_rgb(self.face_rgb, grey)}")
+        lines.append("")
+        lines.append("edge table, sorted by first scan-line: y range [first, end), x at the first scan-line "
+                     "centre, dx/dy" + (f", {wname} and its step per line" if K else ""))
+        head = f"  {'edge':>4} {'top->bottom':>13} {'lines':>11} {'x':>10} {'dx/dy':>10}"
+        lines.append(head + (f" {'1/w':>10} {'d/dy':>10}" if persp else "") + (f"  {wname} ; d/dy" if K else ""))
+        for r in self.edges:
+            row = (f"  {int(r[0]):>4} {f'{int(r[3])}->{int(r[4])}':>13} {f'{int(r[1])}..{int(r[2]) - 1}':>11} "
+                   f"{g(r[5]):>10} {g(r[6]):>10}")
+            row += f" {g(r[9]):>10} {g(r[10]):>10}" if persp else ""
+            lines.append(row + (f"  {attr(r[11:11 + K])} ; {attr(r[11 + K:11 + 2 * K])}" if K else ""))
+        lines.append("")
+        pend = {}
+        for r in self.pixels:
+            pend.setdefault(int(r[0]), []).append(r)
+        an = {"flat": "", "gouraud": "I", "phong": "N"}[self.mode]
+        lines.append("scan-lines: the span from x4 (edge e4) to x5 (edge e5), "
+                     + ("the intensity I4, I5 there, then Ip = ((x5 - xp) I4 + (xp - x4) I5) / (x5 - x4) per pixel"
+                        if self.mode == "gouraud" else
+                        "N4, N5 there, then per pixel Np interpolated the same way, renormalised, and lit"
+                        if self.mode == "phong" else "every pixel gets the polygon's one intensity"))
+        for s in self.spans:
+            y = int(s[0])
+            q4, q5 = (s[9], _q5(s)) if persp else (1.0, 1.0)
+            row = (f"  y {y} (yc {y + 0.5}): edges e4={int(s[1])} e5={int(s[2])}  x4 {g(s[3])}  x5 {g(s[4])}  "
+                   f"pixels {int(s[5])}..{int(s[6]) - 1}")
+            if K:
+                row += f"  {an}4 {attr(s[11:11 + K] / q4)}  {an}5 {attr(s[11 + K:11 + 2 * K] / q5)}"
+            lines.append(row)
+            for r in pend.get(y, []):
+                if not s[5] <= r[1] < s[6]:
+                    continue
+                px = f"      x {int(r[1])} (xc {r[1] + 0.5}): t {g(r[2])}  z {g(r[3])}"
+                if self.mode == "gouraud":
+                    px += f"  Ip {attr(r[5:5 + K])}"
+                elif self.mode == "phong":
+                    px += f"  Np {tri(r[5:8])}  Np/|Np| {tri(r[5 + K:8 + K])}  I {attr_rgb(r[-3:], grey)}"
+                else:
+                    px += f"  I {attr_rgb(r[-3:], grey)}"
+                lines.append(px)
+        lines.append("")
+        lines.append(f"{len(self.pixels)} pixels on {len(self.spans)} scan-lines")
+        return "\n".join(lines)
+
+    def picture(self, zoom: int | None = None) -> np.ndarray:
+        """A zoomed pixel grid (uint8 RGB): covered pixels in their colour, pixel centres as dots,
+        the polygon's edges, and each scan-line's span ends x4 (red) and x5 (blue)."""
+        from PIL import Image as PILImage, ImageDraw
+
+        W, H = self.size
+        sx, sy = self.screen[:, 0], self.screen[:, 1]
+        x0 = max(0, int(math.floor(sx.min())) - 1)
+        x1 = min(W, int(math.ceil(sx.max())) + 1)
+        y0 = max(0, int(math.floor(sy.min())) - 1)
+        y1 = min(H, int(math.ceil(sy.max())) + 1)
+        nx, ny = max(1, x1 - x0), max(1, y1 - y0)
+        if zoom is None:
+            zoom = int(max(4, min(48, 1200 // max(nx, ny))))
+        Z = zoom
+        img = PILImage.new("RGB", (nx * Z + 1, ny * Z + 1), (40, 40, 46))
+        pen = ImageDraw.Draw(img)
+        rgb8 = np.clip(np.floor(self.rgb().astype(np.float64) * 255 + 0.5), 0, 255).astype(int)
+        for (x, y), c in zip(self.xy(), rgb8):
+            pen.rectangle([(x - x0) * Z, (y - y0) * Z, (x - x0 + 1) * Z, (y - y0 + 1) * Z], fill=tuple(c))
+        for i in range(nx + 1):
+            pen.line([(i * Z, 0), (i * Z, ny * Z)], fill=(70, 70, 78))
+        for j in range(ny + 1):
+            pen.line([(0, j * Z), (nx * Z, j * Z)], fill=(70, 70, 78))
+        covered = {(int(x), int(y)) for x, y in self.xy()}
+        d = max(1, Z // 12)
+        for j in range(ny):
+            for i in range(nx):
+                cx, cy = (i + 0.5) * Z, (j + 0.5) * Z
+                ink = (0, 0, 0) if (i + x0, j + y0) in covered else (150, 150, 160)
+                pen.ellipse([cx - d, cy - d, cx + d, cy + d], fill=ink)
+
+        def p(x, y):
+            return ((x - x0) * Z, (y - y0) * Z)
+
+        n = len(sx)
+        for k in range(n):
+            pen.line([p(sx[k], sy[k]), p(sx[(k + 1) % n], sy[(k + 1) % n])], fill=(255, 200, 0), width=max(1, Z // 16))
+        h = max(2, Z // 4)
+        for s in self.spans:
+            yc = (s[0] + 0.5 - y0) * Z
+            for xe, ink in ((s[3], (230, 40, 40)), (s[4], (60, 120, 255))):
+                X = (xe - x0) * Z
+                pen.line([(X, yc - h), (X, yc + h)], fill=ink, width=max(1, Z // 12))
+        return np.asarray(img)
+
+    def save_png(self, path, zoom: int | None = None) -> str:
+        import imageio.v3 as iio
+
+        from ..framebuffer import _atomic_write
+
+        pic = self.picture(zoom)
+        path = os.fspath(path)
+        _atomic_write(path, lambda f: iio.imwrite(f, pic, extension=".png"))
+        return path
+
+
+def attr_rgb(c, grey) -> str:
+    return f"{c[0]:.6g}" if grey else ",".join(f"{v:.4f}" for v in c)
+
+
+def _q5(s) -> float:
+    """q at x5 of a span row: q4 + (x5 - x4) dq/dx (display only; the kernel never needs it)."""
+    return s[9] + (s[4] - s[3]) * s[10]
+
+
+def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title, label=None) -> Trace:
+    """Run the mode's trace kernel over face `face` of the set-up `s` alone, one worker."""
+    from ..kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
+    from ..kernels.raster import BAND, TRACE, scratch
+    from ..vertex import MODES
+
+    W, H = size
+    status = int(s.status[face])
+    why = {OUTSIDE: "lies outside the view", CULLED: "was culled (see --cull)",
+           DEGENERATE: "has zero area on screen", EMPTY: "covers no scan-line centre (it lies between two)"}
+    label = label or f"face {face}"
+    if status not in (DRAWN, CLIPPED):
+        hint = "choose another face or move the camera" if label.startswith("face") else "move its vertices"
+        raise ShadeError(f"{label} {why[status]}; nothing to trace: {hint}")
+    cp = s.clip_of[face]
+    ids = faces[face] if cp < 0 else s.poly_idx[s.poly_off[cp]:s.poly_off[cp + 1]]
+    r0, r1 = int(s.r0[face]), int(s.r1[face])
+    xs = np.clip(s.sx[ids], 0, W)
+    room = (r1 - r0) * (min(W, math.ceil(xs.max()) + 1) - max(0, math.floor(xs.min())) + 1)
+    if room > MAX_FRAGMENTS:
+        raise ShadeError(f"{label} covers up to {room} pixels; a trace is for reading: choose a smaller "
+                         f"--size (at most {MAX_FRAGMENTS} pixels per face)")
+    K = s.sa.shape[1]
+    nbands = (H + BAND - 1) // BAND
+    count = np.zeros(nbands, np.int64)
+    count[r0 // BAND:(r1 - 1) // BAND + 1] = 1
+    off = np.concatenate(([0], np.cumsum(count)))
+    items = np.full(int(count.sum()), face, np.int64)
+    color = np.empty((H, W, 3), np.float32)
+    depth = np.empty((H, W), np.float32)
+    face_id = np.empty((H, W), np.int32)
+    frags = np.empty((H, W), np.int32)
+    mask = np.empty((H, W), np.bool_)
+    totals = np.zeros((1, 2), np.int64)
+    log_e = np.zeros((9, 11 + 2 * K))
+    log_s = np.zeros((max(1, r1 - r0) * 4, 11 + 2 * K))
+    log_p = np.zeros((max(1, room), 5 + K + 6))
+    nlog = np.zeros(3, np.int64)
+    mode = MODES.index(mode_name)
+    TRACE[mode](0, 1, off, items, faces, s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx, s.sx, s.sy, s.sz, s.sq,
+                s.sa, face_rgb, *lighting_args, np.zeros(3, np.float32), color, depth, face_id, frags, mask,
+                totals, log_e, log_s, log_p, nlog, *scratch(K, W))
+    screen = np.column_stack([s.sx[ids], s.sy[ids], s.sz[ids], s.sq[ids], s.sa[ids]])
+    return Trace(mode=mode_name, interp=interp, size=(W, H), face=face, vertex_ids=np.asarray(ids), screen=screen,
+                 face_rgb=face_rgb[face] if mode_name == "flat" else np.zeros(3), edges=log_e[:nlog[0]].copy(),
+                 spans=log_s[:nlog[1]].copy(), pixels=log_p[:nlog[2]].copy(), title=title, attrs=ATTRS[mode_name])
+
+
+def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwargs) -> Trace:
+    """Trace face `face` of `mesh` as shade.render(mesh, mode, size, **render_kwargs) draws it."""
+    from ..render import INTERP, prepare
+
+    f = prepare(mesh, mode=mode, size=size, **{**render_kwargs, "threads": render_kwargs.get("threads") or 1})
+    nf = len(f.mesh.faces)
+    if not (isinstance(face, (int, np.integer)) and 0 <= face < nf):
+        raise ShadeError(f"face must be a face index from 0 to {nf - 1} ({f.mesh.name} has {nf} faces), "
+                         f"got {face!r}")
+    interp = render_kwargs.get("interp", INTERP[0])
+    title = (f"trace of face {face} of {f.mesh.name} ({nf} faces): {mode}, {interp} interpolation, "
+             f"{f.view.width}x{f.view.height} image")
+    return _run(mode, interp, (f.view.width, f.view.height), int(face), f.setup, f.mesh.faces, f.face_rgb,
+                f.lighting.args(), title)
+
+
+def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None = None, size=None,
+                   lights=None, material=None, ambient=None, specular: str = "phong", two_sided: bool = False) -> Trace:
+    """Trace a triangle given in screen coordinates xy = ((x0, y0), (x1, y1), (x2, y2)) (pixels,
+    y down) with vertex intensities I (three numbers in [0, 1]) or normals N (three x,y,z
+    vectors, eye frame: x right, y up, z toward the viewer). Screen-space interpolation; see the
+    module docstring for the lighting. mode defaults to gouraud with intensities, phong with normals."""
+    from ..clip import Setup
+    from ..kernels import launch
+    from ..kernels.clip import setup_triangles
+    from ..kernels.lighting import shade_points
+    from ..lighting import SPECULAR, DirectionalLight, Ia_DEFAULT, Material, pack_lights, rgb
+    from ..vertex import MODES, Lighting
+
+    P2 = _array(xy, (3, 2), "xy: three screen points x,y")
+    if (intensities is None) == (normals is None):
+        raise ShadeError("give the triangle's vertex intensities or its vertex normals (one of the two)")
+    mode = mode or ("gouraud" if normals is None else "phong")
+    if mode not in MODES:
+        raise ShadeError(f"unknown mode {mode!r}; choose one of {', '.join(MODES)}")
+    if normals is None and mode == "phong":
+        raise ShadeError("phong interpolates normals: give the vertex normals, not intensities")
+    sz = np.full(3, 0.5) if z is None else _array(z, (3,), "z: three depths")
+    if size is None:
+        size = (max(1, math.ceil(P2[:, 0].max()) + 1), max(1, math.ceil(P2[:, 1].max()) + 1))
+    W, H = (int(v) for v in size)
+    if W <= 0 or H <= 0 or W * H > 16_000_000:
+        raise ShadeError(f"size must be positive and at most 16M pixels, got {W}x{H}")
+    mat = (material or Material()).checked()
+    lighting = Lighting(
+        lights=pack_lights(lights or [DirectionalLight(direction=(1.0, -1.0, -1.0))]),
+        ka=np.array(mat.ka), kd=np.array(mat.kd), ks=np.array(mat.ks), ns=mat.ns,
+        Ia=np.array(rgb(Ia_DEFAULT if ambient is None else ambient, "ambient Ia")), eye=np.array([0.0, 0.0, 1.0]),
+        Vd=np.array([0.0, 0.0, 1.0]), blinn=SPECULAR.index(specular) == 1, infinite=True, two_sided=bool(two_sided))
+    P = np.column_stack([P2[:, 0], -P2[:, 1], np.zeros(3)])  # eye frame (y up); the distant viewer ignores it
+    if normals is not None:
+        N = _array(normals, (3, 3), "normals: three vectors x,y,z")
+        length = np.linalg.norm(N, axis=1)
+        if not (length > 0).all():
+            raise ShadeError("normals must not be 0,0,0")
+        N = N / length[:, None]
+        if mode == "phong":
+            attr = np.ascontiguousarray(np.hstack([N, P]))
+        else:
+            centre = N.sum(axis=0)
+            pts = P if mode == "gouraud" else P.mean(axis=0, keepdims=True)
+            nrm = N if mode == "gouraud" else (centre / np.linalg.norm(centre))[None]
+            lit = np.empty((len(pts), 3))
+            launch(shade_points, 1, np.ascontiguousarray(pts), np.ascontiguousarray(nrm), *lighting.args(), lit)
+            attr = lit if mode == "gouraud" else np.empty((3, 0))
+            face_rgb = lit[:1] if mode == "flat" else np.empty((0, 3))
+    else:
+        I = _array(intensities, (3,), "intensities: three numbers")
+        if I.min() < 0 or I.max() > 1:
+            raise ShadeError(f"intensities must lie in [0, 1] (the vertex stage clamps them), got {tuple(I)}")
+        attr = np.repeat(I[:, None], 3, axis=1) if mode == "gouraud" else np.empty((3, 0))
+        face_rgb = np.full((1, 3), I.mean()) if mode == "flat" else np.empty((0, 3))
+    if mode == "phong":
+        face_rgb = np.empty((0, 3))
+    faces = np.array([[0, 1, 2]], np.int64)
+    status, r0, r1 = np.empty(1, np.int8), np.empty(1, np.int64), np.empty(1, np.int64)
+    sx, sy = np.ascontiguousarray(P2[:, 0]), np.ascontiguousarray(P2[:, 1])
+    launch(setup_triangles, 1, faces, np.zeros(3, np.int64), sx, sy, 0, W, H, status, r0, r1)
+    s = Setup(sx, sy, sz, np.ones(3), np.ascontiguousarray(attr, dtype=np.float64), status, r0, r1,
+              np.full(1, -1, np.int64), np.zeros(1, np.int64), np.empty(0, np.int64))
+    what = "intensities" if normals is None else "normals"
+    title = f"trace of a screen-space triangle with vertex {what}: {mode}, screen interpolation, {W}x{H} image"
+    return _run(mode, "screen", (W, H), 0, s, faces, face_rgb, lighting.args(), title, label="the triangle")
+
+
+def _array(value, shape, what) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=np.float64).reshape(shape)
+    except (TypeError, ValueError):
+        raise ShadeError(f"{what}, got {value!r}") from None
+    if not np.isfinite(a).all():
+        raise ShadeError(f"{what}, all finite, got {value!r}")
+    return a

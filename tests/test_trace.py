@@ -1,0 +1,184 @@
+"""shade trace: the traced numbers against hand-worked formulas and against the renderer's pixels."""
+import json
+import math
+
+import numpy as np
+import pytest
+import trimesh
+from click.testing import CliRunner
+
+import shade
+from shade.kernels.clip import CLIPPED
+from shade.render import prepare
+from shade.views.trace import trace, trace_triangle
+from shade_cli.main import cli
+
+XY = ((1.2, 0.7), (7.6, 3.1), (2.9, 6.4))
+I = (0.2, 0.9, 0.5)
+
+
+def plane(xy, values):
+    """The linear function through (x_i, y_i, v_i): what bilinear interpolation of a triangle is."""
+    A = np.column_stack([np.asarray(xy), np.ones(3)])
+    return np.linalg.solve(A, np.asarray(values, float))
+
+
+def inside(xy, x, y):
+    """Pixel centre (x, y) strictly inside the triangle (none of these lie on an edge)."""
+    (x0, y0), (x1, y1), (x2, y2) = xy
+    e = [(x1 - x0) * (y - y0) - (y1 - y0) * (x - x0), (x2 - x1) * (y - y1) - (y2 - y1) * (x - x1),
+         (x0 - x2) * (y - y2) - (y0 - y2) * (x - x2)]
+    return all(v > 0 for v in e) or all(v < 0 for v in e)
+
+
+def test_gouraud_trace_of_a_screen_triangle_matches_the_lecture_formulas():
+    t = trace_triangle(XY, intensities=I)
+    assert t.size == (9, 8)
+    # coverage: exactly the pixel centres inside the triangle, each once
+    want = {(x, y) for x in range(9) for y in range(8) if inside(XY, x + 0.5, y + 0.5)}
+    got = [tuple(p) for p in t.xy()]
+    assert len(got) == len(set(got)) == len(want) == 16 and set(got) == want
+    # edge table: y range, x at the first scan-line centre, dx/dy, I and dI/dy, by hand
+    assert [(int(e[3]), int(e[4]), int(e[1]), int(e[2])) for e in t.edges] == [(0, 2, 1, 6), (0, 1, 1, 3), (1, 2, 3, 6)]
+    for e in t.edges:
+        (xt, yt), (xb, yb) = XY[int(e[3])], XY[int(e[4])]
+        dxdy = (xb - xt) / (yb - yt)
+        assert e[6] == pytest.approx(dxdy, rel=1e-14)
+        assert e[5] == pytest.approx(xt + (e[1] + 0.5 - yt) * dxdy, rel=1e-14)
+        dIdy = (I[int(e[4])] - I[int(e[3])]) / (yb - yt)
+        assert e[11 + 3] == pytest.approx(dIdy, rel=1e-13)
+        assert e[11] == pytest.approx(I[int(e[3])] + (e[1] + 0.5 - yt) * dIdy, rel=1e-13)
+    # spans: I4 and I5 are the plane's values on the edges; every Ip the plane's value at the centre
+    a, b, c = plane(XY, I)
+    for s in t.spans:
+        yc = s[0] + 0.5
+        assert s[11] == pytest.approx(a * s[3] + b * yc + c, abs=1e-12)
+        assert s[14] == pytest.approx(a * s[4] + b * yc + c, abs=1e-12)
+    Ip = a * (t.pixels[:, 1] + 0.5) + b * (t.pixels[:, 0] + 0.5) + c
+    assert np.allclose(t.pixels[:, 5], Ip, atol=1e-12, rtol=0)
+    assert np.allclose(t.rgb()[:, 0], Ip, atol=1e-7, rtol=0)  # the float32 colour buffer
+    assert np.array_equal(t.pixels[:, 5], t.pixels[:, 6]) and np.array_equal(t.pixels[:, 5], t.pixels[:, 7])
+
+
+def test_flat_trace_gives_every_pixel_the_mean_intensity():
+    t = trace_triangle(XY, intensities=I, mode="flat")
+    assert len(t.pixels) == 16
+    assert np.all(t.rgb() == np.float32(np.mean(I)))
+
+
+def test_phong_trace_renormalises_the_interpolated_normal():
+    N = ((0.0, 0.0, 1.0), (0.6, 0.0, 0.8), (0.0, 0.6, 0.8))
+    t = trace_triangle(XY, normals=N)
+    assert t.mode == "phong" and len(t.pixels) == 16
+    Np, unit = t.pixels[:, 5:8], t.pixels[:, 11:14]
+    for c in range(3):  # each interpolated component is the plane through the vertex components
+        a, b, d = plane(XY, [n[c] for n in N])
+        want = a * (t.pixels[:, 1] + 0.5) + b * (t.pixels[:, 0] + 0.5) + d
+        assert np.allclose(Np[:, c], want, atol=1e-12, rtol=0)
+    assert np.allclose(np.linalg.norm(unit, axis=1), 1.0, atol=1e-15)
+    assert np.allclose(unit, Np / np.linalg.norm(Np, axis=1, keepdims=True), atol=1e-15)
+    assert (np.linalg.norm(Np, axis=1) < 1 - 1e-3).mean() > 0.9  # renormalising changes most pixels
+    # I = ka Ia + kd max(N.L, 0) + ks max(V.R, 0)^ns with the defaults, V = (0, 0, 1), L toward (-1, 1, 1)
+    L = np.array([-1.0, 1.0, 1.0]) / math.sqrt(3)
+    NL = unit @ L
+    R = 2 * NL[:, None] * unit - L
+    want = 0.8 * 0.2 + 0.8 * np.maximum(NL, 0) + 0.5 * np.where(NL > 0, np.maximum(R[:, 2], 0) ** 32, 0)
+    assert np.allclose(t.rgb()[:, 0], np.minimum(want, 1), atol=1e-6)
+
+
+@pytest.mark.parametrize("interp", ["perspective", "screen"])
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+def test_traced_pixels_are_the_rendered_pixels(mode, interp):
+    img = shade.render("sphere:1", mode=mode, size=(64, 48), interp=interp)
+    faces = np.unique(img.face[img.mask])
+    assert len(faces) > 20
+    for f in faces[:: len(faces) // 6]:
+        t = trace("sphere:1", int(f), mode=mode, size=(64, 48), interp=interp)
+        x, y = t.xy().T
+        visible = img.face[y, x] == f
+        assert visible.sum() == (img.face == f).sum()  # every pixel the face wins is in its trace
+        assert np.array_equal(t.rgb()[visible], img.color[y[visible], x[visible]])  # bit for bit
+        assert np.array_equal(t.pixels[visible, 3].astype(np.float32), img.depth[y[visible], x[visible]])
+
+
+@pytest.mark.parametrize("mode", ["gouraud", "phong"])
+def test_a_clipped_polygon_is_traced_with_its_general_edge_table(mode):
+    floor = trimesh.Trimesh([[-4, 0, 4], [4, 0, 4], [4, 0, -4], [-4, 0, -4]], [[0, 1, 2], [0, 2, 3]], process=False)
+    camera = shade.Camera(eye=(0.3, 1.0, 3.0), target=(0.0, 0.0, -2.0), near=0.5, far=20.0)
+    f = prepare(floor, mode=mode, size=(80, 60), camera=camera)
+    assert list(f.setup.status) == [CLIPPED, CLIPPED]  # the floor runs under the camera, through the near plane
+    img = shade.render(floor, mode=mode, size=(80, 60), camera=camera)
+    for face in (0, 1):
+        t = trace(floor, face, mode=mode, size=(80, 60), camera=camera)
+        assert len(t.vertex_ids) > 3 and len(t.edges) > 3  # the near plane cut a corner off
+        x, y = t.xy().T
+        assert (img.face[y, x] == face).all() and len(t.pixels) == (img.face == face).sum() > 1000
+        assert np.array_equal(t.rgb(), img.color[y, x])
+
+
+def test_json_and_csv_carry_every_bit():
+    t = trace_triangle(XY, intensities=I)
+    d = json.loads(t.to_json())
+    pix = [p for line in d["scanlines"] for p in line["pixels"]]
+    assert len(pix) == 16 and [p["a"]["r"] for p in pix] == list(t.pixels[:, 5])
+    assert [e["dx_dy"] for e in d["edges"]] == list(t.edges[:, 6])
+    rows = t.to_csv().strip().split("\n")
+    assert len(rows) == 17 and rows[0].startswith("y,x,xc,x4,x5,t")
+    assert [float(r.split(",")[rows[0].split(",").index("rp")]) for r in rows[1:]] == list(t.pixels[:, 5])
+
+
+def test_the_picture_shows_each_covered_pixel_in_its_colour():
+    t = trace_triangle(XY, intensities=I)
+    Z = 20
+    pic = t.picture(zoom=Z)
+    x0, y0 = 0, 0  # floor(min x) - 1 and floor(min y) - 1, clamped to the image
+    assert pic.shape == ((8 - y0) * Z + 1, (9 - x0) * Z + 1, 3)
+    rgb8 = np.floor(t.rgb().astype(np.float64) * 255 + 0.5).astype(np.uint8)
+    for (x, y), c in zip(t.xy(), rgb8):
+        assert (pic[(y - y0) * Z + 4, (x - x0) * Z + 15] == c).all()  # inside the cell, off the dot and lines
+
+
+def test_face_and_triangle_errors_say_what_to_fix():
+    with pytest.raises(shade.ShadeError, match=r"^face must be a face index from 0 to 79 \(sphere-1 has 80 faces\), "
+                       r"got 80$"):
+        trace("sphere:1", 80, size=(64, 48))
+    with pytest.raises(shade.ShadeError, match="^the triangle has zero area on screen; nothing to trace: move its "
+                                               "vertices$"):
+        trace_triangle(((1, 1), (2, 2), (3, 3)), intensities=I)
+    with pytest.raises(shade.ShadeError, match=r"^intensities must lie in \[0, 1\]"):
+        trace_triangle(XY, intensities=(0, 2, 0))
+    with pytest.raises(shade.ShadeError, match="^phong interpolates normals"):
+        trace_triangle(XY, intensities=I, mode="phong")
+
+
+def run(*args):
+    return CliRunner().invoke(cli, list(args), catch_exceptions=False)
+
+
+def test_cli_prints_the_table_and_writes_the_picture(tmp_path):
+    r = run("trace", "--xy", "1.2,0.7,7.6,3.1,2.9,6.4", "--I", "0.2,0.9,0.5", "--png", str(tmp_path / "t.png"))
+    assert r.exit_code == 0
+    assert "y 2 (yc 2.5): edges e4=0 e5=1  x4 1.73684  x5 6  pixels 2..5  I4 0.294737  I5 0.725" in r.stdout
+    assert "      x 3 (xc 3.5): t 1.76316  z 0.5  Ip 0.472685" in r.stdout
+    assert r.stdout.rstrip().endswith("16 pixels on 5 scan-lines")
+    assert (tmp_path / "t.png").stat().st_size > 0
+    r = run("trace", "sphere:1", "--face", "22", "--mode", "phong", "--size", "64x48", "--json")
+    assert r.exit_code == 0 and json.loads(r.stdout)["face"] == 22
+
+
+@pytest.mark.parametrize("args, message", [
+    (["trace", "sphere:1"], "Error: which face? add --face N (the index of a face of MESH)"),
+    (["trace"], "Error: give MESH --face N, or a screen triangle with --xy x0,y0,x1,y1,x2,y2"),
+    (["trace", "--xy", "1,1,5,1,1,5"], "Error: give the vertex intensities (--I I0,I1,I2) or the normals "
+                                       "(--N three times)"),
+    (["trace", "--xy", "1,1,5,1,1,5", "--N", "0,0,1", "--N", "0,0,1"],
+     "Error: Invalid value for '--N': give --N three times, one per vertex (got 2)"),
+    (["trace", "--xy", "1,1,5,1,1,5", "--I", "0,1,0", "--eye", "0,0,3"],
+     "Error: --eye applies to a face of a MESH, not to an --xy triangle (which has no camera)"),
+    (["trace", "sphere:1", "--face", "3", "--xy", "1,1,5,1,1,5"], "Error: give MESH --face N, or a triangle with "
+                                                                    "--xy, not both"),
+])
+def test_cli_usage_errors(args, message):
+    r = CliRunner().invoke(cli, args)
+    assert r.exit_code == 2
+    assert r.stderr.startswith(message)
