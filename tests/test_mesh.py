@@ -1,5 +1,6 @@
 """Mesh stage: loading, face normals, the vertex-normal methods and their fallback."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -116,3 +117,37 @@ def test_sample_meshes_are_closed_and_outward():
     for name in ("sphere_coarse", "sphere_fine", "torus", "cube", "knot"):
         tm = trimesh.load(MESHES / f"{name}.obj", force="mesh")
         assert tm.is_watertight and tm.volume > 0, name
+
+
+@pytest.mark.parametrize("spec, faces", [("sphere", 1280), ("sphere:0", 20), ("sphere:2", 320), ("torus", 1024),
+                                         ("torus:8,4", 64), ("cube", 12)])
+def test_built_in_shapes_are_closed_outward_and_exact(spec, faces):
+    m = shade.load_mesh(spec, normals="mean")
+    tm = trimesh.Trimesh(m.vertices, m.faces, process=False)
+    assert len(m.faces) == faces and tm.is_watertight and tm.volume > 0
+    if spec.startswith("sphere"):
+        assert np.allclose(np.linalg.norm(m.vertices, axis=1), 1.0, atol=1e-15)  # on the exact surface
+        exact = shade.load_mesh(spec, normals="file")
+        assert np.allclose(exact.vertex_normals, m.vertices, atol=1e-15)  # radial normals
+    if spec.startswith("torus"):  # distance r = 0.4 from the core circle of radius 1
+        rho = np.hypot(m.vertices[:, 0], m.vertices[:, 1])
+        assert np.allclose(np.hypot(rho - 1.0, m.vertices[:, 2]), 0.4, atol=1e-15)
+
+
+def test_built_in_shape_specs_levels_and_errors(tmp_path, monkeypatch):
+    from shade.mesh import stem
+    from shade.shapes import scaled
+
+    assert stem("torus:32,16") == "torus-32-16" and stem("sphere") == "sphere" and stem("a/b.obj") == "b"
+    assert scaled("sphere:3", 0.25) == "sphere:2" and scaled("sphere:3", 16) == "sphere:5"
+    assert scaled("torus:32,16", 0.25) == "torus:16,8" and scaled("cube", 0.25) is None
+    assert scaled("sphere:0", 0.25) is None
+    for spec, usage in [("sphere:x", "sphere:K (K = 0..9 subdivisions)"), ("sphere:10", "sphere:K (K = 0..9 "
+                        "subdivisions)"), ("torus:2,8", "torus:NU,NV (each 3 or more)"),
+                        ("cube:3", "cube (no parameters)")]:
+        with pytest.raises(ShadeError, match=f"^bad built-in shape '{spec}'; use {re.escape(usage)}$"):
+            shade.load_mesh(spec)
+    monkeypatch.chdir(tmp_path)  # a file of that name wins over the shape
+    (tmp_path / "sphere").write_bytes(trimesh.creation.box().export(file_type="stl"))
+    with pytest.raises(ShadeError, match="^cannot read mesh sphere: "):
+        shade.load_mesh("sphere")  # no extension: trimesh cannot tell the format, but it is the file

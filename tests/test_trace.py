@@ -132,10 +132,13 @@ def test_the_picture_shows_each_covered_pixel_in_its_colour():
     Z = 20
     pic = t.picture(zoom=Z)
     x0, y0 = 0, 0  # floor(min x) - 1 and floor(min y) - 1, clamped to the image
-    assert pic.shape == ((8 - y0) * Z + 1, (9 - x0) * Z + 1, 3)
+    assert pic.shape == (Z + (8 - y0) * Z + 1, Z + (9 - x0) * Z + 1, 3)  # a margin of one cell for the numbers
     rgb8 = np.floor(t.rgb().astype(np.float64) * 255 + 0.5).astype(np.uint8)
     for (x, y), c in zip(t.xy(), rgb8):
-        assert (pic[(y - y0) * Z + 4, (x - x0) * Z + 15] == c).all()  # inside the cell, off the dot and lines
+        assert (pic[Z + (y - y0) * Z + 4, Z + (x - x0) * Z + 15] == c).all()  # in the cell, off the dot and lines
+    empty = (0, 7)  # a pixel no span reaches: background, its centre dot grey
+    assert (pic[Z + empty[1] * Z + 4, Z + empty[0] * Z + 15] == (40, 40, 46)).all()
+    assert (pic[Z + empty[1] * Z + Z // 2, Z + empty[0] * Z + Z // 2] == (150, 150, 160)).all()
 
 
 def test_face_and_triangle_errors_say_what_to_fix():

@@ -199,8 +199,9 @@ class Trace:
 
     def picture(self, zoom: int | None = None) -> np.ndarray:
         """A zoomed pixel grid (uint8 RGB): covered pixels in their colour, pixel centres as dots,
-        the polygon's edges, and each scan-line's span ends x4 (red) and x5 (blue)."""
-        from PIL import Image as PILImage, ImageDraw
+        the polygon's edges (yellow), each scan-line's span ends x4 (red) and x5 (blue), and the
+        pixel columns and rows numbered in a margin of one cell at the top and the left."""
+        from PIL import Image as PILImage, ImageDraw, ImageFont
 
         W, H = self.size
         sx, sy = self.screen[:, 0], self.screen[:, 1]
@@ -209,38 +210,43 @@ class Trace:
         y0 = max(0, int(math.floor(sy.min())) - 1)
         y1 = min(H, int(math.ceil(sy.max())) + 1)
         nx, ny = max(1, x1 - x0), max(1, y1 - y0)
-        if zoom is None:
-            zoom = int(max(4, min(48, 1200 // max(nx, ny))))
-        Z = zoom
-        img = PILImage.new("RGB", (nx * Z + 1, ny * Z + 1), (40, 40, 46))
+        Z = zoom or int(max(4, min(48, 1200 // max(nx, ny))))
+        M = Z  # the margin for the numbers
+        img = PILImage.new("RGB", (M + nx * Z + 1, M + ny * Z + 1), (40, 40, 46))
         pen = ImageDraw.Draw(img)
+
+        def p(x, y):  # image coordinates (pixel units, y down) to picture coordinates
+            return (M + (x - x0) * Z, M + (y - y0) * Z)
+
         rgb8 = np.clip(np.floor(self.rgb().astype(np.float64) * 255 + 0.5), 0, 255).astype(int)
         for (x, y), c in zip(self.xy(), rgb8):
-            pen.rectangle([(x - x0) * Z, (y - y0) * Z, (x - x0 + 1) * Z, (y - y0 + 1) * Z], fill=tuple(c))
+            pen.rectangle([*p(x, y), *p(x + 1, y + 1)], fill=tuple(int(v) for v in c))
         for i in range(nx + 1):
-            pen.line([(i * Z, 0), (i * Z, ny * Z)], fill=(70, 70, 78))
+            pen.line([p(x0 + i, y0), p(x0 + i, y1 if ny else y0 + 1)], fill=(70, 70, 78))
         for j in range(ny + 1):
-            pen.line([(0, j * Z), (nx * Z, j * Z)], fill=(70, 70, 78))
+            pen.line([p(x0, y0 + j), p(x1 if nx else x0 + 1, y0 + j)], fill=(70, 70, 78))
+        font = ImageFont.load_default(size=max(6, Z // 3))
+        step = max(1, math.ceil(12 / Z))  # numbers at least 12 px apart
+        for i in range(0, nx, step):
+            pen.text((M + (i + 0.5) * Z, M / 2), str(x0 + i), fill=(200, 200, 210), font=font, anchor="mm")
+        for j in range(0, ny, step):
+            pen.text((M / 2, M + (j + 0.5) * Z), str(y0 + j), fill=(200, 200, 210), font=font, anchor="mm")
         covered = {(int(x), int(y)) for x, y in self.xy()}
         d = max(1, Z // 12)
         for j in range(ny):
             for i in range(nx):
-                cx, cy = (i + 0.5) * Z, (j + 0.5) * Z
+                cx, cy = p(x0 + i + 0.5, y0 + j + 0.5)
                 ink = (0, 0, 0) if (i + x0, j + y0) in covered else (150, 150, 160)
                 pen.ellipse([cx - d, cy - d, cx + d, cy + d], fill=ink)
-
-        def p(x, y):
-            return ((x - x0) * Z, (y - y0) * Z)
-
         n = len(sx)
         for k in range(n):
-            pen.line([p(sx[k], sy[k]), p(sx[(k + 1) % n], sy[(k + 1) % n])], fill=(255, 200, 0), width=max(1, Z // 16))
-        h = max(2, Z // 4)
+            pen.line([p(sx[k], sy[k]), p(sx[(k + 1) % n], sy[(k + 1) % n])], fill=(255, 200, 0),
+                     width=max(1, Z // 16))
+        h = max(2, Z // 4) / Z
         for s in self.spans:
-            yc = (s[0] + 0.5 - y0) * Z
+            yc = s[0] + 0.5
             for xe, ink in ((s[3], (230, 40, 40)), (s[4], (60, 120, 255))):
-                X = (xe - x0) * Z
-                pen.line([(X, yc - h), (X, yc + h)], fill=ink, width=max(1, Z // 12))
+                pen.line([p(xe, yc - h), p(xe, yc + h)], fill=ink, width=max(1, Z // 12))
         return np.asarray(img)
 
     def save_png(self, path, zoom: int | None = None) -> str:
