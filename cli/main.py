@@ -175,5 +175,16 @@ def warmup():
     click.echo(f"kernels ready in {time.perf_counter() - t:.1f} s ({parts}); cache: {times['cache']}", err=True)
 
 
+from .trace import trace  # noqa: E402  (the views' commands, each in its own module)
+
+cli.add_command(trace)
+from .compare import compare  # noqa: E402
+
+cli.add_command(compare)
+from .error import error  # noqa: E402
+
+cli.add_command(error)
+
+
 def main():
     cli(prog_name="shade")

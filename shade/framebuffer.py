@@ -65,6 +65,21 @@ class Image:
         return [path, mask_path]
 
 
+def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:
+    """Write an 8-bit RGB picture (the views' grids, plots and traces) as PNG, atomically."""
+    import imageio.v3 as iio
+
+    path = os.fspath(path)
+    if os.path.splitext(path)[1].lower() != ".png":
+        raise ShadeError(f"cannot write {path!r}: {what} is a picture; output must end in .png")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ShadeError(f"output folder does not exist: {folder}")
+    rgb8 = np.ascontiguousarray(rgb8, dtype=np.uint8)
+    _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=".png"))
+    return path
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

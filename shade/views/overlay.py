@@ -1,9 +1,11 @@
 """Overlays drawn over a rendered image (the float colour buffer, so .png and .npy both get them).
 
   edges    the boundary of every visible triangle's pixels, taken from the face-id buffer: a
-           pixel is an edge pixel when its face id differs from that of the pixel to its left or
-           above and one of the two is covered. So the lines show exactly which pixels the
-           fill rule gave each triangle, hidden edges are never drawn, and lines are 1 px wide.
+           covered pixel is an edge pixel when its face id differs from that of the pixel to its
+           left or above, or when the pixel to its right or below is empty. So the lines show
+           exactly which pixels the fill rule gave each triangle, an edge between two triangles
+           is drawn once (on the pixels right of / below it), a silhouette on the object's own
+           pixels on every side, hidden edges are never drawn, and lines are 1 px wide.
   normals  vertex normals as short lines from the vertices of the visible triangles (yellow),
            face normals from their centroids (cyan); length 4% of the bounding-box diagonal.
 """
@@ -23,12 +25,15 @@ OVERLAYS = ("edges", "normals")
 
 
 def edge_pixels(face: np.ndarray) -> np.ndarray:
-    """Bool H x W: face[y, x] differs from face[y, x-1] or face[y-1, x], one of the two covered."""
+    """Bool H x W: face[y, x] is covered and differs from face[y, x-1] or face[y-1, x], or
+    face[y, x+1] or face[y+1, x] is empty (-1)."""
+    covered = face >= 0
     out = np.zeros(face.shape, bool)
-    left, up = face[:, 1:] != face[:, :-1], face[1:, :] != face[:-1, :]
-    out[:, 1:] |= left & ((face[:, 1:] >= 0) | (face[:, :-1] >= 0))
-    out[1:, :] |= up & ((face[1:, :] >= 0) | (face[:-1, :] >= 0))
-    return out
+    out[:, 1:] |= face[:, 1:] != face[:, :-1]
+    out[1:, :] |= face[1:, :] != face[:-1, :]
+    out[:, :-1] |= ~covered[:, 1:]
+    out[:-1, :] |= ~covered[1:, :]
+    return out & covered
 
 
 def normal_segments(mesh, face: np.ndarray, view) -> tuple[np.ndarray, np.ndarray]:
@@ -60,15 +65,33 @@ def _project(view, A, B) -> np.ndarray:
     return seg
 
 
+def _clip(segments: np.ndarray, W: int, H: int) -> np.ndarray:
+    """Liang-Barsky: the parts of the segments inside [-1, W+1] x [-1, H+1]; those wholly outside dropped."""
+    P, D = segments[:, 0], segments[:, 1] - segments[:, 0]
+    t0, t1 = np.zeros(len(P)), np.ones(len(P))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for k, hi in ((0, W + 1.0), (1, H + 1.0)):
+            for p, q in ((-D[:, k], P[:, k] + 1.0), (D[:, k], hi - P[:, k])):
+                t = q / p
+                t0 = np.where(p < 0, np.maximum(t0, t), t0)
+                t1 = np.where(p > 0, np.minimum(t1, t), t1)
+                t1 = np.where((p == 0) & (q < 0), -1.0, t1)  # parallel to this side and outside it
+    keep = t0 <= t1
+    return np.stack([P + t0[:, None] * D, P + t1[:, None] * D], axis=1)[keep]
+
+
 def _draw_segments(color: np.ndarray, segments: np.ndarray, rgb) -> None:
-    """1-px lines (Pillow, no anti-aliasing) painted into the float image."""
+    """1-px lines (Pillow, no anti-aliasing) painted into the float image, from the pixel that
+    holds each segment's start to the pixel that holds its end (pixel (i, j) spans [i, i+1) x [j, j+1))."""
     from PIL import Image as PILImage, ImageDraw
 
     H, W = color.shape[:2]
     ink = PILImage.new("1", (W, H), 0)
     pen = ImageDraw.Draw(ink)
-    for (x0, y0), (x1, y1) in segments:
-        pen.line([(x0 - 0.5, y0 - 0.5), (x1 - 0.5, y1 - 0.5)], fill=1)  # Pillow: pixel centres at integers
+    # clipped first (Pillow walks every pixel of a line and its coordinates are C ints), then the
+    # pixel indices given as integers (Pillow truncates float coordinates toward zero)
+    for (x0, y0), (x1, y1) in np.floor(_clip(segments, W, H)).astype(np.int64).tolist():
+        pen.line([(x0, y0), (x1, y1)], fill=1)
     color[np.asarray(ink, bool)] = rgb
 
 

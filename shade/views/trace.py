@@ -18,7 +18,6 @@ from __future__ import annotations
 import io
 import json
 import math
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -250,14 +249,9 @@ class Trace:
         return np.asarray(img)
 
     def save_png(self, path, zoom: int | None = None) -> str:
-        import imageio.v3 as iio
+        from ..framebuffer import write_picture
 
-        from ..framebuffer import _atomic_write
-
-        pic = self.picture(zoom)
-        path = os.fspath(path)
-        _atomic_write(path, lambda f: iio.imwrite(f, pic, extension=".png"))
-        return path
+        return write_picture(path, self.picture(zoom), "the trace")
 
 
 def attr_rgb(c, grey) -> str:
