@@ -21,6 +21,34 @@ def main() -> None:
     ])
     iio.imwrite(HERE / "modes.png", grid, extension=".png")
     print(HERE / "modes.png")
+    views()
+
+
+def views() -> None:
+    """One small example of each view (the commands in the README make the same pictures)."""
+    from shade.views.compare import compare
+    from shade.views.error import error_maps, heatmap, profile
+    from shade.views.overlay import overlay
+    from shade.views.trace import trace_triangle
+
+    # shade compare sphere:2 --levels 0.25,1 --size 150x112 --fov 24
+    out = compare("sphere:2", levels=(0.25, 1), size=(150, 112), camera=shade.Camera(fov=24))
+    print(out.save(HERE / "compare.png")[0])
+    # shade trace --xy 1.2,0.7,7.6,3.1,2.9,6.4 --I 0.2,0.9,0.5 --png docs/trace.png --zoom 32
+    print(trace_triangle(((1.2, 0.7), (7.6, 3.1), (2.9, 6.4)), intensities=(0.2, 0.9, 0.5)).save_png(
+        HERE / "trace.png", zoom=32))
+    # shade error --levels 1,2,3 --size 160x120 --profile 48 -o docs/error.png
+    maps = error_maps(levels=(1, 2, 3), size=(160, 120))
+    print(heatmap(maps).save(HERE / "error.png"))
+    print(profile(maps, 48).save(HERE / "error_profile.png"))
+    # shade render sphere:1 --size 200x150 --fov 24 --overlay edges (and --overlay normals)
+    pics = []
+    for kind in ("edges", "normals"):
+        mesh = shade.load_mesh("sphere:1")
+        image = shade.render(mesh, size=(200, 150), camera=shade.Camera(fov=24))
+        pics.append(overlay(image, mesh, kind).to_uint8())
+    iio.imwrite(HERE / "overlay.png", np.hstack(pics), extension=".png")
+    print(HERE / "overlay.png")
 
 
 if __name__ == "__main__":

@@ -268,7 +268,7 @@ class HeatMap:
 def heatmap(maps: ErrorMaps, scale: float | None = None) -> HeatMap:
     """The grid (rows = levels, columns = modes) of the error maps through inferno on one shared
     scale [0, scale] (default: the largest error of all cells), each cell labelled
-    '<mode> · <faces> tris · PSNR x dB', with a labelled colour bar underneath."""
+    '<mode> · <faces> tris' over 'PSNR x dB', with a labelled colour bar underneath."""
     from PIL import Image as PILImage, ImageDraw
 
     auto = scale is None
@@ -278,7 +278,7 @@ def heatmap(maps: ErrorMaps, scale: float | None = None) -> HeatMap:
         raise ShadeError(f"the colour scale must be a number > 0, got {scale!r}")
     scale = float(scale)
     W, H = maps.view.width, maps.view.height
-    pad, label, title_h, bar_h = 10, 18, 26, 76
+    pad, label, title_h, bar_h = 10, 30, 26, 76
     cols, rows = len(maps.modes), len(maps.levels)
     fig_w = max(pad + cols * (W + pad), 460)
     fig_h = title_h + rows * (label + H + pad) + bar_h
@@ -295,12 +295,10 @@ def heatmap(maps: ErrorMaps, scale: float | None = None) -> HeatMap:
             fig.paste(PILImage.fromarray(to8(cell_rgb(c, scale))), (x0, y0))
             boxes[(k, m)] = (x0, y0)
             psnr = "inf" if math.isinf(c.psnr) else f"{c.psnr:.1f}"
-            text = f"{m} · {c.faces} tris · PSNR {psnr} dB"
             strip = PILImage.new("RGB", (W, label), (255, 255, 255))  # clipped to the cell's width
-            size = 12
-            while size > 8 and _text_width(ImageDraw.Draw(strip), text, _font(size)) > W:
-                size -= 1
-            ImageDraw.Draw(strip).text((0, 2), text, fill=(0, 0, 0), font=_font(size))
+            draw = ImageDraw.Draw(strip)
+            draw.text((0, 1), f"{m} · {c.faces} tris", fill=(0, 0, 0), font=small)
+            draw.text((0, 15), f"PSNR {psnr} dB", fill=(0, 0, 0), font=small)
             fig.paste(strip, (x0, y0 - label))
     # colour bar: inferno from 0 to scale, ticks at quarters; then the mismatch and outside swatches
     y0 = fig_h - bar_h + 8

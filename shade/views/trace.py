@@ -168,11 +168,12 @@ class Trace:
         for r in self.pixels:
             pend.setdefault(int(r[0]), []).append(r)
         an = {"flat": "", "gouraud": "I", "phong": "N"}[self.mode]
-        lines.append("scan-lines: the span from x4 (edge e4) to x5 (edge e5), "
-                     + ("the intensity I4, I5 there, then Ip = ((x5 - xp) I4 + (xp - x4) I5) / (x5 - x4) per pixel"
-                        if self.mode == "gouraud" else
-                        "N4, N5 there, then per pixel Np interpolated the same way, renormalised, and lit"
-                        if self.mode == "phong" else "every pixel gets the polygon's one intensity"))
+        lines.append("scan-lines: the span from x4 (edge e4) to x5 (edge e5)"
+                     + (f" with {an}4, {an}5 there; at each pixel centre xp, t = xp - x4 and "
+                        f"{an}p = {an}4 + t ({an}5 - {an}4)/(x5 - x4) = ((x5 - xp) {an}4 + (xp - x4) {an}5)/(x5 - x4)"
+                        if K else "; every pixel gets the polygon's one intensity")
+                     + ("; Np is renormalised and lit" if self.mode == "phong" else "")
+                     + ("; perspective: a/w and 1/w are interpolated so, then divided" if persp and K else ""))
         for s in self.spans:
             y = int(s[0])
             q4, q5 = (s[9], _q5(s)) if persp else (1.0, 1.0)
