@@ -1,11 +1,10 @@
 """`shade compare`: the grid of modes x tessellation levels (shade.views.compare), one command."""
 from __future__ import annotations
 
-import os
 
 import click
 
-from .options import camera_options, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import camera_options, check_picture, lighting_options, overlay_option, pop_render_args, surface_options
 from .params import Size
 
 
@@ -70,8 +69,7 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
 
     if output is None:
         output = f"{stem(mesh)}_compare.png"
-    if os.path.splitext(output)[1].lower() != ".png":
-        raise click.BadParameter(f"{output!r} must end in .png", param_hint="'-o' / '--output'")
+    check_picture(output, "-o' / '--output")
     check_output(mesh, output)
     args = pop_render_args(opts)
     grid = make_grid(mesh, modes=modes, levels=levels, size=size, overlay=overlay, normals=args.pop("normals"),

@@ -6,7 +6,7 @@ import os
 
 import click
 
-from .options import MODES, camera_options, lighting_options, pop_render_args, surface_options
+from .options import MODES, camera_options, check_picture, lighting_options, pop_render_args, surface_options
 from .params import Number, Size
 
 MAX_LEVEL = 9  # shade.shapes.MAX_SPHERE (not imported here: `shade --help` loads no library)
@@ -98,11 +98,9 @@ def error(levels, modes, size, output, profile_row, profile_level, scale, as_jso
     RMS and max error over the pixels both cover, pixels in one silhouette only), then the
     paths of the files written.
     """
-    from shade.errors import ShadeError
     from shade.views.error import error_maps, heatmap, profile
 
-    if os.path.splitext(output)[1].lower() != ".png":
-        raise click.BadParameter(f"{output!r} must end in .png", param_hint="'-o' / '--output'")
+    check_picture(output, "-o' / '--output")
     W, H = size
     if profile_row is not None and profile_row >= H:
         raise click.BadParameter(f"row {profile_row} is outside the {W}x{H} cells; choose a row from 0 to {H - 1}",
@@ -110,9 +108,8 @@ def error(levels, modes, size, output, profile_row, profile_level, scale, as_jso
     if profile_level is not None and profile_level not in levels:
         raise click.BadParameter(f"level {profile_level} is not among --levels {','.join(map(str, levels))}",
                                  param_hint="'--profile-level'")
-    folder = os.path.dirname(os.path.abspath(output))
-    if not os.path.isdir(folder):
-        raise ShadeError(f"output folder does not exist: {folder}")
+    if profile_level is not None and profile_row is None:
+        raise click.UsageError("--profile-level needs --profile ROW")
 
     maps = error_maps(levels, modes, size, **pop_render_args(opts))
     prof = None if profile_row is None else profile(maps, profile_row, profile_level)  # errors before any write

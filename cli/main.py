@@ -87,13 +87,10 @@ Examples:
 @surface_options
 @camera_options
 @lighting_options
-@click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
-              help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
-                   "about 1.5 GiB).")
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
-def render(mesh, mode, size, output, overlay, max_pixels, png_compression, verbose, **opts):
+def render(mesh, mode, size, output, overlay, png_compression, verbose, **opts):
     """Render MESH to an image. MESH is any file trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF ...)
     or a built-in shape: sphere[:K] (icosphere, K subdivisions), torus[:NU,NV], cube.
 
@@ -111,7 +108,7 @@ def render(mesh, mode, size, output, overlay, max_pixels, png_compression, verbo
     check_output(mesh, output)
     args = pop_render_args(opts)
     loaded = shade.load_mesh(mesh, normals=args.pop("normals"))
-    image = shade.render(loaded, mode=mode, size=size, max_pixels=max_pixels, **args)
+    image = shade.render(loaded, mode=mode, size=size, **args)
     _report(mesh, loaded, image.stats, args["two_sided"], verbose)
     if overlay:
         from shade.views.overlay import overlay as draw_overlay

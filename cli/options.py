@@ -67,6 +67,9 @@ surface_options = _stack(
                  help="Background colour in [0, 1]."),
     click.option("--threads", type=click.IntRange(1, 256), default=None,
                  help="Render threads. [default: all cores] The pixels are the same for any number."),
+    click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
+                 help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
+                      "about 1.5 GiB)."),
 )
 
 overlay_option = click.option(
@@ -76,7 +79,20 @@ overlay_option = click.option(
 
 CAMERA = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation")
 LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
-SURFACE = ("interp", "normals", "cull", "background", "threads")
+SURFACE = ("interp", "normals", "cull", "background", "threads", "max_pixels")
+
+
+def check_picture(path, hint: str) -> None:
+    """Refuse, before any work, a picture output that is not .png or lies in a missing folder."""
+    import os
+
+    from shade.errors import ShadeError
+
+    if os.path.splitext(path)[1].lower() != ".png":
+        raise click.BadParameter(f"{path!r} must end in .png", param_hint=f"'{hint}'")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ShadeError(f"output folder does not exist: {folder}")
 
 
 def pop_render_args(opts: dict) -> dict:

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import click
 
-from .options import MODES, camera_options, lighting_options, pop_render_args, surface_options
+from .options import LIGHTING, MODES, camera_options, check_picture, lighting_options, pop_render_args, surface_options
 from .params import Size, _numbers
 
 
 MESH_ONLY = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "interp", "normals", "cull",
-             "background", "threads", "viewer", "atten")
+             "background", "threads", "max_pixels", "viewer", "atten")
 
 
 class Numbers(click.ParamType):
@@ -50,7 +50,7 @@ Examples:
 @click.option("--csv", "as_csv", is_flag=True, help="Print one CSV row per pixel (full precision).")
 @click.option("--png", type=click.Path(dir_okay=False),
               help="Also write a zoomed pixel grid: pixel centres, the edges, span ends x4 (red) and x5 "
-                   "(blue), covered pixels in their colour.")
+                   "(blue), covered pixels in their colour. Its path goes to stderr (stdout carries the table).")
 @click.option("--zoom", type=click.IntRange(2, 200), default=None,
               help="Screen pixels per image pixel in --png. [default: fit about 1200 px]")
 @surface_options
@@ -80,6 +80,14 @@ def trace(mesh, face, xy, intensities, vertex_normals, mode, size, as_json, as_c
         if given:
             raise click.UsageError(f"--{given[0].replace('_', '-')} applies to a face of a MESH, not to an --xy "
                                    "triangle (which has no camera)")
+    if png:
+        check_picture(png, "--png")
+    if mesh is None and intensities:
+        ctx = click.get_current_context()
+        lit = [n for n in LIGHTING if ctx.get_parameter_source(n) == click.core.ParameterSource.COMMANDLINE]
+        if lit:
+            raise click.UsageError(f"--{lit[0].replace('_', '-')} has no effect on given intensities (--I); "
+                                   "give normals (--N) to light the triangle")
     args = pop_render_args(opts)
     if mesh is not None:
         if xy or intensities or vertex_normals:

@@ -46,6 +46,13 @@ class View:
     view: np.ndarray        # 4x4 world -> eye (gluLookAt)
     projection: np.ndarray  # 4x4 eye -> clip (gluPerspective)
 
+    def camera(self) -> Camera:
+        """This view as an explicit Camera (eye, target, up, fov, near, far): it resolves to the same
+        view whatever the mesh, so several meshes can be seen from one place."""
+        def t(v):
+            return tuple(float(c) for c in v)
+        return Camera(eye=t(self.eye), target=t(self.target), up=t(self.up), fov=self.fov, near=self.near, far=self.far)
+
     @property
     def clip_from_world(self) -> np.ndarray:
         return self.projection @ self.view

@@ -75,11 +75,12 @@ def make(spec: str):
 
 def scaled(spec: str, factor: float) -> str | None:
     """The spec of the same shape with about `factor` times the faces, or None when the shape
-    has no such level (a cube, a sphere beyond K = 0..9)."""
+    has no such level (a cube, a sphere beyond K = 0..9 or at a factor that is not a power of 4)."""
     name, p = _params(spec)
     if name == "sphere":
-        k = p[0] + round(math.log(factor, 4))
-        return f"sphere:{k}" if 0 <= k <= MAX_SPHERE else None
+        j = math.log(factor, 4)
+        k = p[0] + round(j)
+        return f"sphere:{k}" if abs(j - round(j)) < 1e-9 and 0 <= k <= MAX_SPHERE else None
     if name == "torus":
         s = math.sqrt(factor)
         nu, nv = round(p[0] * s), round(p[1] * s)

@@ -73,3 +73,10 @@ def test_image_orientation_row0_is_up_and_x_grows_right():
 def test_bad_cameras_are_refused(camera, message):
     with pytest.raises(ShadeError, match=message):
         resolve(camera, BOX, 100, 100)
+
+
+def test_a_resolved_view_as_a_camera_resolves_to_the_same_view_for_any_mesh():
+    view = resolve(Camera(azimuth=50, elevation=-10, fov=28), np.array([[0, 0, 0], [1, 2, 3.0]]), 64, 48)
+    again = resolve(view.camera(), np.array([[-9, -9, -9], [9, 9, 9.0]]), 64, 48)
+    assert np.array_equal(again.clip_from_world, view.clip_from_world)
+    assert (again.near, again.far, again.fov) == (view.near, view.far, view.fov)

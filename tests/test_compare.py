@@ -91,6 +91,9 @@ def test_overlay_on_every_cell():
     ("1,-2", "level -2 must be a positive face-count factor (1 = the mesh as given, 0.25 = a quarter of the "
              "faces, 4 = four times as many)"),
     ("", "no levels given; use face-count factors such as 1,0.25"),
+    ("1,2", "level 2 is not a power of 4: a finer level is one or more subdivision passes, each with 4 times the "
+            "faces (4, 16, 64 ...)"),
+    ("1,0.25,1", "level 1 is listed twice"),
 ])
 def test_bad_levels_are_usage_errors(levels, message):
     r = CliRunner().invoke(cli, ["compare", "cube", "--levels", levels], prog_name="shade")
@@ -103,8 +106,8 @@ def test_bad_levels_are_usage_errors(levels, message):
 
 @pytest.mark.parametrize("mesh, levels, message", [
     ("cube", "1e-3", "level 0.001 of a 12-face mesh asks for no faces at all; use a level of at least 0.0833"),
-    ("cube", "1e6", "level 1e+06 means 10 Loop subdivision passes of 12 faces, 12582912 faces, over the cap of "
-                    "5000000; choose a smaller level"),
+    ("cube", "1048576", "level 1.04858e+06 means 10 Loop subdivision passes of 12 faces, 12582912 faces, over the "
+                        "cap of 5000000; choose a smaller level"),
     (KNOT, "0.5", None),
 ])
 def test_levels_that_cannot_be_made(tmp_path, mesh, levels, message):

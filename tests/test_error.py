@@ -142,7 +142,7 @@ def test_the_heatmap_cells_are_the_colormap_of_the_error_maps(maps, scale):
     assert grey.tolist() == [128, 128, 128]
     for (k, m), (x0, y0) in hm.boxes.items():
         c = maps.cell(k, m)
-        expect = np.zeros((H, W, 3), np.uint8)
+        expect = np.full((H, W, 3), 255, np.uint8)  # white outside both: zero error (black) never looks empty
         expect[c.both] = to8(inferno(c.error[c.both] / top))
         expect[c.mismatch] = grey
         np.testing.assert_array_equal(hm.rgb[y0:y0 + H, x0:x0 + W], expect, err_msg=f"{k} {m}")

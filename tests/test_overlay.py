@@ -148,3 +148,23 @@ def test_unknown_overlay(sphere):
     mesh, image = sphere
     with pytest.raises(shade.ShadeError, match="unknown overlay 'wires'; choose from edges, normals"):
         overlay(image, mesh, ["wires"])
+
+
+def test_normal_segments_point_outward_with_the_stated_length():
+    """Independent of normal_segments: on the unit sphere seen from +z, every vertex normal drawn
+    starts at a projected vertex and ends farther from the projected centre; its length on screen
+    is what a 4%-of-the-diagonal radial segment projects to."""
+    from shade.views.overlay import NORMAL_LENGTH, normal_segments
+
+    camera = shade.Camera(eye=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0), near=1.0, far=10.0)
+    mesh = shade.load_mesh("sphere:2", normals="file")  # radial normals
+    image = shade.render(mesh, size=(200, 200), camera=camera)
+    vertex, face = normal_segments(mesh, image.face, image.view)
+    assert len(vertex) > 50 and len(face) > 100
+    r0 = np.hypot(vertex[:, 0, 0] - 100, vertex[:, 0, 1] - 100)
+    r1 = np.hypot(vertex[:, 1, 0] - 100, vertex[:, 1, 1] - 100)
+    assert (r1 >= r0 - 1e-9).all() and (r1 - r0).max() > 1.0
+    L = NORMAL_LENGTH * 2 * np.sqrt(3)  # the box of the unit sphere has diagonal 2 sqrt(3)
+    f = 100 / np.tan(np.radians(35) / 2)  # pixels per unit at unit depth
+    rim = r0.argmax()  # near the silhouette a radial normal is almost parallel to the screen
+    assert r1[rim] - r0[rim] == pytest.approx(f * L / 5.0, rel=0.15)

@@ -111,9 +111,45 @@ def test_a_clipped_polygon_is_traced_with_its_general_edge_table(mode):
     for face in (0, 1):
         t = trace(floor, face, mode=mode, size=(80, 60), camera=camera)
         assert len(t.vertex_ids) > 3 and len(t.edges) > 3  # the near plane cut a corner off
+        assert f"into a {len(t.vertex_ids)}-gon, whose vertices the clipper numbers from 4 on" in t.title
+        assert min(t.vertex_ids) >= 4
         x, y = t.xy().T
         assert (img.face[y, x] == face).all() and len(t.pixels) == (img.face == face).sum() > 1000
         assert np.array_equal(t.rgb(), img.color[y, x])
+
+
+def test_perspective_trace_shows_what_is_interpolated_and_it_checks_out_by_hand():
+    t = trace("sphere:1", 22, mode="gouraud", size=(64, 48))
+    d = t.as_dict()
+    assert t.interp == "perspective" and len(t.pixels) == 26
+    for v in d["vertices"]:  # a/w and q = 1/w at the vertices; a = (a/w) / q
+        assert v["a"]["r"] == v["a_w"]["r"] / v["q"] and 0 < v["q"] < 1
+    for line in d["scanlines"]:
+        x4, x5, q4, q5 = line["x4"], line["x5"], line["q4"], line["q5"]
+        assert q5 == pytest.approx(q4 + (x5 - x4) * line["dq_dx"], rel=1e-15)
+        for p in line["pixels"]:  # the perspective-correct formula from the span ends alone
+            s = (p["xp"] - x4) / (x5 - x4)
+            qp = q4 + s * (q5 - q4)
+            aw = line["a4_w"]["r"] + s * (line["a5_w"]["r"] - line["a4_w"]["r"])
+            assert p["t"] == p["xp"] - x4 and p["q"] == pytest.approx(qp, rel=1e-13)
+            assert p["a"]["r"] == pytest.approx(aw / qp, rel=1e-12)
+            lecture = line["a4"]["r"] + s * (line["a5"]["r"] - line["a4"]["r"])  # screen-space would differ
+            if 0.2 < s < 0.8:
+                assert abs(p["a"]["r"] - lecture) > 1e-5
+    text = t.table()
+    assert "1/wp = 1/w4 + t (1/w5 - 1/w4)/(x5 - x4), Ip/wp likewise, and Ip = (Ip/wp) / (1/wp)" in text
+    assert "  y 22 (yc 22.5): edges e4=1 e5=0  x4 36.1417  x5 39.2797  pixels 36..38  1/w4 0.183877  1/w5 0.18092  " \
+           "I4/w4 0.0896174  I5/w5 0.0614485  (I4 0.487377  I5 0.339645)" in text
+    assert "      x 36 (xp 36.5): t 0.358296  z 0.449252  1/wp 0.183539  Ip 0.470749" in text
+
+
+def test_a_sliver_between_pixel_centres_shows_its_empty_spans():
+    t = trace_triangle(((2.6, 0.2), (2.9, 0.3), (2.7, 5.9)), intensities=(0.1, 0.5, 0.9))
+    assert len(t.pixels) == 0 and len(t.spans) == 6  # scan-lines 0..5 crossed, no pixel centre in any span
+    assert all(s[3] < s[4] and s[5] >= s[6] for s in t.spans)
+    text = t.table()
+    assert "  y 0 (yc 0.5): edges e4=0 e5=2  x4 2.60526  x5 2.89286  no pixel centre in [x4, x5)" in text
+    assert text.endswith("0 pixels on 0 scan-lines")
 
 
 def test_json_and_csv_carry_every_bit():
@@ -123,7 +159,7 @@ def test_json_and_csv_carry_every_bit():
     assert len(pix) == 16 and [p["a"]["r"] for p in pix] == list(t.pixels[:, 5])
     assert [e["dx_dy"] for e in d["edges"]] == list(t.edges[:, 6])
     rows = t.to_csv().strip().split("\n")
-    assert len(rows) == 17 and rows[0].startswith("y,x,xc,x4,x5,t")
+    assert len(rows) == 17 and rows[0].startswith("y,x,xp,x4,x5,t,z,q4,q5,qp,r4_w,g4_w,b4_w,r5_w")
     assert [float(r.split(",")[rows[0].split(",").index("rp")]) for r in rows[1:]] == list(t.pixels[:, 5])
 
 
@@ -136,6 +172,14 @@ def test_the_picture_shows_each_covered_pixel_in_its_colour():
     rgb8 = np.floor(t.rgb().astype(np.float64) * 255 + 0.5).astype(np.uint8)
     for (x, y), c in zip(t.xy(), rgb8):
         assert (pic[Z + (y - y0) * Z + 4, Z + (x - x0) * Z + 15] == c).all()  # in the cell, off the dot and lines
+    for sp in t.spans:  # each span's ends marked on its scan-line centre: x4 red, x5 blue
+        Y = round(Z + (sp[0] + 0.5) * Z)
+        for xe, ink in ((sp[3], (230, 40, 40)), (sp[4], (60, 120, 255))):
+            X = Z + xe * Z
+            assert any((pic[Y, int(X) + d] == ink).all() for d in (-1, 0, 1)), (sp[0], xe)
+    yellow = (pic == (255, 200, 0)).all(axis=-1)  # the edges, drawn through the vertices
+    for x, y in XY:
+        assert yellow[round(Z + y * Z) - 1:round(Z + y * Z) + 2, round(Z + x * Z) - 1:round(Z + x * Z) + 2].any()
     empty = (0, 7)  # a pixel no span reaches: background, its centre dot grey
     assert (pic[Z + empty[1] * Z + 4, Z + empty[0] * Z + 15] == (40, 40, 46)).all()
     assert (pic[Z + empty[1] * Z + Z // 2, Z + empty[0] * Z + Z // 2] == (150, 150, 160)).all()
@@ -148,7 +192,8 @@ def test_face_and_triangle_errors_say_what_to_fix():
     with pytest.raises(shade.ShadeError, match="^the triangle has zero area on screen; nothing to trace: move its "
                                                "vertices$"):
         trace_triangle(((1, 1), (2, 2), (3, 3)), intensities=I)
-    with pytest.raises(shade.ShadeError, match=r"^intensities must lie in \[0, 1\]"):
+    with pytest.raises(shade.ShadeError, match=r"^intensities must lie in \[0, 1\] \(the vertex stage clamps them\), "
+                                               r"got 0,2,0$"):
         trace_triangle(XY, intensities=(0, 2, 0))
     with pytest.raises(shade.ShadeError, match="^phong interpolates normals"):
         trace_triangle(XY, intensities=I, mode="phong")
@@ -162,7 +207,7 @@ def test_cli_prints_the_table_and_writes_the_picture(tmp_path):
     r = run("trace", "--xy", "1.2,0.7,7.6,3.1,2.9,6.4", "--I", "0.2,0.9,0.5", "--png", str(tmp_path / "t.png"))
     assert r.exit_code == 0
     assert "y 2 (yc 2.5): edges e4=0 e5=1  x4 1.73684  x5 6  pixels 2..5  I4 0.294737  I5 0.725" in r.stdout
-    assert "      x 3 (xc 3.5): t 1.76316  z 0.5  Ip 0.472685" in r.stdout
+    assert "      x 3 (xp 3.5): t 1.76316  z 0.5  Ip 0.472685" in r.stdout
     assert r.stdout.rstrip().endswith("16 pixels on 5 scan-lines")
     assert (tmp_path / "t.png").stat().st_size > 0
     r = run("trace", "sphere:1", "--face", "22", "--mode", "phong", "--size", "64x48", "--json")
@@ -178,6 +223,10 @@ def test_cli_prints_the_table_and_writes_the_picture(tmp_path):
      "Error: Invalid value for '--N': give --N three times, one per vertex (got 2)"),
     (["trace", "--xy", "1,1,5,1,1,5", "--I", "0,1,0", "--eye", "0,0,3"],
      "Error: --eye applies to a face of a MESH, not to an --xy triangle (which has no camera)"),
+    (["trace", "--xy", "1,1,5,1,1,5", "--I", "0,1,0", "--ks", "0"],
+     "Error: --ks has no effect on given intensities (--I); give normals (--N) to light the triangle"),
+    (["trace", "--xy", "1,1,5,1,1,5", "--I", "0,1,0", "--png", "t.jpg"], "Error: Invalid value for '--png': 't.jpg' "
+                                                                          "must end in .png"),
     (["trace", "sphere:1", "--face", "3", "--xy", "1,1,5,1,1,5"], "Error: give MESH --face N, or a triangle with "
                                                                     "--xy, not both"),
 ])

@@ -220,8 +220,8 @@ def make_draw(mode, trace=False):
                         x4, x5 = ael_x[j], ael_x[j + 1]
                         i0 = max(0, math.ceil(x4 - 0.5))
                         i1 = min(W, math.ceil(x5 - 0.5))
-                        if i0 >= i1:
-                            continue
+                        if i0 >= i1 and not trace:
+                            continue  # (a trace also writes down spans that cover no pixel centre)
                         if not ready:
                             _edge_values(0, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
                             if upper:

@@ -78,18 +78,25 @@ def parse_levels(levels) -> tuple[float, ...]:
         if not (math.isfinite(v) and v > 0):
             raise ShadeError(f"level {p} must be a positive face-count factor (1 = the mesh as given, "
                              "0.25 = a quarter of the faces, 4 = four times as many)")
+        if v > 1 and abs(math.log(v, 4) - round(math.log(v, 4))) > 1e-9:
+            raise ShadeError(f"level {p} is not a power of 4: a finer level is one or more subdivision passes, "
+                             "each with 4 times the faces (4, 16, 64 ...)")
+        if v in out:
+            raise ShadeError(f"level {p} is listed twice")
         out.append(v)
     return tuple(out)
 
 
 def parse_modes(modes) -> tuple[str, ...]:
-    """Modes from 'flat,phong' or a sequence: each one of flat, gouraud, phong."""
+    """Modes from 'flat,phong' or a sequence: each one of flat, gouraud, phong, none twice."""
     parts = [m.strip() for m in (modes.split(",") if isinstance(modes, str) else modes)]
     if not parts or parts == [""]:
         raise ShadeError(f"no modes given; choose from {', '.join(MODES)}")
     for m in parts:
         if m not in MODES:
             raise ShadeError(f"unknown mode {m!r}; choose from {', '.join(MODES)}")
+        if parts.count(m) > 1:
+            raise ShadeError(f"mode {m} is listed twice")
     return tuple(parts)
 
 
@@ -192,8 +199,7 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
 
     base = mesh if isinstance(mesh, Mesh) and normals is None else load_mesh(mesh, normals=normals or "mean")
     view = resolve(camera or Camera(), base.bounds, W, H)
-    fixed = Camera(eye=tuple(map(float, view.eye)), target=tuple(map(float, view.target)),
-                   up=tuple(map(float, view.up)), fov=view.fov, near=view.near, far=view.far)
+    fixed = view.camera()
 
     meshes, made = [], []
     for f in levels:

@@ -36,6 +36,7 @@ UNIT_BALL = np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]) / math.sqrt(3.0)
 INFERNO = np.array([(0, 0, 4), (22, 11, 57), (66, 10, 104), (106, 23, 110), (147, 38, 103), (188, 55, 84),
                     (221, 81, 58), (243, 120, 25), (252, 165, 10), (246, 215, 70), (252, 255, 164)]) / 255.0
 MISMATCH_RGB = (0.5, 0.5, 0.5)  # covered by the render or by the exact sphere, not both
+OUTSIDE_RGB = (1.0, 1.0, 1.0)   # covered by neither: white like the figure, so zero error (black) never looks empty
 SERIES_RGB = {"exact": (160, 160, 160), "flat": (31, 119, 180), "gouraud": (230, 110, 0), "phong": (30, 150, 40)}
 
 
@@ -155,25 +156,19 @@ def _levels(levels) -> tuple:
 
 
 def _modes(modes) -> tuple:
-    modes = (modes,) if isinstance(modes, str) else tuple(modes)
-    if not modes:
-        raise ShadeError(f"give at least one mode of {', '.join(MODES)}")
-    for m in modes:
-        if m not in MODES:
-            raise ShadeError(f"unknown mode {m!r}; choose from {', '.join(MODES)}")
-        if modes.count(m) > 1:
-            raise ShadeError(f"mode {m} is listed twice")
-    return modes
+    from .compare import parse_modes
+
+    return parse_modes(modes)
 
 
-def fixed_camera(camera: Camera | None, size) -> Camera:
+def fixed_camera(camera: Camera | None, size, max_pixels: int | None = None) -> Camera:
     """The camera resolved once, framed on the unit ball, as an explicit Camera (eye, target, up,
     fov, near, far) that every level then sees unchanged."""
     from ..render import MAX_PIXELS, _size
 
-    W, H = _size(size, MAX_PIXELS)
+    W, H = _size(size, max_pixels or MAX_PIXELS)
     v = resolve(camera or Camera(), UNIT_BALL, W, H)
-    return Camera(eye=tuple(v.eye), target=tuple(v.target), up=tuple(v.up), fov=v.fov, near=v.near, far=v.far)
+    return v.camera()
 
 
 def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwargs) -> ErrorMaps:
@@ -182,15 +177,14 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwarg
     render_kwargs are shade.render's (camera, lights, material, ambient, interp, normals, specular,
     viewer, two_sided, cull, background, threads, max_pixels). A camera without an eye is framed on
     the unit ball once, so every level sees the same view and the same lights."""
-    from ..mesh import load_mesh
-    from ..render import prepare, render
+    from ..render import prepare
 
     levels, modes = _levels(levels), _modes(modes)
     for key in ("mesh", "mode", "size"):
         if key in render_kwargs:
             raise ShadeError(f"error_maps sets {key} itself; pass levels=, modes= and size= instead")
     kw = dict(render_kwargs)
-    kw["camera"] = fixed_camera(kw.pop("camera", None), size)
+    kw["camera"] = fixed_camera(kw.pop("camera", None), size, kw.get("max_pixels"))
     normals = kw.pop("normals", None) or "mean"
     frame = prepare("sphere:0", modes[0], size, **kw)  # validates everything; the view and the lights
     exact, hit = exact_sphere(frame.view, frame.lighting, threads=frame.threads)
@@ -199,6 +193,21 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwarg
         raise ShadeError(f"the sphere covers no pixel centre of the {W}x{H} view; check --eye, --target, "
                          "--fov, --near and --far")
     out = ErrorMaps(levels, modes, frame.view, frame.lighting, exact, hit)
+    try:
+        _fill(out, levels, modes, size, normals, kw)
+    except MemoryError:
+        raise ShadeError(f"not enough memory for {len(levels) * len(modes)} cells of {W}x{H} (about "
+                         f"{len(levels) * len(modes) * W * H * 80 >> 20} MiB); choose a smaller --size or fewer "
+                         "levels") from None
+    return out
+
+
+def _fill(out, levels, modes, size, normals, kw) -> None:
+    """error_maps' cells: render each level in each mode and compare with out.exact."""
+    from ..mesh import load_mesh
+    from ..render import render
+
+    exact, hit = out.exact, out.hit
     for k in levels:
         mesh = load_mesh(f"sphere:{k}", normals=normals)
         for m in modes:
@@ -210,7 +219,6 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwarg
             psnr = math.inf if rms == 0.0 else 20.0 * math.log10(1.0 / rms)
             out.cells[(k, m)] = Cell(k, m, len(mesh.faces), image, error, both, image.mask ^ hit, rms,
                                      float(error.max()), psnr)
-    return out
 
 
 # ----------------------------------------------------------------------------------------------
@@ -231,8 +239,9 @@ def to8(rgb) -> np.ndarray:
 
 def cell_rgb(cell: Cell, scale: float) -> np.ndarray:
     """A cell's heat map, float H x W x 3: inferno(e / scale) where both cover, MISMATCH_RGB
-    where only one does, black outside both."""
-    rgb = np.zeros(cell.error.shape + (3,))
+    where only one does, OUTSIDE_RGB (white) outside both."""
+    rgb = np.empty(cell.error.shape + (3,))
+    rgb[:] = OUTSIDE_RGB
     rgb[cell.both] = inferno(cell.error[cell.both] / scale)
     rgb[cell.mismatch] = MISMATCH_RGB
     return rgb
@@ -293,6 +302,7 @@ def heatmap(maps: ErrorMaps, scale: float | None = None) -> HeatMap:
             c = maps.cell(k, m)
             x0, y0 = pad + j * (W + pad), title_h + i * (label + H + pad) + label
             fig.paste(PILImage.fromarray(to8(cell_rgb(c, scale))), (x0, y0))
+            pen.rectangle([x0 - 1, y0 - 1, x0 + W, y0 + H], outline=(190, 190, 190))  # the image's extent
             boxes[(k, m)] = (x0, y0)
             psnr = "inf" if math.isinf(c.psnr) else f"{c.psnr:.1f}"
             strip = PILImage.new("RGB", (W, label), (255, 255, 255))  # clipped to the cell's width
@@ -316,7 +326,7 @@ def heatmap(maps: ErrorMaps, scale: float | None = None) -> HeatMap:
     pen.text((pad, y0 + 32), f"abs error, max over RGB; scale 0 .. {_fmt(scale)} ({source})",
              fill=(0, 0, 0), font=small)
     x = pad
-    for rgb, name in ((MISMATCH_RGB, "in one silhouette only"), ((0.0, 0.0, 0.0), "outside both")):
+    for rgb, name in ((MISMATCH_RGB, "in one silhouette only"), (OUTSIDE_RGB, "outside both")):
         pen.rectangle([x, y0 + 48, x + 12, y0 + 60], fill=tuple(int(v) for v in to8(rgb)), outline=(0, 0, 0))
         pen.text((x + 17, y0 + 48), name, fill=(0, 0, 0), font=small)
         x += 32 + _text_width(pen, name, small)
@@ -367,6 +377,8 @@ def profile(maps: ErrorMaps, row: int, level: int | None = None) -> Profile:
 def _ticks(lo: float, hi: float, n: int = 5) -> np.ndarray:
     """Round tick values (1, 2 or 5 times a power of ten apart) inside [lo, hi]."""
     raw = (hi - lo) / n
+    if not raw > 0.0:
+        return np.array([lo])  # a range of one value (a one-pixel-wide image)
     mag = 10.0 ** math.floor(math.log10(raw))
     step = next(s * mag for s in (1, 2, 5, 10) if s * mag >= raw)
     return np.arange(math.ceil(lo / step), math.floor(hi / step) + 1) * step

@@ -70,19 +70,21 @@ class Trace:
         return all(np.array_equal(c[:, 0], c[:, 1]) and np.array_equal(c[:, 0], c[:, 2]) for c in cols)
 
     def as_dict(self) -> dict:
-        """Everything, as plain numbers (JSON floats keep every bit: repr round-trips)."""
+        """Everything, as plain numbers (JSON floats keep every bit: repr round-trips). Keys ending
+        in _w hold a/w, what the kernel interpolates, next to q = 1/w; the plain keys hold the
+        attribute itself, a = (a/w) / q. In screen mode q = 1 and the two agree."""
         K, names = self.K, self.attrs
 
-        def attrs(row, start):
-            return {n: float(row[start + c]) for c, n in enumerate(names)}
+        def attrs(row, start, q=1.0):
+            return {n: float(row[start + c] / q) for c, n in enumerate(names)}
 
-        edges = [dict(edge=int(r[0]), top=int(r[3]), bottom=int(r[4]),
-                      first_line=int(r[1]), end_line=int(r[2]), x=float(r[5]), dx_dy=float(r[6]), z=float(r[7]),
-                      dz_dy=float(r[8]), q=float(r[9]), dq_dy=float(r[10]), a=attrs(r, 11), da_dy=attrs(r, 11 + K))
+        edges = [dict(edge=int(r[0]), top=int(r[3]), bottom=int(r[4]), first_line=int(r[1]), last_line=int(r[2]) - 1,
+                      x=float(r[5]), dx_dy=float(r[6]), z=float(r[7]), dz_dy=float(r[8]), q=float(r[9]),
+                      dq_dy=float(r[10]), a_w=attrs(r, 11), da_w_dy=attrs(r, 11 + K))
                  for r in self.edges]
         pix_by_line: dict[int, list] = {}
         for r in self.pixels:
-            p = dict(x=int(r[1]), xc=float(r[1]) + 0.5, t=float(r[2]), z=float(r[3]), q=float(r[4]),
+            p = dict(x=int(r[1]), xp=float(r[1]) + 0.5, t=float(r[2]), z=float(r[3]), q=float(r[4]),
                      a=attrs(r, 5), rgb=[float(v) for v in r[-3:]])
             if self.mode == "phong":
                 p["N_unit"] = [float(v) for v in r[5 + K:8 + K]]
@@ -91,11 +93,12 @@ class Trace:
         for r in self.spans:
             y = int(r[0])
             lines.append(dict(y=y, yc=y + 0.5, e4=int(r[1]), e5=int(r[2]), x4=float(r[3]), x5=float(r[4]),
-                              first_pixel=int(r[5]), end_pixel=int(r[6]), z4=float(r[7]), dz_dx=float(r[8]),
-                              q4=float(r[9]), dq_dx=float(r[10]), a4=attrs(r, 11), a5=attrs(r, 11 + K),
-                              pixels=[p for p in pix_by_line.get(y, []) if r[5] <= p["x"] < r[6]]))
-        verts = [dict(vertex=int(v), x=float(s[0]), y=float(s[1]), z=float(s[2]),
-                      q=float(s[3]), a={n: float(s[4 + c]) for c, n in enumerate(names)})
+                              first_pixel=int(r[5]), last_pixel=int(r[6]) - 1, z4=float(r[7]), dz_dx=float(r[8]),
+                              q4=float(r[9]), q5=float(_q5(r)), dq_dx=float(r[10]), a4_w=attrs(r, 11),
+                              a5_w=attrs(r, 11 + K), a4=attrs(r, 11, r[9]), a5=attrs(r, 11 + K, _q5(r)),
+                              pixels=pix_by_line.get(y, [])))
+        verts = [dict(vertex=int(v), x=float(s[0]), y=float(s[1]), z=float(s[2]), q=float(s[3]), a_w=attrs(s, 4),
+                      a=attrs(s, 4, s[3]))
                  for v, s in zip(self.vertex_ids, self.screen)]
         out = dict(title=self.title, mode=self.mode, interp=self.interp, size=list(self.size), face=self.face,
                    attributes=list(names), vertices=verts, edges=edges, scanlines=lines)
@@ -107,10 +110,11 @@ class Trace:
         return json.dumps(self.as_dict(), indent=1)
 
     def to_csv(self) -> str:
-        """One row per pixel: the scan-line's span and the pixel's values (full precision)."""
+        """One row per pixel: its scan-line's span (x4, x5, q = 1/w and a/w at both ends) and the
+        pixel's values (t = xp - x4, z, q, the attributes a, for Phong N/|N|, the colour), full precision."""
         K, names = self.K, self.attrs
-        head = ["y", "x", "xc", "x4", "x5", "t", "z", "q"]
-        head += [f"{n}4" for n in names] + [f"{n}5" for n in names] + [f"{n}p" for n in names]
+        head = ["y", "x", "xp", "x4", "x5", "t", "z", "q4", "q5", "qp"]
+        head += [f"{n}4_w" for n in names] + [f"{n}5_w" for n in names] + [f"{n}p" for n in names]
         if self.mode == "phong":
             head += ["Nx_unit", "Ny_unit", "Nz_unit"]
         head += ["R", "G", "B"]
@@ -119,18 +123,17 @@ class Trace:
         out.write(",".join(head) + "\n")
         for r in self.pixels:
             s = span_of[int(r[0])]
-            q4 = s[9] if self.interp == "perspective" else 1.0
-            vals = [int(r[0]), int(r[1]), r[1] + 0.5, s[3], s[4], r[2], r[3], r[4]]
-            vals += [s[11 + c] / q4 for c in range(K)] + [s[11 + K + c] / _q5(s) for c in range(K)]
-            vals += list(r[5:5 + K])
+            vals = [int(r[0]), int(r[1]), r[1] + 0.5, s[3], s[4], r[2], r[3], s[9], _q5(s), r[4]]
+            vals += list(s[11:11 + 2 * K]) + list(r[5:5 + K])
             if self.mode == "phong":
                 vals += list(r[5 + K:8 + K])
             vals += list(r[-3:])
-            out.write(",".join(str(int(v)) if isinstance(v, int) else repr(float(v)) for v in vals) + "\n")
+            out.write(",".join(str(v) if isinstance(v, int) else repr(float(v)) for v in vals) + "\n")
         return out.getvalue()
 
     def table(self) -> str:
-        """The lecture's table: vertices, edge table, then per scan-line the span and its pixels."""
+        """The lecture's table: vertices, edge table, then per scan-line the span and its pixels.
+        Perspective mode also shows 1/w and a/w, the quantities that are interpolated."""
         K, grey, persp = self.K, self._grey(), self.interp == "perspective"
         g = lambda v: f"{v:.6g}"  # noqa: E731
         tri = lambda v: ",".join(f"{c:.4f}" for c in v)  # noqa: E731
@@ -138,54 +141,63 @@ class Trace:
         def attr(vals):
             if self.mode == "gouraud":
                 return g(vals[0]) if grey else tri(vals[:3])
-            if self.mode == "phong":
-                return tri(vals[:3])
-            return ""
+            return tri(vals[:3]) if self.mode == "phong" else ""
 
-        aname = {"flat": "", "gouraud": "I" if grey else "I(r,g,b)", "phong": "N"}[self.mode]
-        wname = f"{aname}/w" if persp else aname
+        an = {"flat": "", "gouraud": "I" if grey else "I(r,g,b)", "phong": "N"}[self.mode]
         lines = [self.title, ""]
         lines.append("polygon vertices (screen x right, y down; pixel centres at half-integers)")
         head = f"  {'v':>6} {'x':>10} {'y':>10} {'z':>10}" + (f" {'1/w':>10}" if persp else "")
-        lines.append(head + (f"  {wname}" if K else ""))
+        lines.append(head + (f"  {an}/w ; {an}" if K and persp else f"  {an}" if K else ""))
         for v, s in zip(self.vertex_ids, self.screen):
             row = f"  {v:>6} {g(s[0]):>10} {g(s[1]):>10} {g(s[2]):>10}" + (f" {g(s[3]):>10}" if persp else "")
-            lines.append(row + (f"  {attr(s[4:])}" if K else ""))
+            if K:
+                row += f"  {attr(s[4:])} ; {attr(s[4:] / s[3])}" if persp else f"  {attr(s[4:])}"
+            lines.append(row)
         if self.mode == "flat":
             lines.append(f"  flat: one intensity for the whole polygon, I = {attr_rgb(self.face_rgb, grey)}")
         lines.append("")
-        lines.append("edge table, sorted by first scan-line: y range [first, end), x at the first scan-line "
-                     "centre, dx/dy" + (f", {wname} and its step per line" if K else ""))
+        wn = f"{an}/w" if persp else an
+        lines.append("edge table, sorted by first scan-line: its scan-lines, x at the first scan-line centre, dx/dy"
+                     + (", 1/w and its step per line" if persp else "")
+                     + (f", {wn} and its step per line" if K else ""))
         head = f"  {'edge':>4} {'top->bottom':>13} {'lines':>11} {'x':>10} {'dx/dy':>10}"
-        lines.append(head + (f" {'1/w':>10} {'d/dy':>10}" if persp else "") + (f"  {wname} ; d/dy" if K else ""))
+        lines.append(head + (f" {'1/w':>10} {'d/dy':>10}" if persp else "") + (f"  {wn} ; d/dy" if K else ""))
         for r in self.edges:
             row = (f"  {int(r[0]):>4} {f'{int(r[3])}->{int(r[4])}':>13} {f'{int(r[1])}..{int(r[2]) - 1}':>11} "
                    f"{g(r[5]):>10} {g(r[6]):>10}")
             row += f" {g(r[9]):>10} {g(r[10]):>10}" if persp else ""
             lines.append(row + (f"  {attr(r[11:11 + K])} ; {attr(r[11 + K:11 + 2 * K])}" if K else ""))
         lines.append("")
-        pend = {}
+        pend: dict[int, list] = {}
         for r in self.pixels:
             pend.setdefault(int(r[0]), []).append(r)
-        an = {"flat": "", "gouraud": "I", "phong": "N"}[self.mode]
-        lines.append("scan-lines: the span from x4 (edge e4) to x5 (edge e5)"
-                     + (f" with {an}4, {an}5 there; at each pixel centre xp, t = xp - x4 and "
-                        f"{an}p = {an}4 + t ({an}5 - {an}4)/(x5 - x4) = ((x5 - xp) {an}4 + (xp - x4) {an}5)/(x5 - x4)"
-                        if K else "; every pixel gets the polygon's one intensity")
-                     + ("; Np is renormalised and lit" if self.mode == "phong" else "")
-                     + ("; perspective: a/w and 1/w are interpolated so, then divided" if persp and K else ""))
+        a = {"flat": "", "gouraud": "I", "phong": "N"}[self.mode]
+        if not K:
+            how = "; every pixel gets the polygon's one intensity"
+        elif persp:
+            how = (f" with 1/w4, 1/w5 and {a}4/w4, {a}5/w5 there; at each pixel centre xp, t = xp - x4, "
+                   f"1/wp = 1/w4 + t (1/w5 - 1/w4)/(x5 - x4), {a}p/wp likewise, and {a}p = ({a}p/wp) / (1/wp)")
+        else:
+            how = (f" with {a}4, {a}5 there; at each pixel centre xp, t = xp - x4 and "
+                   f"{a}p = {a}4 + t ({a}5 - {a}4)/(x5 - x4) = ((x5 - xp) {a}4 + (xp - x4) {a}5)/(x5 - x4)")
+        lines.append("scan-lines: the span from x4 (edge e4) to x5 (edge e5)" + how
+                     + ("; Np is renormalised and lit" if self.mode == "phong" else ""))
         for s in self.spans:
             y = int(s[0])
-            q4, q5 = (s[9], _q5(s)) if persp else (1.0, 1.0)
+            i0, i1 = int(s[5]), int(s[6])
             row = (f"  y {y} (yc {y + 0.5}): edges e4={int(s[1])} e5={int(s[2])}  x4 {g(s[3])}  x5 {g(s[4])}  "
-                   f"pixels {int(s[5])}..{int(s[6]) - 1}")
-            if K:
-                row += f"  {an}4 {attr(s[11:11 + K] / q4)}  {an}5 {attr(s[11 + K:11 + 2 * K] / q5)}"
+                   + (f"pixels {i0}..{i1 - 1}" if i1 > i0 else "no pixel centre in [x4, x5)"))
+            if K and persp:
+                q5 = _q5(s)
+                row += (f"  1/w4 {g(s[9])}  1/w5 {g(q5)}  {a}4/w4 {attr(s[11:11 + K])}  {a}5/w5 "
+                        f"{attr(s[11 + K:11 + 2 * K])}  ({a}4 {attr(s[11:11 + K] / s[9])}  {a}5 "
+                        f"{attr(s[11 + K:11 + 2 * K] / q5)})")
+            elif K:
+                row += f"  {a}4 {attr(s[11:11 + K])}  {a}5 {attr(s[11 + K:11 + 2 * K])}"
             lines.append(row)
             for r in pend.get(y, []):
-                if not s[5] <= r[1] < s[6]:
-                    continue
-                px = f"      x {int(r[1])} (xc {r[1] + 0.5}): t {g(r[2])}  z {g(r[3])}"
+                px = f"      x {int(r[1])} (xp {r[1] + 0.5}): t {g(r[2])}  z {g(r[3])}" + (
+                    f"  1/wp {g(r[4])}" if persp and K else "")
                 if self.mode == "gouraud":
                     px += f"  Ip {attr(r[5:5 + K])}"
                 elif self.mode == "phong":
@@ -194,7 +206,7 @@ class Trace:
                     px += f"  I {attr_rgb(r[-3:], grey)}"
                 lines.append(px)
         lines.append("")
-        lines.append(f"{len(self.pixels)} pixels on {len(self.spans)} scan-lines")
+        lines.append(f"{len(self.pixels)} pixels on {sum(int(s[6]) > int(s[5]) for s in self.spans)} scan-lines")
         return "\n".join(lines)
 
     def picture(self, zoom: int | None = None) -> np.ndarray:
@@ -256,6 +268,7 @@ class Trace:
 
 
 def attr_rgb(c, grey) -> str:
+    """A colour: one number when r = g = b."""
     return f"{c[0]:.6g}" if grey else ",".join(f"{v:.4f}" for v in c)
 
 
@@ -324,6 +337,11 @@ def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwar
     interp = render_kwargs.get("interp", INTERP[0])
     title = (f"trace of face {face} of {f.mesh.name} ({nf} faces): {mode}, {interp} interpolation, "
              f"{f.view.width}x{f.view.height} image")
+    cp = f.setup.clip_of[face]
+    if cp >= 0:
+        n = int(f.setup.poly_off[cp + 1] - f.setup.poly_off[cp])
+        title += (f"\nclipped (near/far plane or guard band) into a {n}-gon, whose vertices the clipper numbers "
+                  f"from {len(f.mesh.vertices)} on (the inside corners copied, plus the cut points)")
     return _run(mode, interp, (f.view.width, f.view.height), int(face), f.setup, f.mesh.faces, f.face_rgb,
                 f.lighting.args(), title)
 
@@ -354,7 +372,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
         size = (max(1, math.ceil(P2[:, 0].max()) + 1), max(1, math.ceil(P2[:, 1].max()) + 1))
     W, H = (int(v) for v in size)
     if W <= 0 or H <= 0 or W * H > 16_000_000:
-        raise ShadeError(f"size must be positive and at most 16M pixels, got {W}x{H}")
+        raise ShadeError(f"the image ({W}x{H}, from --size or else the triangle's extent) must be positive and "
+                         "at most 16M pixels; a trace is for a triangle a few pixels across")
     mat = (material or Material()).checked()
     lighting = Lighting(
         lights=pack_lights(lights or [DirectionalLight(direction=(1.0, -1.0, -1.0))]),
@@ -381,7 +400,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     else:
         I = _array(intensities, (3,), "intensities: three numbers")
         if I.min() < 0 or I.max() > 1:
-            raise ShadeError(f"intensities must lie in [0, 1] (the vertex stage clamps them), got {tuple(I)}")
+            raise ShadeError("intensities must lie in [0, 1] (the vertex stage clamps them), got "
+                         f"{','.join(f'{v:g}' for v in I)}")
         attr = np.repeat(I[:, None], 3, axis=1) if mode == "gouraud" else np.empty((3, 0))
         face_rgb = np.full((1, 3), I.mean()) if mode == "flat" else np.empty((0, 3))
     if mode == "phong":
