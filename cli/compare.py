@@ -26,7 +26,7 @@ class _List(click.ParamType):
             self.fail(str(exc), param, ctx)
 
 
-@click.command(epilog="""\b
+@click.command(short_help="A labelled grid of modes (columns) x tessellation levels (rows).", epilog="""\b
 Examples:
   shade compare sphere:2 --levels 1,0.25,4      # icospheres of 320, 80 and 1280 triangles
   shade compare meshes/knot.obj                 # the knot as given and decimated to a quarter
@@ -55,8 +55,8 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
       built-in shape (sphere:K, torus:NU,NV)  the same shape regenerated on the exact surface
                                               with about f times the faces (sphere:3 at 0.25 is sphere:2)
       a file, or a shape without that level   f < 1: quadric decimation to round(f x faces);
-                                              f > 1: round(log4 f) passes of Loop subdivision
-                                              (x4 faces each; so 2 rounds to 0 passes, 8 to 2)
+                                              f > 1, a power of 4: log4 f passes of Loop subdivision
+                                              (x4 faces each; it also rounds the shape off)
 
     Every cell uses the same camera, resolved once from MESH as given (so a decimated level
     cannot move it), and the same lights. The camera and lighting options are those of

@@ -27,7 +27,7 @@ class Numbers(click.ParamType):
             self.fail(str(exc), param, ctx)
 
 
-@click.command(epilog="""\b
+@click.command(short_help="One polygon's scan conversion, step by step: edge table, spans, pixels.", epilog="""\b
 Examples:
   shade trace --xy 1.2,0.7,7.6,3.1,2.9,6.4 --I 0.2,0.9,0.5        # Gouraud, the lecture's triangle
   shade trace --xy 1.2,0.7,7.6,3.1,2.9,6.4 --N 0,0,1 --N 0.6,0,0.8 --N 0,0.6,0.8 --png phong.png

@@ -7,7 +7,8 @@ quarter of the faces, 4 = about four times as many):
   built-in shape   the same shape regenerated on the exact surface (shapes.scaled: sphere:3 at
                    0.25 is sphere:2), when the shape has such a level;
   otherwise        f < 1: quadric edge-collapse decimation of the welded mesh to round(f F) faces;
-                   f > 1: round(log4 f) passes of Loop subdivision (each pass x4 faces).
+                   f > 1 (a power of 4): log4 f passes of Loop subdivision (each pass x4 faces,
+                   and the shape is smoothed toward its limit surface).
 The camera is resolved once from the mesh as given and passed explicitly to every cell, so a
 level whose bounding box differs (decimation moves the surface) is seen from the same place;
 the default lights follow the camera, so they match too.
@@ -103,7 +104,7 @@ def parse_modes(modes) -> tuple[str, ...]:
 def level_mesh(source, mesh: Mesh, factor: float) -> tuple[Mesh, str]:
     """`mesh` (loaded from `source`) at about `factor` times its faces, and how it was made: the
     built-in shape regenerated (shapes.scaled), else quadric decimation (factor < 1) or
-    round(log4 factor) passes of Loop subdivision (factor > 1) of the welded mesh."""
+    log4 factor passes of Loop subdivision (factor > 1, a power of 4) of the welded mesh."""
     import trimesh
 
     if factor == 1:
