@@ -11,7 +11,7 @@ from importlib import metadata
 import click
 
 from .options import MODES, camera_options, lighting_options, overlay_option, pop_render_args, surface_options
-from .params import Size
+from .params import AuxList, Size
 
 
 class ShadeGroup(click.Group):
@@ -81,8 +81,27 @@ Examples:
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Output file: .png (8-bit RGB) or .npy (float32 linear image + <stem>_mask.npy). "
-                   "[default: <mesh stem>_<mode>.png]")
+              help="Output file: .png (8- or 16-bit RGB, RGBA with --transparent), .jpg, .webp, or .npy "
+                   "(float32 linear image + <stem>_mask.npy). [default: <mesh stem>_<mode>.png]")
+@click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True,
+              help="Anti-aliasing: N x N samples per pixel (at the centres of N x N sub-pixels, the same "
+                   "for every mode), averaged with a box filter.")
+@click.option("--transparent", is_flag=True,
+              help="RGBA with alpha = coverage (the fraction of covered samples with --ssaa) and straight, "
+                   "not premultiplied, colour; the background does not show. .png or .webp.")
+@click.option("--bit-depth", type=click.Choice(("8", "16")), default="8", show_default=True,
+              help="Bits per channel of a .png: floor(255 C + 0.5) or floor(65535 C + 0.5).")
+@click.option("--gamma", type=click.Choice(("linear", "srgb")), default="linear", show_default=True,
+              help="Encoding of .png/.jpg/.webp: the linear intensities as they are, or sRGB-encoded for "
+                   "display (IEC 61966-2-1). .npy is always linear.")
+@click.option("--depth", "depth_out", type=click.Path(dir_okay=False),
+              help="Also write the depth buffer: .npy (float32 window depth in [0, 1], inf where empty) or "
+                   ".png (16-bit grey: the covered depths' range stretched to 0..65534, near dark; "
+                   "empty 65535).")
+@click.option("--aux", type=AuxList(), default="",
+              help="Also write buffers beside the output, comma-separated: normals (<stem>_normals.png, the "
+                   "unit normal N as (N + 1)/2, or .npy float32 when -o is .npy) and faceid "
+                   "(<stem>_faceid.npy, int32, -1 where empty).")
 @overlay_option
 @surface_options
 @camera_options
@@ -90,31 +109,47 @@ Examples:
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
-def render(mesh, mode, size, output, overlay, png_compression, verbose, **opts):
+def render(mesh, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_out, aux, overlay, png_compression,
+           verbose, **opts):
     """Render MESH to an image. MESH is any file trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF ...)
     or a built-in shape: sphere[:K] (icosphere, K subdivisions), torus[:NU,NV], cube.
 
     Prints the path of each file written on stdout.
     """
     import shade
-    from shade.framebuffer import FORMATS
+    from shade.errors import ShadeError
+    from shade.framebuffer import FORMATS, check_output as check_format
     from shade.mesh import stem
 
     if output is None:
         output = f"{stem(mesh)}_{mode}.png"
     ext = os.path.splitext(output)[1].lower()
     if ext not in FORMATS:  # checked here too, so that a bad name fails before the render
-        raise click.BadParameter(f"{output!r} must end in {' or '.join(FORMATS)}", param_hint="'-o' / '--output'")
+        raise click.BadParameter(f"{output!r} must end in {', '.join(FORMATS)}", param_hint="'-o' / '--output'")
+    try:
+        check_format(output, ext, int(bit_depth), gamma, transparent)
+    except ShadeError as exc:
+        raise click.UsageError(str(exc)) from None
+    if depth_out is not None and os.path.splitext(depth_out)[1].lower() not in (".npy", ".png"):
+        raise click.BadParameter(f"{depth_out!r} must end in .npy or .png", param_hint="'--depth'")
     check_output(mesh, output)
+    if depth_out is not None:
+        check_output(mesh, depth_out)
     args = pop_render_args(opts)
     loaded = shade.load_mesh(mesh, normals=args.pop("normals"))
-    image = shade.render(loaded, mode=mode, size=size, **args)
+    image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
+                         **args)
     _report(mesh, loaded, image.stats, args["two_sided"], verbose)
     if overlay:
         from shade.views.overlay import overlay as draw_overlay
 
         image = draw_overlay(image, loaded, overlay)
-    for path in image.save(output, png_compression=png_compression):
+    written = image.save(output, png_compression=png_compression, bit_depth=int(bit_depth), gamma=gamma,
+                         transparent=transparent)
+    if depth_out is not None:
+        written.append(image.save_depth(depth_out))
+    written += image.save_aux(output, aux)
+    for path in written:
         click.echo(path)
 
 

@@ -157,3 +157,18 @@ def _grey(c):
     if any(v < 0 for v in c):
         raise ValueError("light colour must not be negative")
     return c * 3 if len(c) == 1 else c
+
+
+class AuxList(click.ParamType):
+    """normals,faceid (either or both)."""
+
+    name = "normals,faceid"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        parts = tuple(p.strip() for p in value.split(",") if p.strip())
+        for p in parts:
+            if p not in ("normals", "faceid"):
+                self.fail(f"{p!r} is not an auxiliary buffer; choose normals, faceid or both", param, ctx)
+        return parts

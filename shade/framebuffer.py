@@ -1,8 +1,13 @@
 """Pipeline stage 7, the framebuffer: colour, depth, coverage, face ids; resolve and write.
 
-`.png` stores 8-bit RGB quantised as floor(255 I + 0.5); `.npy` stores the float32 H x W x 3
-linear image, with the bool coverage mask beside it as <stem>_mask.npy. Files are written to a
-temporary file in the target folder and renamed, so a failed write never leaves a partial file.
+Resolve: clamp to [0, 1], optionally sRGB-encode (IEC 61966-2-1:
+    C = 12.92 I for I <= 0.0031308, else 1.055 I^(1/2.4) - 0.055),
+then quantise, floor(255 C + 0.5) for 8 bits or floor(65535 C + 0.5) for 16. `.png` holds 8- or
+16-bit RGB (RGBA with transparent=True: straight alpha = coverage, the fraction of covered
+samples when supersampled); `.jpg` and `.webp` hold 8-bit RGB (WebP also RGBA); `.npy` holds the
+float32 H x W x 3 linear image, with the bool coverage mask beside it as <stem>_mask.npy. Files
+are written to a temporary file in the target folder and renamed, so a failed write never leaves
+a partial file.
 """
 from __future__ import annotations
 
@@ -14,15 +19,32 @@ import numpy as np
 
 from .errors import ShadeError
 
-FORMATS = (".png", ".npy")
+FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp")
+GAMMA = ("linear", "srgb")
+BIT_DEPTHS = (8, 16)
+JPEG_QUALITY = 95
 PNG_COMPRESSION = 1  # zlib level: 1 writes a 1024x1024 frame about 3x faster than 6, files ~25% larger
+
+
+def srgb(I: np.ndarray) -> np.ndarray:
+    """The sRGB encoding of linear I in [0, 1] (IEC 61966-2-1), float64."""
+    I = np.asarray(I, dtype=np.float64)
+    return np.where(I <= 0.0031308, 12.92 * I, 1.055 * np.power(np.maximum(I, 0.0031308), 1.0 / 2.4) - 0.055)
+
+
+def _choice(value, choices, name):
+    if value not in choices:
+        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(map(str, choices))}")
 
 
 @dataclass(eq=False)
 class Image:
-    """A rendered frame. color: float32 H x W x 3 in [0, 1]; depth: float32 window depth in
-    [0, 1] (z_ndc/2 + 1/2), inf where empty; mask: bool coverage; face: int32 index of the
-    visible face, -1 where empty; fragments: int32 fragments scan-converted per pixel; view: the resolved camera."""
+    """A rendered frame. color: float32 H x W x 3 in [0, 1] (over the background); depth: float32
+    window depth in [0, 1] (z_ndc/2 + 1/2), inf where empty; mask: bool coverage; face: int32
+    index of the visible face, -1 where empty; fragments: int32 fragments scan-converted per
+    pixel; coverage: float32 fraction of covered samples (supersampled images, else None);
+    view: the resolved camera; background: the colour the image was cleared to; normal: the
+    normal map when asked for (render(aux=...))."""
 
     color: np.ndarray
     depth: np.ndarray
@@ -31,38 +53,141 @@ class Image:
     fragments: np.ndarray
     stats: dict = field(default_factory=dict)
     view: object = None  # the camera.View it was rendered with (overlays project with it)
+    coverage: np.ndarray | None = None
+    background: tuple = (0.0, 0.0, 0.0)
+    normal: np.ndarray | None = None  # float32 H x W x 3 unit normals (render(aux=("normals",)))
 
-    def to_uint8(self, threads: int | None = None) -> np.ndarray:
-        """floor(255 I + 0.5) per channel, I clamped to [0, 1]."""
+    @property
+    def alpha(self) -> np.ndarray:
+        """float32 H x W: the coverage, 0 or 1 per pixel unless supersampled."""
+        return self.mask.astype(np.float32) if self.coverage is None else self.coverage
+
+    def encoded(self, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
+        """float64 H x W x 3 (x 4 when transparent) in [0, 1]: clamped, sRGB-encoded if asked.
+        Transparent: straight (not premultiplied) colour, (I - (1 - a) background) / a, and alpha a."""
+        _choice(gamma, GAMMA, "gamma")
+        I = self.color.astype(np.float64)
+        if transparent:
+            a = self.alpha.astype(np.float64)[..., None]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                I = np.where(a > 0, (I - (1.0 - a) * np.asarray(self.background)) / a, 0.0)
+        I = np.clip(I, 0.0, 1.0)
+        if gamma == "srgb":
+            I = srgb(I)
+        return np.concatenate([I, a], axis=-1) if transparent else I
+
+    def to_uint8(self, threads: int | None = None, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
+        """floor(255 C + 0.5) per channel, C the clamped (and encoded) intensity."""
         from .kernels import cores, launch
         from .kernels.resolve import quantize
 
-        out = np.empty(self.color.shape, dtype=np.uint8)
-        launch(quantize, threads or cores(), np.ascontiguousarray(self.color), out)
+        src = self.color if gamma == "linear" and not transparent else self.encoded(gamma, transparent)
+        out = np.empty(src.shape, dtype=np.uint8)
+        launch(quantize, threads or cores(), np.ascontiguousarray(src), out)
         return out
 
-    def save(self, path, png_compression: int = PNG_COMPRESSION) -> list[str]:
-        """Write .png or .npy (+ _mask.npy) atomically; return the paths written.
-        png_compression is zlib's level, 0 (none, fastest) to 9 (smallest)."""
+    def to_uint16(self, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
+        """floor(65535 C + 0.5) per channel, C the clamped (and encoded) intensity."""
+        return np.floor(65535.0 * self.encoded(gamma, transparent) + 0.5).astype(np.uint16)
+
+    def _repr_png_(self) -> bytes:
+        """The 8-bit PNG, so that Jupyter shows the image."""
+        import imageio.v3 as iio
+
+        return iio.imwrite("<bytes>", self.to_uint8(), extension=".png")
+
+    def save(self, path, png_compression: int = PNG_COMPRESSION, bit_depth: int = 8, gamma: str = "linear",
+             transparent: bool = False) -> list[str]:
+        """Write .png, .jpg, .webp or .npy (+ _mask.npy) atomically; return the paths written.
+        png_compression is zlib's level, 0 (none, fastest) to 9 (smallest); bit_depth 8 or 16 (PNG);
+        gamma 'linear' or 'srgb'; transparent: RGBA with alpha = coverage (PNG, WebP)."""
         if png_compression not in range(10):
             raise ShadeError(f"png compression must be a whole number from 0 to 9, got {png_compression!r}")
+        _choice(bit_depth, BIT_DEPTHS, "bit depth")
+        _choice(gamma, GAMMA, "gamma")
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         if ext not in FORMATS:
-            raise ShadeError(f"cannot write {path!r}: output must end in {' or '.join(FORMATS)}")
+            raise ShadeError(f"cannot write {path!r}: output must end in {', '.join(FORMATS)}")
+        check_output(path, ext, bit_depth, gamma, transparent)
         folder = os.path.dirname(os.path.abspath(path))
         if not os.path.isdir(folder):
             raise ShadeError(f"output folder does not exist: {folder}")
-        if ext == ".png":
-            import imageio.v3 as iio
-
-            rgb8 = self.to_uint8()
-            _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=".png", compress_level=png_compression))
+        if ext == ".npy":
+            mask_path = os.path.splitext(path)[0] + "_mask.npy"
+            _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
+            _atomic_write(mask_path, lambda f: np.save(f, self.mask))
+            return [path, mask_path]
+        if bit_depth == 16:
+            _atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression))
             return [path]
-        mask_path = os.path.splitext(path)[0] + "_mask.npy"
-        _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
-        _atomic_write(mask_path, lambda f: np.save(f, self.mask))
-        return [path, mask_path]
+        import imageio.v3 as iio
+
+        rgb8 = self.to_uint8(gamma=gamma, transparent=transparent)
+        options = {".png": dict(compress_level=png_compression), ".webp": dict(lossless=True)}.get(
+            ext, dict(quality=JPEG_QUALITY))
+        _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=ext, **options))
+        return [path]
+
+
+    def save_depth(self, path) -> str:
+        """Write the depth buffer: .npy float32 window depth (inf where empty), or .png 16-bit grey
+        with the covered depths' range [dmin, dmax] mapped to 0..65534 (near dark) and 65535 empty."""
+        import imageio.v3 as iio
+
+        path = os.fspath(path)
+        ext = os.path.splitext(path)[1].lower()
+        if ext == ".npy":
+            _atomic_write(path, lambda f: np.save(f, self.depth.astype(np.float32)))
+            return path
+        if ext != ".png":
+            raise ShadeError(f"cannot write {path!r}: the depth buffer goes to .npy or .png")
+        d = self.depth.astype(np.float64)
+        lo, hi = (d[self.mask].min(), d[self.mask].max()) if self.mask.any() else (0.0, 1.0)
+        g = np.full(d.shape, 65535, np.uint16)
+        g[self.mask] = np.floor(65534.0 * (d[self.mask] - lo) / ((hi - lo) or 1.0) + 0.5)
+        _atomic_write(path, lambda f: iio.imwrite(f, g, extension=".png"))
+        return path
+
+    def save_aux(self, path, kinds) -> list[str]:
+        """Write auxiliary buffers beside `path`: 'normals' as <stem>_normals.png ((N + 1)/2, 8-bit,
+        black where empty) or .npy (float32) when `path` is .npy; 'faceid' as <stem>_faceid.npy."""
+        stem, ext = os.path.splitext(os.fspath(path))
+        out = []
+        if "normals" in kinds:
+            if self.normal is None:
+                raise ShadeError("no normal map: render with aux=('normals',)")
+            if ext.lower() == ".npy":
+                out.append(stem + "_normals.npy")
+                _atomic_write(out[-1], lambda f: np.save(f, self.normal.astype(np.float32)))
+            else:
+                out.append(write_picture(stem + "_normals.png",
+                                         np.where(self.mask[..., None], np.floor(127.5 * (self.normal + 1.0) + 0.5),
+                                                  0).astype(np.uint8)))
+        if "faceid" in kinds:
+            out.append(stem + "_faceid.npy")
+            _atomic_write(out[-1], lambda f: np.save(f, self.face.astype(np.int32)))
+        return out
+
+
+def check_output(path: str, ext: str, bit_depth: int, gamma: str, transparent: bool) -> None:
+    """Refuse a format/option pair that cannot be written, before any render."""
+    if ext == ".npy" and (bit_depth != 8 or gamma != "linear" or transparent):
+        raise ShadeError(f"{path}: .npy holds the float32 linear image and its mask; bit depth, gamma and "
+                         "transparency apply to .png, .jpg and .webp")
+    if bit_depth == 16 and ext != ".png":
+        raise ShadeError(f"{path}: 16 bits per channel need .png")
+    if transparent and ext in (".jpg", ".jpeg"):
+        raise ShadeError(f"{path}: JPEG has no alpha channel; use .png or .webp for a transparent image")
+
+
+def write_png16(f, pixels: np.ndarray, compression: int) -> None:
+    """A 16-bit RGB or RGBA PNG (pypng: Pillow writes 16-bit grey only)."""
+    import png
+
+    H, W, C = pixels.shape
+    writer = png.Writer(W, H, greyscale=False, alpha=C == 4, bitdepth=16, compression=compression)
+    writer.write(f, pixels.reshape(H, W * C))
 
 
 def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:

@@ -17,6 +17,8 @@ CULL = ("none", "back", "front")
 BYTES_PER_PIXEL = 25  # colour 12, depth 4, face id 4, fragment count 4, mask 1
 MAX_PIXELS = 64_000_000  # the default cap: about 1.5 GiB of buffers (an 8000 x 8000 image)
 MAX_THREADS = 256
+MAX_SSAA = 8
+AUX = ("normals",)
 
 
 def _choice(value, choices, name):
@@ -51,6 +53,7 @@ class Frame(NamedTuple):
     face_rgb: np.ndarray  # flat: each face's colour
     background: tuple
     threads: int
+    cull: str
 
 
 def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
@@ -91,21 +94,31 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting, threads)
     s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
-    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads)
+    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull)
 
 
 def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
            lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
            interp: str = "perspective", normals: str | None = None, specular: str = "phong",
            viewer: str = "local", two_sided: bool = False, cull: str = "none",
-           background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS) -> Image:
+           background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS,
+           ssaa: int = 1, aux=()) -> Image:
     """Render a mesh (path, built-in shape such as 'sphere:3', trimesh object or shade.Mesh) with
-    flat, Gouraud or Phong shading."""
+    flat, Gouraud or Phong shading. ssaa = N draws N x N samples per pixel (a grid at the centres
+    of N x N sub-pixels, so every mode has the same edges) and box-filters them (resolve_ssaa).
+    aux=("normals",) also fills Image.normal: the unit world-space normal of the visible surface
+    (flat: Nf; Gouraud and Phong: Nv interpolated like Phong's and renormalised)."""
     from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
     from .raster import draw
 
-    f = prepare(mesh, mode, size, camera, lights, material, ambient, interp, normals, specular, viewer,
-                two_sided, cull, background, threads, max_pixels)
+    if not (isinstance(ssaa, int) and 1 <= ssaa <= MAX_SSAA):
+        raise ShadeError(f"ssaa must be a whole number from 1 to {MAX_SSAA} (samples per pixel side), got {ssaa!r}")
+    aux = (aux,) if isinstance(aux, str) else tuple(aux)
+    for a in aux:
+        _choice(a, AUX, "auxiliary buffer")
+    W0, H0 = _size(size, max_pixels)
+    f = prepare(mesh, mode, (W0 * ssaa, H0 * ssaa), camera, lights, material, ambient, interp, normals, specular,
+                viewer, two_sided, cull, background, threads, max_pixels)
     W, H = f.view.width, f.view.height
     try:
         color = np.empty((H, W, 3), dtype=np.float32)
@@ -124,7 +137,54 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
                  outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
                  degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
                  faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels)
-    return Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view)
+    image = Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view,
+                  background=f.background)
+    if "normals" in aux:
+        image.normal = _normal_map(f, interp, face, mask)
+    return image if ssaa == 1 else resolve_ssaa(image, ssaa, resolve(f.view.camera(), f.mesh.bounds, W0, H0))
+
+
+def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
+    """float32 H x W x 3 unit normals where covered, 0 elsewhere: Nf of the visible face in flat
+    mode, else a second scan conversion (the NORMAL kernel) of the vertex normals."""
+    from .clip import setup
+    from .kernels.raster import NORMAL
+    from .raster import draw
+    from .vertex import clip_coordinates
+
+    if f.mode == MODES.index("flat"):
+        return np.where(mask[..., None], f.mesh.face_normals[np.maximum(face, 0)], 0.0).astype(np.float32)
+    H, W = face.shape
+    C = clip_coordinates(f.mesh.vertices, f.view.clip_from_world)
+    s = setup(C, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
+              CULL.index(f.cull), W, H, f.threads)
+    out = np.empty((H, W, 3), np.float32)
+    draw(NORMAL, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.args(), (0.0, 0.0, 0.0), out,
+         np.empty((H, W), np.float32), np.empty((H, W), np.int32), np.empty((H, W), np.int32),
+         np.empty((H, W), np.bool_))
+    return out
+
+
+def resolve_ssaa(big: Image, N: int, view) -> Image:
+    """The N x N box filter: colour = the mean of the block's samples (background included),
+    coverage = the fraction covered, mask = any covered, fragments summed; depth and face id are
+    those of the block's nearest sample (the first in row order on a tie)."""
+    H, W = big.depth.shape[0] // N, big.depth.shape[1] // N
+
+    def blocks(a):
+        return a.reshape(H, N, W, N, *a.shape[2:]).swapaxes(1, 2).reshape(H, W, N * N, *a.shape[2:])
+
+    color = blocks(big.color).astype(np.float64).mean(axis=2).astype(np.float32)
+    covered = blocks(big.mask)
+    nearest = np.argmin(blocks(big.depth), axis=2)[..., None]
+    depth = np.take_along_axis(blocks(big.depth), nearest, axis=2)[..., 0]
+    face = np.take_along_axis(blocks(big.face), nearest, axis=2)[..., 0]
+    stats = dict(big.stats, pixels=int(covered.any(axis=2).sum()), samples=N * N)
+    normal = None if big.normal is None else np.take_along_axis(blocks(big.normal), nearest[..., None], axis=2)[:, :, 0]
+    return Image(color=color, depth=depth, mask=covered.any(axis=2), face=np.where(covered.any(axis=2), face, -1),
+                 fragments=blocks(big.fragments).sum(axis=2, dtype=np.int32), stats=stats, view=view,
+                 coverage=covered.mean(axis=2, dtype=np.float64).astype(np.float32), background=big.background,
+                 normal=normal)
 
 
 def warmup() -> dict:

@@ -23,6 +23,7 @@ from . import jit
 from .lighting import illuminate
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
+NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
 BAND = 16
 MAXE = 9  # edges of a clipped triangle
 
@@ -258,6 +259,13 @@ def make_draw(mode, trace=False):
                                 color[y, i, 0] = (I4[0] + t * dI[0]) * w
                                 color[y, i, 1] = (I4[1] + t * dI[1]) * w
                                 color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                            elif mode == NORMAL:
+                                w = 1.0 / (q4 + t * dqx)
+                                nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
+                                nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+                                if nn > 0.0:
+                                    nx, ny, nz = nx / nn, ny / nn, nz / nn
+                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
                             else:
                                 w = 1.0 / (q4 + t * dqx)
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
@@ -321,7 +329,7 @@ def _log_pixel(log, row, mode, y, i, t, zp, qp, I4, dI, color):
     log[row, log.shape[1] - 1] = color[y, i, 2]
 
 
-DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG)}
+DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG, NORMAL)}
 TRACE = {m: make_draw(m, trace=True) for m in (FLAT, GOURAUD, PHONG)}
 """The trace kernels: DRAW plus a record of the edge table (log_e), the spans (log_s) and every
 fragment (log_p); nlog counts the rows written. Run on one face, one worker."""
