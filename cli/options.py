@@ -31,12 +31,19 @@ camera_options = _stack(
                  help="Auto-framing: degrees about +Y, from +Z toward +X."),
     click.option("--elevation", type=Number(), default=20.0, show_default=True,
                  help="Auto-framing: degrees above the horizontal."),
+    click.option("--fit", type=Number(0, 1, high_open=True),
+                 help="Auto-framing tight on the vertices, centred, leaving this fraction of the half-frame "
+                      "free (0.05: 5% margins). [default: the bounding sphere with 10% to spare]"),
+    click.option("--ortho", is_flag=True,
+                 help="Orthographic projection (glOrtho): half-height |target - eye| tan(fov/2), or fitted "
+                      "with --fit."),
 )
 
 lighting_options = _stack(
     click.option("--light", "lights", type=LightSpec(), multiple=True,
                  help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
-                      "the light travels) or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]. "
+                      "the light travels), spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or "
+                      "headlight[:r,g,b] (a directional light along the view, attached to the camera). "
                       "[default: one white directional light from the camera's upper left]"),
     click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
                  help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2))."),
@@ -77,7 +84,7 @@ overlay_option = click.option(
     help="Draw over the shaded image (repeatable): edges = the boundary of every visible triangle's "
          "pixels; normals = vertex normals as short lines (yellow), face normals at the centroids (cyan).")
 
-CAMERA = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation")
+CAMERA = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
 LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
 SURFACE = ("interp", "normals", "cull", "background", "threads", "max_pixels")
 
@@ -110,7 +117,9 @@ def pop_render_args(opts: dict) -> dict:
         lights = []
         for spec in lit["lights"]:
             kind, vec, Il = spec[:3]
-            if kind == "point":
+            if kind == "headlight":
+                lights.append(shade.Headlight(Il=Il))
+            elif kind == "point":
                 lights.append(shade.PointLight(position=vec, Il=Il, atten=lit["atten"]))
             elif kind == "dir":
                 lights.append(shade.DirectionalLight(direction=vec, Il=Il))

@@ -120,7 +120,7 @@ class Size(click.ParamType):
 
 
 class LightSpec(click.ParamType):
-    """point:x,y,z[:r,g,b] | dir:dx,dy,dz[:r,g,b] | spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]"""
+    """point:x,y,z[:r,g,b] | dir:dx,dy,dz[:r,g,b] | spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] | headlight[:r,g,b]"""
 
     name = "KIND:..."
 
@@ -130,6 +130,8 @@ class LightSpec(click.ParamType):
         kind, _, rest = value.partition(":")
         parts = rest.split(":") if rest else []
         try:
+            if kind == "headlight" and len(parts) <= 1:
+                return ("headlight", None, _grey(_numbers(parts[0], "light colour", (1, 3)) if parts else (1.0,)))
             if kind == "point" and len(parts) in (1, 2):
                 pos = _numbers(parts[0], "point light position", (3,))
                 Il = _numbers(parts[1], "light colour", (1, 3)) if len(parts) == 2 else (1.0,)
@@ -149,8 +151,8 @@ class LightSpec(click.ParamType):
                 return ("spot", pos, _grey(Il), d, cutoff, exponent)
         except ValueError as exc:
             self.fail(f"{exc} (in {value!r})", param, ctx)
-        self.fail(f"{value!r} is not a light; use point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] "
-                  "or spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]", param, ctx)
+        self.fail(f"{value!r} is not a light; use point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b], "
+                  "spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or headlight[:r,g,b]", param, ctx)
 
 
 def _grey(c):

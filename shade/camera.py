@@ -1,10 +1,15 @@
-"""Pipeline stage 2, the camera: gluLookAt + gluPerspective semantics, viewport, auto-framing.
+"""Pipeline stage 2, the camera: gluLookAt + gluPerspective (or glOrtho) semantics, viewport, auto-framing.
 
 Eye space looks down -Z. NDC x in [-1, 1] maps to [0, W]; NDC y = +1 is image row 0 (top);
 pixel centres sit at half-integers. Without an eye the camera frames the bounding box:
   d = (cos(el) sin(az), sin(el), cos(el) cos(az)),  eye = target + d * 1.1 r / sin(fov_y / 2)
 and without near/far, with c the box centre, r its half diagonal, f the unit view direction:
   dc = (c - eye).f,  near = max(0.9 (dc - r), 1e-3 r),  far = max(1.1 (dc + r), 2 near)
+With fit = p (auto-framing only) the eye moves along d to the smallest distance at which every
+vertex projects inside the frame shrunk by p (see _fit_distance), and near/far default to 0.9 and
+1.1 times the nearest and farthest vertex depths. ortho: glOrtho with half-height h =
+|target - eye| tan(fov_y/2) (the perspective view's size at the target), or with fit the
+smallest h that holds every vertex, divided by (1 - p).
 """
 from __future__ import annotations
 
@@ -28,6 +33,9 @@ class Camera:
     far: float | None = None
     azimuth: float = 30.0    # degrees about +Y, from +Z toward +X (auto-framing only)
     elevation: float = 20.0  # degrees above the XZ plane (auto-framing only)
+    ortho: bool = False      # glOrtho instead of gluPerspective; half-height |target - eye| tan(fov/2)
+    fit: float | None = None  # auto-framing on the vertices, leaving this fraction of the half-frame free
+    ortho_height: float | None = None  # ortho: half the view's height in world units (default: see above)
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,14 +52,16 @@ class View:
     width: int
     height: int
     view: np.ndarray        # 4x4 world -> eye (gluLookAt)
-    projection: np.ndarray  # 4x4 eye -> clip (gluPerspective)
-
+    projection: np.ndarray  # 4x4 eye -> clip (gluPerspective, or glOrtho when ortho)
+    ortho: bool = False
+    half_height: float = 0.0  # ortho: half the view's height in world units
     def camera(self) -> Camera:
         """This view as an explicit Camera (eye, target, up, fov, near, far): it resolves to the same
         view whatever the mesh, so several meshes can be seen from one place."""
         def t(v):
             return tuple(float(c) for c in v)
-        return Camera(eye=t(self.eye), target=t(self.target), up=t(self.up), fov=self.fov, near=self.near, far=self.far)
+        return Camera(eye=t(self.eye), target=t(self.target), up=t(self.up), fov=self.fov, near=self.near, far=self.far,
+                      ortho=self.ortho, ortho_height=self.half_height if self.ortho else None)
 
     @property
     def clip_from_world(self) -> np.ndarray:
@@ -94,8 +104,61 @@ def perspective(fov_y: float, aspect: float, near: float, far: float) -> np.ndar
     return m
 
 
-def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int) -> View:
-    """Fill in what the camera leaves open from the mesh bounds, validate, build the matrices."""
+def orthographic(half_height: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """glOrtho(-h a, h a, -h, h, N, F): x' = x/(h a), y' = y/h, z' = -2 z/(F-N) - (F+N)/(F-N), w' = 1."""
+    m = np.eye(4)
+    m[0, 0] = 1.0 / (half_height * aspect)
+    m[1, 1] = 1.0 / half_height
+    m[2, 2] = -2.0 / (far - near)
+    m[2, 3] = -(far + near) / (far - near)
+    return m
+
+
+def _fit_distance(points, target, d, up, fov: float, aspect: float, fit: float) -> float:
+    """The smallest eye distance along d at which every point projects inside the frame shrunk by
+    `fit`: D >= z + |x| / ((1 - fit) tan(fov_x/2)) and D >= z + |y| / ((1 - fit) tan(fov_y/2)), with
+    x, y, z the point's coordinates along s, u and d (toward the eye) from the target."""
+    s, u = _side_up(-d, up)
+    q = points - target
+    ty = (1.0 - fit) * math.tan(math.radians(fov) / 2.0)
+    D = np.maximum(np.abs(q @ s) / (ty * aspect), np.abs(q @ u) / ty) + q @ d
+    return float(D.max())
+
+
+def _fit(P, target, d, up, fov, aspect, fit, ortho, centre, eye):
+    """Tight framing on the points P along direction d: (target, eye, ortho half-height or None).
+    The target moves sideways to the middle of the points' projected extent (unless it was
+    given); then the distance (perspective) or the half-height (ortho) is the least that holds
+    every point inside the frame shrunk by fit."""
+    s, u = _side_up(-d, up)
+    dist = float(np.linalg.norm(eye - target))
+    for _ in range(3 if centre else 0):  # re-centre: exact for ortho, converging for perspective
+        q = P - target
+        x, y = q @ s, q @ u
+        if not ortho:
+            dist = _fit_distance(P, target, d, up, fov, aspect, fit)
+            if not dist > 0.0:
+                return target, eye, None
+            depth = dist - q @ d
+            x, y = x / depth * dist, y / depth * dist  # projected onto the target's plane
+        target = target + s * (x.max() + x.min()) / 2.0 + u * (y.max() + y.min()) / 2.0
+    q = P - target
+    if ortho:
+        half = float(max(np.abs(q @ u).max(), np.abs(q @ s).max() / aspect)) / (1.0 - fit)
+        return target, target + d * dist, half or None
+    dist = _fit_distance(P, target, d, up, fov, aspect, fit)
+    return (target, target + d * dist, None) if dist > 0.0 else (target, eye, None)
+
+
+def _side_up(f, up):
+    s = np.cross(f, up)
+    s = s / np.linalg.norm(s)
+    return s, np.cross(s, f)
+
+
+def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int, points=None) -> View:
+    """Fill in what the camera leaves open from the mesh bounds (and, with fit, its vertices
+    `points`), validate, build the matrices."""
     fov = float(camera.fov)
     for name in ("azimuth", "elevation"):
         if not math.isfinite(getattr(camera, name)):
@@ -109,11 +172,21 @@ def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int) -> View
         r = 1.0  # a single point: any scale frames it
     target = centre if camera.target is None else _vec3(camera.target, "target")
     up = _vec3(camera.up, "up")
+    fit = camera.fit
+    if fit is not None and not (isinstance(fit, (int, float)) and 0.0 <= fit < 1.0):
+        raise ShadeError(f"fit must be a fraction of the frame from 0 to below 1, got {fit!r}")
+    aspect = width / height
+    half = None
     if camera.eye is None:
         az, el = math.radians(camera.azimuth), math.radians(camera.elevation)
         d = np.array([math.cos(el) * math.sin(az), math.sin(el), math.cos(el) * math.cos(az)])
         eye = target + d * 1.1 * r / math.sin(math.radians(fov) / 2.0)
+        if fit is not None and points is not None and len(points) and np.linalg.norm(np.cross(d, up)) > 0:
+            target, eye, half = _fit(np.asarray(points, dtype=np.float64), target, d, up / np.linalg.norm(up),
+                                     fov, aspect, fit, camera.ortho, camera.target is None, eye)
     else:
+        if fit is not None:
+            raise ShadeError("fit frames the mesh by moving the eye; give --fit or --eye, not both")
         eye = _vec3(camera.eye, "eye")
     f = target - eye
     if np.linalg.norm(f) == 0.0:
@@ -126,13 +199,28 @@ def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int) -> View
     dc = float(np.dot(centre - eye, f))
     near = max(0.9 * (dc - r), 1e-3 * r) if camera.near is None else float(camera.near)
     far = max(1.1 * (dc + r), 2.0 * near) if camera.far is None else float(camera.far)
+    if fit is not None and points is not None and len(points):
+        depth = (np.asarray(points, dtype=np.float64) - eye) @ f
+        if camera.near is None and depth.min() > 0.0:
+            near = 0.9 * float(depth.min())
+        if camera.far is None:
+            far = max(1.1 * float(depth.max()), 2.0 * near)
     if not (near > 0.0 and math.isfinite(near)):
         raise ShadeError(f"near must be a positive distance, got {near}")
     if not (far > near and math.isfinite(far)):
         raise ShadeError(f"far must be greater than near ({near}), got {far}")
+    if camera.ortho:
+        if camera.ortho_height is not None:
+            half = float(camera.ortho_height)
+            if not (half > 0.0 and math.isfinite(half)):
+                raise ShadeError(f"ortho_height must be a positive length, got {camera.ortho_height}")
+        half = half or float(np.linalg.norm(target - eye)) * math.tan(math.radians(fov) / 2.0)
+        projection = orthographic(half, aspect, near, far)
+    else:
+        projection = perspective(fov, aspect, near, far)
     view = View(eye=eye, target=target, up=up, forward=f, fov=fov, near=near, far=far,
-                width=width, height=height, view=look_at(eye, target, up),
-                projection=perspective(fov, width / height, near, far))
+                width=width, height=height, view=look_at(eye, target, up), projection=projection,
+                ortho=bool(camera.ortho), half_height=half or 0.0)
     with np.errstate(all="ignore"):
         finite = np.isfinite(view.clip_from_world).all() and np.isfinite(view.eye).all()
     if not finite:

@@ -76,6 +76,20 @@ class SpotLight:
     atten: tuple = (1.0, 0.0, 0.0)
 
 
+@dataclass(frozen=True)
+class Headlight:
+    """A light attached to the camera: a directional light travelling along the view direction
+    (L = -forward, toward the eye), wherever the camera is."""
+
+    Il: tuple = (1.0, 1.0, 1.0)
+
+
+def attach(lights, view) -> list:
+    """The lights with every Headlight made a DirectionalLight along this view's direction."""
+    return [DirectionalLight(direction=tuple(view.forward), Il=l.Il) if isinstance(l, Headlight) else l
+            for l in lights]
+
+
 def default_lights(view) -> list:
     """DESIGN default: one white directional light from the camera's upper left.
 

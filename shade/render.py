@@ -1,6 +1,7 @@
 """The pipeline in one function chain: mesh -> camera -> vertex stage -> clip -> scan conversion."""
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import numpy as np
@@ -8,7 +9,7 @@ import numpy as np
 from .camera import Camera, resolve
 from .errors import ShadeError
 from .framebuffer import Image
-from .lighting import SPECULAR, VIEWER, Ia_DEFAULT, Material, default_lights, pack_lights, rgb
+from .lighting import SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, default_lights, pack_lights, rgb
 from .mesh import Mesh, load_mesh
 from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
 
@@ -85,9 +86,9 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
         mesh = load_mesh(mesh, normals=normals or "mean")
     elif normals is not None and normals != mesh.normals:
         mesh = mesh.with_normals(normals)
-    view = resolve(camera or Camera(), mesh.bounds, W, H)
+    view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
     lighting = Lighting(
-        lights=pack_lights(default_lights(view) if lights is None else list(lights)),
+        lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),
         ka=np.array(mat.ka), kd=np.array(mat.kd), ks=np.array(mat.ks), ns=mat.ns, Ia=Ia,
         eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided))
 
@@ -141,7 +142,10 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
                   background=f.background)
     if "normals" in aux:
         image.normal = _normal_map(f, interp, face, mask)
-    return image if ssaa == 1 else resolve_ssaa(image, ssaa, resolve(f.view.camera(), f.mesh.bounds, W0, H0))
+    if ssaa == 1:
+        return image
+    small = dataclasses.replace(f.view, width=W0, height=H0)  # the same matrices: only the viewport differs
+    return resolve_ssaa(image, ssaa, small)
 
 
 def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:

@@ -8,6 +8,7 @@ import trimesh
 import shade
 from shade.camera import Camera, look_at, perspective, resolve
 from shade.errors import ShadeError
+from conftest import MESHES
 
 BOX = np.array([[-1.0, -2.0, -0.5], [3.0, 2.0, 0.5]])
 
@@ -80,3 +81,49 @@ def test_a_resolved_view_as_a_camera_resolves_to_the_same_view_for_any_mesh():
     again = resolve(view.camera(), np.array([[-9, -9, -9], [9, 9, 9.0]]), 64, 48)
     assert np.array_equal(again.clip_from_world, view.clip_from_world)
     assert (again.near, again.far, again.fov) == (view.near, view.far, view.fov)
+
+
+def test_orthographic_projection_is_glortho_and_draws_the_sphere_its_true_size():
+    from shade.camera import orthographic
+
+    P = orthographic(2.0, 1.5, 1.0, 11.0)
+    assert np.allclose(P @ [3.0, 2.0, -1.0, 1.0], [1.0, 1.0, -1.0, 1.0])  # (h a, h, -N) -> the corner, near plane
+    assert np.allclose(P @ [0.0, 0.0, -11.0, 1.0], [0.0, 0.0, 1.0, 1.0])  # the far plane
+    for eye_z in (7.0, 3.0):  # an orthographic image does not depend on the distance
+        cam = Camera(eye=(0.0, 0.0, eye_z), target=(0.0, 0.0, 0.0), near=0.5, far=20.0, ortho=True, ortho_height=2.0)
+        img = shade.render("sphere:5", size=(101, 101), camera=cam)
+        assert img.view.ortho and img.view.half_height == 2.0
+        # a disc of radius 1 in a view 4 units high: 101/4 pixels per unit
+        assert img.mask.sum() == pytest.approx(math.pi * (101 / 4) ** 2, rel=0.02)
+        assert img.mask[50].sum() == pytest.approx(2 * 101 / 4, abs=1.5)
+    default = resolve(Camera(ortho=True), np.array([[-1, -1, -1], [1, 1, 1.0]]), 64, 48)
+    assert default.half_height == pytest.approx(np.linalg.norm(default.eye - default.target) * math.tan(math.radians(17.5)))
+
+
+@pytest.mark.parametrize("ortho", [False, True])
+def test_fit_frames_the_vertices_tightly_and_centred(ortho):
+    img = shade.render(MESHES / "knot.obj", size=(160, 120), camera=Camera(fit=0.05, ortho=ortho))
+    ys, xs = np.nonzero(img.mask)
+    # 5% of the half-frame free on the tighter (vertical) side, the same on both sides
+    assert (ys.min(), 119 - ys.max()) == (3, 3)
+    assert abs(xs.min() - (159 - xs.max())) <= 1
+    again = shade.render(MESHES / "knot.obj", size=(160, 120), camera=img.view.camera())
+    assert np.array_equal(again.color, img.color)  # the fitted view as an explicit camera
+    with pytest.raises(ShadeError, match="^fit frames the mesh by moving the eye; give --fit or --eye, not both$"):
+        shade.render("cube", size=(8, 6), camera=Camera(eye=(3, 3, 3), fit=0.1))
+    with pytest.raises(ShadeError, match="^fit must be a fraction of the frame from 0 to below 1, got 1.5$"):
+        shade.render("cube", size=(8, 6), camera=Camera(fit=1.5))
+
+
+def test_headlight_travels_along_the_view_direction():
+    from shade.lighting import attach
+
+    view = resolve(Camera(azimuth=70, elevation=40), np.array([[-1, -1, -1], [1, 1, 1.0]]), 64, 48)
+    (d,) = attach([shade.Headlight(Il=(0.5, 0.5, 0.5))], view)
+    assert np.allclose(d.direction, view.forward) and d.Il == (0.5, 0.5, 0.5)
+    # a wall facing the camera, lit by the headlight alone: I = ka Ia + kd Il (N.L = 1) everywhere
+    wall = trimesh.Trimesh([[-5, -5, 0], [5, -5, 0], [5, 5, 0], [-5, 5, 0]], [[0, 1, 2], [0, 2, 3]], process=False)
+    img = shade.render(wall, mode="phong", size=(20, 15), lights=[shade.Headlight()], viewer="infinite",
+                       material=shade.Material(ks=0.0),
+                       camera=Camera(eye=(0, 0, 6), target=(0, 0, 0), near=1, far=10))
+    assert np.allclose(img.color[img.mask], 0.8 * 0.2 + 0.8, atol=1e-6) and img.mask.all()

@@ -41,6 +41,8 @@ def base(tmp_path):
     ["--light", "point:2,2,2"], ["--light", "dir:0,-1,0:0.5,0.2,0.1"], ["--light", "spot:0,0,3:0,0,-1:20:2"],
     ["--ambient", "0.5"], ["--ka", "0.1"], ["--kd", "0.2,0.8,0.3"], ["--ks", "0"], ["--ns", "4"],
     ["--specular", "blinn"], ["--viewer", "infinite"], ["--cull", "front"], ["--background", "0.2,0.4,0.6"],
+    ["--light", "headlight"], ["--light", "headlight:0.5"], ["--ortho"], ["--fit", "0.05"], ["--ssaa", "2"],
+    ["--overlay", "edges"],
 ])
 def test_each_option_changes_the_picture(tmp_path, base, args):
     img = pixels(tmp_path, *args)

@@ -199,7 +199,7 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
     say = progress or (lambda text: None)
 
     base = mesh if isinstance(mesh, Mesh) and normals is None else load_mesh(mesh, normals=normals or "mean")
-    view = resolve(camera or Camera(), base.bounds, W, H)
+    view = resolve(camera or Camera(), base.bounds, W, H, base.vertices)
     fixed = view.camera()
 
     meshes, made = [], []

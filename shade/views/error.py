@@ -184,6 +184,9 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwarg
         if key in render_kwargs:
             raise ShadeError(f"error_maps sets {key} itself; pass levels=, modes= and size= instead")
     kw = dict(render_kwargs)
+    cam = kw.get("camera")
+    if cam is not None and (cam.ortho or cam.fit is not None):
+        raise ShadeError("shade error casts perspective rays and frames the unit sphere itself; drop --ortho and --fit")
     kw["camera"] = fixed_camera(kw.pop("camera", None), size, kw.get("max_pixels"))
     normals = kw.pop("normals", None) or "mean"
     frame = prepare("sphere:0", modes[0], size, **kw)  # validates everything; the view and the lights
