@@ -68,6 +68,9 @@ surface_options = _stack(
                  show_default=True,
                  help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
                       "angle-weighted, or those stored in the file."),
+    click.option("--crease", type=Number(0, 180), default=None,
+                 help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
+                      "whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"),
     click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
                  help="Skip back- or front-facing triangles (CCW = front)."),
     click.option("--background", type=Color(high=1.0), default="0", show_default=True,
@@ -86,7 +89,7 @@ overlay_option = click.option(
 
 CAMERA = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
 LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
-SURFACE = ("interp", "normals", "cull", "background", "threads", "max_pixels")
+SURFACE = ("interp", "normals", "crease", "cull", "background", "threads", "max_pixels")
 
 
 def check_picture(path, hint: str) -> None:

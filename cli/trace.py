@@ -7,7 +7,8 @@ from .options import LIGHTING, MODES, camera_options, check_picture, lighting_op
 from .params import Size, _numbers
 
 
-MESH_ONLY = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "interp", "normals", "cull",
+MESH_ONLY = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho", "interp", "normals",
+             "crease", "cull",
              "background", "threads", "max_pixels", "viewer", "atten")
 
 

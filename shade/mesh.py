@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -81,6 +82,64 @@ class Mesh:
         return Mesh(self.vertices, self.faces, self.face_normals,
                     vertex_normals(self.vertices, self.faces, method), name=self.name, normals=method,
                     notes=self.notes)
+
+
+    def with_crease(self, degrees: float) -> "Mesh":
+        """The mesh with every edge sharper than `degrees` kept hard: each face corner gets the
+        normal of the faces at its vertex whose normals lie within `degrees` of its own face's
+        (weighted by this mesh's normals method), and a vertex is split into one vertex per
+        distinct corner normal. A cube at 30 degrees gets 24 vertices and flat faces."""
+        if self.normals == "file":
+            raise ShadeError("--crease recomputes the vertex normals; it does not apply to --normals file")
+        if not (isinstance(degrees, (int, float)) and 0.0 <= degrees <= 180.0):
+            raise ShadeError(f"crease angle must be from 0 to 180 degrees, got {degrees!r}")
+        N = crease_normals(self.vertices, self.faces, degrees, self.normals)  # (m, 3, 3) per corner
+        key = np.ascontiguousarray(np.hstack([self.faces.reshape(-1, 1).astype(np.float64), N.reshape(-1, 3)])) + 0.0
+        rows = key.view(np.dtype((np.void, key.dtype.itemsize * 4))).ravel()
+        _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+        order = np.lexsort((first, self.faces.ravel()[first]))  # by old vertex, then first corner: unsplit keeps its id
+        rank = np.empty(len(first), np.int64)
+        rank[order] = np.arange(len(first))
+        keep = first[order]
+        faces = rank[inverse.ravel()].reshape(-1, 3)
+        return Mesh(self.vertices[self.faces.ravel()[keep]], faces, self.face_normals,
+                    np.ascontiguousarray(N.reshape(-1, 3)[keep]), name=self.name, normals=self.normals,
+                    notes=self.notes)
+
+
+def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk: int = 4_000_000) -> np.ndarray:
+    """(m, 3, 3) unit normal at each face corner: N = normalize(sum of w_g over the faces g at the
+    corner's vertex with Nf_g . Nf_f >= cos(degrees)), w_g the method's weight (mean: Nf_g, area:
+    the cross product, angle: Nf_g times g's angle at the vertex); a zero sum gives Nf_f."""
+    unit, cross = face_normals(vertices, faces)
+    weight = {"mean": np.repeat(unit[:, None, :], 3, axis=1), "area": np.repeat(cross[:, None, :], 3, axis=1),
+              "angle": unit[:, None, :] * _corner_angles(vertices, faces)[:, :, None]}[method].reshape(-1, 3)
+    cos = math.cos(math.radians(degrees))
+    cv = faces.ravel()
+    cf = np.repeat(np.arange(len(faces)), 3)
+    cs = np.argsort(cv, kind="stable")  # corners grouped by vertex
+    d = np.bincount(cv, minlength=len(vertices))
+    start = np.cumsum(d) - d
+    reps = d[cv[cs]]  # each corner pairs with every corner at its vertex
+    out = np.zeros((len(cv), 3))
+    ends = np.cumsum(reps)
+    lo = 0
+    while lo < len(cs):  # chunks of about `chunk` pairs keep the memory flat
+        hi = max(lo + 1, int(np.searchsorted(ends, ends[lo] - reps[lo] + chunk, side="right")))
+        r = reps[lo:hi]
+        I = np.repeat(np.arange(lo, hi), r)
+        J = start[cv[cs[I]]] + np.arange(len(I)) - np.repeat(np.cumsum(r) - r, r)
+        i, j = cs[I], cs[J]
+        near = np.einsum("ij,ij->i", unit[cf[i]], unit[cf[j]]) >= cos
+        near |= i == j
+        i, j = i[near], j[near]
+        for c in range(3):
+            out[:, c] += np.bincount(i, weight[j, c], minlength=len(cv))
+        lo = hi
+    N = _normalize_rows(out)
+    bad = ~np.any(N != 0.0, axis=1)
+    N[bad] = unit[cf[bad]]
+    return N.reshape(-1, 3, 3)
 
 
 def _distinct_rows(A: np.ndarray) -> np.ndarray:

@@ -61,7 +61,8 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
             lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
             interp: str = "perspective", normals: str | None = None, specular: str = "phong",
             viewer: str = "local", two_sided: bool = False, cull: str = "none",
-            background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS) -> Frame:
+            background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS,
+            crease: float | None = None) -> Frame:
     """Stages 1 to 4 for render(): validate, load, resolve the camera, light, project and clip."""
     from .clip import setup
     from .kernels import cores
@@ -86,6 +87,8 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
         mesh = load_mesh(mesh, normals=normals or "mean")
     elif normals is not None and normals != mesh.normals:
         mesh = mesh.with_normals(normals)
+    if crease is not None:
+        mesh = mesh.with_crease(crease)
     view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
     lighting = Lighting(
         lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),
@@ -103,11 +106,11 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
            interp: str = "perspective", normals: str | None = None, specular: str = "phong",
            viewer: str = "local", two_sided: bool = False, cull: str = "none",
            background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS,
-           ssaa: int = 1, aux=()) -> Image:
+           ssaa: int = 1, aux=(), crease: float | None = None) -> Image:
     """Render a mesh (path, built-in shape such as 'sphere:3', trimesh object or shade.Mesh) with
     flat, Gouraud or Phong shading. ssaa = N draws N x N samples per pixel (a grid at the centres
     of N x N sub-pixels, so every mode has the same edges) and box-filters them (resolve_ssaa).
-    aux=("normals",) also fills Image.normal: the unit world-space normal of the visible surface
+    crease=DEG keeps edges sharper than DEG hard (Mesh.with_crease). aux=("normals",) also fills Image.normal: the unit world-space normal of the visible surface
     (flat: Nf; Gouraud and Phong: Nv interpolated like Phong's and renormalised)."""
     from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
     from .raster import draw
@@ -119,7 +122,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         _choice(a, AUX, "auxiliary buffer")
     W0, H0 = _size(size, max_pixels)
     f = prepare(mesh, mode, (W0 * ssaa, H0 * ssaa), camera, lights, material, ambient, interp, normals, specular,
-                viewer, two_sided, cull, background, threads, max_pixels)
+                viewer, two_sided, cull, background, threads, max_pixels, crease)
     W, H = f.view.width, f.view.height
     try:
         color = np.empty((H, W, 3), dtype=np.float32)

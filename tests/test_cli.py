@@ -42,7 +42,7 @@ def base(tmp_path):
     ["--ambient", "0.5"], ["--ka", "0.1"], ["--kd", "0.2,0.8,0.3"], ["--ks", "0"], ["--ns", "4"],
     ["--specular", "blinn"], ["--viewer", "infinite"], ["--cull", "front"], ["--background", "0.2,0.4,0.6"],
     ["--light", "headlight"], ["--light", "headlight:0.5"], ["--ortho"], ["--fit", "0.05"], ["--ssaa", "2"],
-    ["--overlay", "edges"],
+    ["--overlay", "edges"], ["--crease", "10"],
 ])
 def test_each_option_changes_the_picture(tmp_path, base, args):
     img = pixels(tmp_path, *args)

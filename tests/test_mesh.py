@@ -151,3 +151,45 @@ def test_built_in_shape_specs_levels_and_errors(tmp_path, monkeypatch):
     (tmp_path / "sphere").write_bytes(trimesh.creation.box().export(file_type="stl"))
     with pytest.raises(ShadeError, match="^cannot read mesh sphere: "):
         shade.load_mesh("sphere")  # no extension: trimesh cannot tell the format, but it is the file
+
+
+def test_crease_splits_a_cube_into_flat_faces():
+    cube = shade.load_mesh("cube")
+    hard = cube.with_crease(30)
+    assert len(cube.vertices) == 8 and len(hard.vertices) == 24  # each corner once per face direction
+    assert np.array_equal(hard.vertex_normals[hard.faces], np.repeat(hard.face_normals[:, None], 3, axis=1))
+    assert np.array_equal(hard.vertices[hard.faces], cube.vertices[cube.faces])  # the same triangles
+    cam = shade.Camera(azimuth=35, elevation=25)
+    kw = dict(size=(48, 36), camera=cam, viewer="infinite")
+    flat = shade.render(cube, mode="flat", **kw).color
+    for mode in ("gouraud", "phong"):  # with one normal per face, every method is flat shading
+        assert np.allclose(shade.render(cube, mode=mode, crease=30, **kw).color, flat, atol=1e-6)
+        assert np.abs(shade.render(cube, mode=mode, **kw).color - flat).max() > 0.05
+
+
+def test_crease_on_the_roof_by_hand():
+    """The roof's faces meet at the ridge v0-v1 at the angle between their normals."""
+    roof = shade.Mesh(ROOF_V, ROOF_F, *(lambda N: (N, vertex_normals(ROOF_V, ROOF_F)))(face_normals(ROOF_V, ROOF_F)[0]))
+    n0, n1 = roof.face_normals
+    angle = math.degrees(math.acos(np.dot(n0, n1)))
+    soft = roof.with_crease(angle + 1)
+    assert len(soft.vertices) == 4 and np.allclose(soft.vertex_normals, roof.vertex_normals, atol=1e-15)
+    hard = roof.with_crease(angle - 1)
+    assert len(hard.vertices) == 6  # v0 and v1 split, one copy per face
+    assert np.allclose(hard.vertex_normals[hard.faces[0]], n0, atol=1e-15)
+    assert np.allclose(hard.vertex_normals[hard.faces[1]], n1, atol=1e-15)
+
+
+def test_crease_keeps_a_smooth_mesh_as_it_is_and_chunks_change_nothing():
+    from shade.mesh import crease_normals
+
+    sphere = shade.load_mesh("sphere:3")
+    same = sphere.with_crease(60)  # neighbouring faces of an icosphere meet at about 10 degrees
+    assert np.array_equal(same.faces, sphere.faces) and np.array_equal(same.vertex_normals, sphere.vertex_normals)
+    knot = shade.load_mesh(MESHES / "knot.obj", normals="angle")
+    assert np.array_equal(crease_normals(knot.vertices, knot.faces, 20, "angle"),
+                          crease_normals(knot.vertices, knot.faces, 20, "angle", chunk=1000))
+    with pytest.raises(ShadeError, match="^--crease recomputes the vertex normals; it does not apply to --normals file$"):
+        shade.load_mesh("sphere:1", normals="file").with_crease(30)
+    with pytest.raises(ShadeError, match="^crease angle must be from 0 to 180 degrees, got 200$"):
+        sphere.with_crease(200)
