@@ -65,7 +65,7 @@ def gl_frame_ms(gl, mesh, size, runs):
     view = resolve(Camera(), mesh.bounds, *size)
     light = default_lights(view)[0]
     L = -np.asarray(light.direction) / np.linalg.norm(light.direction)
-    m = shade.Material()
+    m = shade.lighting.DEFAULT_MATERIAL
     renderer = gl.GLRenderer(*size)
     try:
         return renderer.frame_ms(mesh.vertices, mesh.faces, mesh.vertex_normals, view.clip_from_world,

@@ -33,18 +33,50 @@ def rgb(value, name: str, low: float = 0.0) -> tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class Material:
-    """Phong material: ambient ka, diffuse kd, specular ks reflectances (RGB) and exponent ns."""
+    """Phong material: ambient ka, diffuse kd, specular ks reflectances (RGB) and exponent ns.
+    A field left None comes from the mesh file's material, else from DEFAULT_MATERIAL."""
 
-    ka: tuple = (0.8, 0.8, 0.8)
-    kd: tuple = (0.8, 0.8, 0.8)
-    ks: tuple = (0.5, 0.5, 0.5)
-    ns: float = 32.0
+    ka: tuple | None = None
+    kd: tuple | None = None
+    ks: tuple | None = None
+    ns: float | None = None
 
     def checked(self) -> "Material":
-        ns = float(self.ns)
-        if not (math.isfinite(ns) and ns >= 0.0):
+        ns = None if self.ns is None else float(self.ns)
+        if ns is not None and not (math.isfinite(ns) and ns >= 0.0):
             raise ShadeError(f"ns must be a number >= 0, got {self.ns}")
-        return Material(rgb(self.ka, "ka"), rgb(self.kd, "kd"), rgb(self.ks, "ks"), ns)
+        return Material(*(None if v is None else rgb(v, n) for v, n in ((self.ka, "ka"), (self.kd, "kd"),
+                                                                      (self.ks, "ks"))), ns)
+
+    def over(self, base: "Material") -> "Material":
+        """This material where it says something, `base` elsewhere."""
+        return Material(*(b if v is None else v for v, b in zip((self.ka, self.kd, self.ks, self.ns),
+                                                                (base.ka, base.kd, base.ks, base.ns))))
+
+
+DEFAULT_MATERIAL = Material(ka=(0.8, 0.8, 0.8), kd=(0.8, 0.8, 0.8), ks=(0.5, 0.5, 0.5), ns=32.0)
+
+
+def material_tables(mesh, material: Material | None):
+    """The kernels' material data for `mesh` with `material` over its file materials over
+    DEFAULT_MATERIAL: tables ka, ks (k x 3), ns (k); per face its material fmat and kd fkd
+    (flat's kd at the centroid: the mean of vertex colours); per vertex vmat and vkd; and whether
+    kd varies within faces (vertex colours), so that Phong interpolates it."""
+    top = (material or Material()).checked()
+    mats = [top.over(m).over(DEFAULT_MATERIAL) for m in (mesh.materials or (Material(),))]
+    ka, kd, ks = (np.array([getattr(m, k) for m in mats], np.float64) for k in ("ka", "kd", "ks"))
+    ns = np.array([m.ns for m in mats], np.float64)
+    F, n = mesh.faces, len(mesh.vertices)
+    fmat = np.zeros(len(F), np.int64) if mesh.face_material is None else mesh.face_material
+    vmat = np.zeros(n, np.int64)
+    vmat[F[:, ::-1].ravel()[::-1]] = np.repeat(fmat, 3)[::-1]  # a vertex's first face (materials split vertices)
+    varying = mesh.vertex_kd is not None and top.kd is None
+    if varying:
+        vkd = mesh.vertex_kd
+        fkd = mesh.vertex_kd[F].mean(axis=1)
+    else:
+        vkd, fkd = kd[vmat], kd[fmat]
+    return ka, ks, ns, np.ascontiguousarray(fmat), np.ascontiguousarray(fkd), vmat, np.ascontiguousarray(vkd), varying
 
 
 @dataclass(frozen=True)

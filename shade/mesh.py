@@ -10,6 +10,7 @@ A sum that is zero (normals that cancel) falls back to the normal of one face of
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import logging
 import math
@@ -38,6 +39,9 @@ class Mesh:
     name: str = "mesh"
     normals: str = "mean"
     notes: tuple = ()           # what the loader noticed (a missing .mtl or texture ...)
+    materials: tuple = ()       # the file's materials (lighting.Material, None where a file says nothing)
+    face_material: np.ndarray | None = None  # (m,) int64 index into materials
+    vertex_kd: np.ndarray | None = None      # (n, 3) vertex (or face) colours, used as kd
 
     def __post_init__(self):
         used = np.zeros(len(self.vertices), dtype=bool)
@@ -79,9 +83,8 @@ class Mesh:
         """The same mesh with its vertex normals recomputed by another method."""
         if method == "file":
             raise ShadeError("normals 'file' need the mesh file: pass its path, not a prepared Mesh")
-        return Mesh(self.vertices, self.faces, self.face_normals,
-                    vertex_normals(self.vertices, self.faces, method), name=self.name, normals=method,
-                    notes=self.notes)
+        return dataclasses.replace(self, vertex_normals=vertex_normals(self.vertices, self.faces, method),
+                                   normals=method)
 
 
     def with_crease(self, degrees: float) -> "Mesh":
@@ -102,9 +105,10 @@ class Mesh:
         rank[order] = np.arange(len(first))
         keep = first[order]
         faces = rank[inverse.ravel()].reshape(-1, 3)
-        return Mesh(self.vertices[self.faces.ravel()[keep]], faces, self.face_normals,
-                    np.ascontiguousarray(N.reshape(-1, 3)[keep]), name=self.name, normals=self.normals,
-                    notes=self.notes)
+        old = self.faces.ravel()[keep]
+        return dataclasses.replace(self, vertices=self.vertices[old], faces=faces,
+                                   vertex_normals=np.ascontiguousarray(N.reshape(-1, 3)[keep]),
+                                   vertex_kd=None if self.vertex_kd is None else self.vertex_kd[old])
 
 
 def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk: int = 4_000_000) -> np.ndarray:
@@ -263,7 +267,14 @@ def _read(path: str):
     log.addHandler(notes)
     log.setLevel(logging.DEBUG)
     try:
-        loaded = trimesh.load(path, process=False)  # processing would silently drop NaN vertices
+        fixed = _absolute_obj(path) if path.lower().endswith(".obj") else None
+        if fixed is not None:  # trimesh 5 misreads relative (negative) indices in files with several objects
+            import io
+
+            loaded = trimesh.load(io.BytesIO(fixed), file_type="obj", process=False,
+                                  resolver=trimesh.resolvers.FilePathResolver(path))
+        else:
+            loaded = trimesh.load(path, process=False)  # processing would silently drop NaN vertices
     except IndexError as exc:
         raise ShadeError(f"cannot read mesh {path}: a face refers to a vertex the file does not have "
                          f"({exc})") from exc
@@ -278,6 +289,35 @@ def _read(path: str):
     return loaded, notes.notes
 
 
+def _absolute_obj(path: str) -> bytes | None:
+    """The OBJ text with every relative (negative) index of its f and l lines made absolute, or
+    None when it has none (or is not text we can rewrite): index -k is the k-th last v, vt or vn
+    line read so far (the OBJ specification)."""
+    data = open(path, "rb").read()
+    if not re.search(rb"(?m)^[ \t]*[fl][ \t].*?(?:^|[\s/])-\d", data):
+        return None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        return None
+    counts = {"v": 0, "vt": 0, "vn": 0}
+    out = []
+    for line in text.splitlines():
+        words = line.split()
+        if words and words[0] in counts:
+            counts[words[0]] += 1
+        elif words and words[0] in ("f", "l"):
+            def fix(token):
+                parts = token.split("/")
+                for k, (part, kind) in enumerate(zip(parts, ("v", "vt", "vn"))):
+                    if part.startswith("-") and part[1:].isdigit():
+                        parts[k] = str(counts[kind] + 1 + int(part))
+                return "/".join(parts)
+            line = " ".join([words[0]] + [fix(t) for t in words[1:]])
+        out.append(line)
+    return "\n".join(out).encode("utf-8")
+
+
 def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     """(vertices, faces, normals stored in the file or None) of every triangle mesh in `loaded`,
     a Trimesh or a Scene whose node transforms are applied (normals by the inverse transpose,
@@ -288,8 +328,16 @@ def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
         n = m._cache.cache.get("vertex_normals")  # normals read from the file; computed ones are not cached
         return None if n is None or len(n) != len(m.vertices) else np.asarray(n, dtype=np.float64)
 
+    def part(g, V, F, N):
+        material, kd = _surface(g)
+        if kd is not None and len(kd) == len(F):  # face colours: one vertex per corner, welded again later
+            V, N, kd = V[F.ravel()], None if N is None else N[F.ravel()], np.repeat(kd, 3, axis=0)
+            F = np.arange(3 * len(F)).reshape(-1, 3)
+        return V, F, N, material, kd
+
     if isinstance(loaded, trimesh.Trimesh):
-        return [(np.asarray(loaded.vertices, np.float64), np.asarray(loaded.faces, np.int64), stored(loaded))]
+        return [part(loaded, np.asarray(loaded.vertices, np.float64), np.asarray(loaded.faces, np.int64),
+                     stored(loaded))]
     if not isinstance(loaded, trimesh.Scene):
         return []
     parts = []
@@ -306,21 +354,64 @@ def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
             N = _normalize_rows(N @ np.linalg.inv(A))  # (A^-T n) as rows
         if np.linalg.det(A) < 0:
             F = F[:, ::-1]
-        parts.append((V, F, N))
+        parts.append(part(g, V, F, N))
     return parts
 
 
-def _weld(V, F, N):
-    """Merge vertices with bit-identical positions (and file normals): any scale, no tolerance.
-    Vertices keep the order of their first use; -0.0 and 0.0 count as equal."""
-    key = np.ascontiguousarray(V if N is None else np.hstack([V, N])) + 0.0
+def _surface(g):
+    """(Material or None, kd per vertex or per face or None) of a trimesh geometry.
+
+    OBJ/MTL: Ka, Kd, Ks, Ns as the file gives them; illum 0 and 1 (no highlight) give ks = 0.
+    glTF PBR (metallic-roughness), approximated: kd = base (1 - metallic), ka = kd,
+    ks = 0.04 (1 - metallic) + base metallic, ns = 2 / roughness^4 - 2 (the Blinn-Phong exponent of
+    the same highlight width, alpha = roughness^2), at most 1024. Colours (PLY, OBJ, glTF) are
+    taken as stored, c / 255, with no sRGB decoding."""
+    from .lighting import Material
+
+    visual = getattr(g, "visual", None)
+    kind = getattr(visual, "kind", None)
+    if kind in ("vertex", "face"):
+        c = visual.vertex_colors if kind == "vertex" else visual.face_colors
+        return None, np.asarray(c, np.float64)[:, :3] / 255.0
+    m = getattr(visual, "material", None)
+    if m is None:
+        return None, None
+    if type(m).__name__ == "PBRMaterial":
+        base = np.asarray(m.baseColorFactor if m.baseColorFactor is not None else (255, 255, 255, 255), np.float64)
+        base = base[:3] / (255.0 if base.max() > 1.0 or base.dtype.kind in "ui" else 1.0)
+        metal = float(1.0 if m.metallicFactor is None else m.metallicFactor)
+        rough = float(1.0 if m.roughnessFactor is None else m.roughnessFactor)
+        kd = base * (1.0 - metal)
+        ks = 0.04 * (1.0 - metal) + base * metal
+        ns = min(1024.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0)
+        return Material(ka=tuple(map(float, kd)), kd=tuple(map(float, kd)), ks=tuple(map(float, ks)),
+                        ns=max(ns, 0.0)), None
+    kw = getattr(m, "kwargs", None) or {}
+
+    def triple(key):
+        v = kw.get(key)
+        return None if v is None else tuple(float(x) for x in np.asarray(v, np.float64).reshape(-1)[:3])
+
+    ks = triple("ks")
+    illum = kw.get("illum")
+    if illum is not None and str(np.asarray(illum).reshape(-1)[0]).strip() in ("0", "1"):
+        ks = (0.0, 0.0, 0.0)
+    ns = kw.get("ns")
+    return Material(ka=triple("ka"), kd=triple("kd"), ks=ks, ns=None if ns is None else float(ns)), None
+
+
+def _weld(V, F, *attrs):
+    """Merge vertices with bit-identical positions and attributes (file normals, material,
+    colours; None = absent): any scale, no tolerance. Vertices keep the order of their first
+    use; -0.0 and 0.0 count as equal. Returns V, F and the attributes of the kept vertices."""
+    key = np.ascontiguousarray(np.hstack([V] + [a.reshape(len(V), -1) for a in attrs if a is not None])) + 0.0
     rows = key.view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
     _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
     order = np.argsort(first)
     rank = np.empty(len(first), np.int64)
     rank[order] = np.arange(len(first))
     keep = first[order]
-    return V[keep], rank[inverse.ravel()][F], None if N is None else N[keep]
+    return (V[keep], rank[inverse.ravel()][F], *(None if a is None else a[keep] for a in attrs))
 
 
 def stem(source) -> str:
@@ -352,13 +443,14 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     if not parts:
         raise ShadeError(f"{path} has no triangle faces (empty, truncated, or a point cloud?); "
                          "shade renders triangle meshes")
-    for V, F, _ in parts:
+    for V, F, *_ in parts:
         if F.size and (F.min() < 0 or F.max() >= len(V)):
             raise ShadeError(f"{path}: faces index vertices that do not exist (only {len(V)} vertices)")
-    offsets = np.cumsum([0] + [len(V) for V, _, _ in parts])
-    vertices = np.concatenate([V for V, _, _ in parts])
-    faces = np.concatenate([F + o for (_, F, _), o in zip(parts, offsets)])
-    stored = None if any(N is None for _, _, N in parts) else np.concatenate([N for _, _, N in parts])
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts])
+    vertices = np.concatenate([p[0] for p in parts])
+    faces = np.concatenate([p[1] + o for p, o in zip(parts, offsets)])
+    stored = None if any(p[2] is None for p in parts) else np.concatenate([p[2] for p in parts])
+    materials, face_material, vmat, colours = _materials(parts)
     finite = np.isfinite(vertices).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
@@ -375,10 +467,29 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     # Merge vertices that share a position (and normal, when the file has normals), so that
     # a triangle soup such as STL gets shared vertices and smooth normals.
     # (Vertices that differ only in texture coordinates are merged: smooth normals across UV seams.)
-    vertices, faces, stored = _weld(vertices, faces, stored)
+    vertices, faces, stored, vmat, colours = _weld(vertices, faces, stored, vmat, colours)
     vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
     if normals == "file" and stored is None:
         raise ShadeError(f"{path} stores no vertex normals; use --normals mean, area or angle")
     Nf, _ = face_normals(vertices, faces)
     Nv = vertex_normals(vertices, faces, normals, stored)
-    return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals, notes=tuple(notes))
+    return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals, notes=tuple(notes), materials=materials,
+                face_material=face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours))
+
+
+def _materials(parts):
+    """(materials, face_material, per-vertex material id for the weld, per-vertex colours) of the
+    parts: one material per part that has one; colours where any part has them (the others get
+    their material's kd, else DEFAULT_MATERIAL's)."""
+    from .lighting import DEFAULT_MATERIAL, Material
+
+    if all(p[3] is None for p in parts) and all(p[4] is None for p in parts):
+        return (), None, None, None
+    materials = tuple(p[3] or Material() for p in parts)
+    face_material = np.concatenate([np.full(len(p[1]), k, np.int64) for k, p in enumerate(parts)])
+    vmat = np.concatenate([np.full(len(p[0]), k, np.float64) for k, p in enumerate(parts)])
+    colours = None
+    if any(p[4] is not None for p in parts):
+        colours = np.concatenate([p[4] if p[4] is not None else
+                                  np.tile(m.over(DEFAULT_MATERIAL).kd, (len(p[0]), 1)) for p, m in zip(parts, materials)])
+    return materials, face_material, vmat, colours

@@ -9,7 +9,8 @@ import numpy as np
 from .camera import Camera, resolve
 from .errors import ShadeError
 from .framebuffer import Image
-from .lighting import SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, default_lights, pack_lights, rgb
+from .lighting import (SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, default_lights, material_tables, pack_lights,
+                       rgb)
 from .mesh import Mesh, load_mesh
 from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
 
@@ -90,10 +91,11 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
     if crease is not None:
         mesh = mesh.with_crease(crease)
     view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
+    ka, ks, ns, fmat, fkd, vmat, vkd, varying = material_tables(mesh, mat)
     lighting = Lighting(
         lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),
-        ka=np.array(mat.ka), kd=np.array(mat.kd), ks=np.array(mat.ks), ns=mat.ns, Ia=Ia,
-        eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided))
+        ka=ka, ks=ks, ns=ns, Ia=Ia, eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite,
+        two_sided=bool(two_sided), fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying)
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting, threads)
@@ -134,7 +136,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
                          "buffers); choose a smaller size") from None
     s = f.setup
-    pixels, fragment_count = draw(f.mode, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.args(), f.background,
+    pixels, fragment_count = draw(f.mode, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.draw_args(), f.background,
                                   color, depth, face, fragments, mask)
     counts = np.bincount(s.status, minlength=6)
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
@@ -166,7 +168,7 @@ def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
     s = setup(C, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
               CULL.index(f.cull), W, H, f.threads)
     out = np.empty((H, W, 3), np.float32)
-    draw(NORMAL, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.args(), (0.0, 0.0, 0.0), out,
+    draw(NORMAL, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.draw_args(), (0.0, 0.0, 0.0), out,
          np.empty((H, W), np.float32), np.empty((H, W), np.int32), np.empty((H, W), np.int32),
          np.empty((H, W), np.bool_))
     return out

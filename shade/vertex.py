@@ -2,7 +2,8 @@
 
   flat     the lighting model once per triangle, at its centroid (v0 + v1 + v2)/3 with Nf
   gouraud  the lighting model at each vertex with Nv, clamped to [0, 1] before interpolation
-  phong    nothing lit yet: the vertex normal N and world position P are interpolated
+  phong    nothing lit yet: the vertex normal N and world position P are interpolated (and kd,
+           when vertex colours vary it within faces)
 """
 from __future__ import annotations
 
@@ -19,23 +20,34 @@ MODES = ("flat", "gouraud", "phong")
 
 @dataclass(frozen=True, eq=False)
 class Lighting:
-    """Everything the lighting kernel takes, packed once per draw."""
+    """Everything the lighting kernel takes, packed once per draw: the lights, the material
+    tables (ka, ks: k x 3, ns: k), the viewer; and per face and per vertex the material index
+    and the diffuse reflectance kd (lighting.material_tables)."""
 
     lights: np.ndarray  # (n, LIGHT_WIDTH)
     ka: np.ndarray
-    kd: np.ndarray
     ks: np.ndarray
-    ns: float
+    ns: np.ndarray
     Ia: np.ndarray
     eye: np.ndarray
     Vd: np.ndarray      # the distant viewer's constant V: toward the camera
     blinn: bool
     infinite: bool
     two_sided: bool
+    fmat: np.ndarray    # (m,) material of each face
+    fkd: np.ndarray     # (m, 3) kd of each face (flat, and Phong when kd does not vary)
+    vmat: np.ndarray    # (n,) material of each vertex
+    vkd: np.ndarray     # (n, 3) kd of each vertex (Gouraud; Phong interpolates it when varying)
+    varying: bool = False
 
     def args(self):
-        return (self.lights, self.ka, self.kd, self.ks, self.ns, self.Ia, self.eye, self.Vd,
+        """What illuminate takes besides the point: lights, material tables, Ia, the viewer."""
+        return (self.lights, self.ka, self.ks, self.ns, self.Ia, self.eye, self.Vd,
                 self.blinn, self.infinite, self.two_sided)
+
+    def draw_args(self):
+        """What the draw kernels take: each face's material and kd, then args()."""
+        return (self.fmat, self.fkd) + self.args()
 
 
 def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
@@ -49,10 +61,13 @@ def vertex_stage(mesh, mode: str, lighting: Lighting, workers: int = 1):
     V, F = mesh.vertices, mesh.faces
     if mode == "flat":
         face_rgb = np.empty((len(F), 3))
-        launch(shade_faces, workers, V, F, mesh.face_normals, *lighting.args(), face_rgb)
+        launch(shade_faces, workers, V, F, mesh.face_normals, lighting.fkd, lighting.fmat, *lighting.args(), face_rgb)
         return np.empty((len(V), 0)), face_rgb
     if mode == "gouraud":
         vertex_rgb = np.empty((len(V), 3))
-        launch(shade_points, workers, V, mesh.vertex_normals, *lighting.args(), vertex_rgb)
+        launch(shade_points, workers, V, mesh.vertex_normals, lighting.vkd, lighting.vmat, *lighting.args(),
+               vertex_rgb)
         return vertex_rgb, np.empty((0, 3))
+    if lighting.varying:
+        return np.ascontiguousarray(np.hstack([mesh.normals_and_positions, lighting.vkd])), np.empty((0, 3))
     return mesh.normals_and_positions, np.empty((0, 3))

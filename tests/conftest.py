@@ -17,14 +17,15 @@ needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/meshes 
 
 
 def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
-    """Lighting arguments for the kernels: one white directional light toward L."""
+    """Lighting arguments for the kernels: one white directional light toward L; one material.
+    Returns (kd, illuminate's arguments); clip_draw gives every face material 0 and this kd."""
     lights = np.zeros((1, LIGHT_WIDTH))
     lights[0, 0] = DIRECTIONAL
     lights[0, 1:4] = np.asarray(L) / np.linalg.norm(L)
     lights[0, 7:10] = 1.0
     g = lambda v: np.full(3, float(v))  # noqa: E731
-    return (lights, g(ka), g(kd), g(ks), float(ns), g(Ia), np.array([0.0, 0.0, 10.0]),
-            np.array([0.0, 0.0, 1.0]), False, True, False)
+    return g(kd), (lights, g(ka)[None], g(ks)[None], np.array([float(ns)]), g(Ia), np.array([0.0, 0.0, 10.0]),
+                   np.array([0.0, 0.0, 1.0]), False, True, False)
 
 
 def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, workers=2):
@@ -33,7 +34,9 @@ def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, 
     s = setup(C, faces, attr, perspective, CULL_NONE, W, H, workers)
     out = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32), np.empty((H, W), np.int32),
            np.empty((H, W), np.int32), np.empty((H, W), np.bool_))
-    pixels, fragments = draw(mode, workers, s, faces, face_rgb, lighting, np.zeros(3), *out)
+    kd, args = lighting
+    draw_args = (np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1))) + args
+    pixels, fragments = draw(mode, workers, s, faces, face_rgb, draw_args, np.zeros(3), *out)
     return s, out, pixels, fragments
 
 

@@ -6,7 +6,7 @@ import pytest
 import shade
 from shade.camera import Camera, resolve
 from shade.kernels.reference import REFERENCE_DRAW, assemble
-from shade.lighting import Material, default_lights, pack_lights
+from shade.lighting import Material, default_lights, material_tables, pack_lights
 from shade.vertex import MODES, Lighting, clip_coordinates, vertex_stage
 from conftest import MESHES
 
@@ -14,10 +14,10 @@ from conftest import MESHES
 def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two_sided=False):
     W, H = size
     view = resolve(camera, mesh.bounds, W, H)
-    m = Material()
-    lighting = Lighting(lights=pack_lights(default_lights(view)), ka=np.array(m.ka), kd=np.array(m.kd),
-                        ks=np.array(m.ks), ns=m.ns, Ia=np.full(3, 0.2), eye=view.eye, Vd=-view.forward,
-                        blinn=False, infinite=False, two_sided=two_sided)
+    ka, ks, ns, fmat, fkd, vmat, vkd, varying = material_tables(mesh, Material())
+    lighting = Lighting(lights=pack_lights(default_lights(view)), ka=ka, ks=ks, ns=ns, Ia=np.full(3, 0.2),
+                        eye=view.eye, Vd=-view.forward, blinn=False, infinite=False, two_sided=two_sided,
+                        fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying)
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting)
     sx, sy, sz, sq, sa, off, idx, pface, r0, r1, _ = assemble(C, mesh.faces, attr, interp == "perspective",
@@ -27,7 +27,7 @@ def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two
     face = np.full((H, W), -1, np.int32)
     frags = np.zeros((H, W), np.int32)
     REFERENCE_DRAW[MODES.index(mode)](off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb,
-                                      *lighting.args(), color, depth, face, frags)
+                                      *lighting.draw_args(), color, depth, face, frags)
     return color, depth.astype(np.float32), face, frags
 
 

@@ -14,7 +14,7 @@ W = H = 160
 EYE = np.array([0.0, 0.0, 4.0])
 CAM = Camera(eye=tuple(EYE), target=(0, 0, 0), fov=35, near=1, far=10)
 LIGHT = shade.DirectionalLight(direction=(1, -1, -1))
-MAT = shade.Material()  # ka = kd = .8, ks = .5, ns = 32
+MAT = shade.lighting.DEFAULT_MATERIAL  # ka = kd = .8, ks = .5, ns = 32
 Ia = 0.2
 
 

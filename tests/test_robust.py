@@ -122,13 +122,15 @@ def test_missing_material_and_texture_render_plain_and_say_so_only_with_v(tmp_pa
     (tmp_path / "b.obj").write_text("mtllib t.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
                                     "vt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
     plain = shade.render(tri_file(tmp_path), size=(40, 30))
-    for name, note in (("a.obj", "unable to load materials from: nothere.mtl"), ("b.obj", "failed to load image")):
+    red = shade.render(tri_file(tmp_path), size=(40, 30), material=shade.Material(kd=(1, 0, 0)))
+    for name, note, want in (("a.obj", "unable to load materials from: nothere.mtl", plain),
+                             ("b.obj", "failed to load image", red)):  # b's material loads, its texture not
         assert note in shade.load_mesh(tmp_path / name).notes
         r = run("render", tmp_path / name, "--size", "40x30", "-o", tmp_path / "o.png")
         assert r.exit_code == 0 and r.stderr == ""
         r = run("render", tmp_path / name, "--size", "40x30", "-o", tmp_path / "o.png", "-v")
         assert r.exit_code == 0 and f"note: {tmp_path / name}: {note} (rendered without it)" in r.stderr
-        assert (iio.imread(tmp_path / "o.png") == plain.to_uint8()).all()
+        assert (iio.imread(tmp_path / "o.png") == want.to_uint8()).all()
 
 
 def tri_file(tmp_path):

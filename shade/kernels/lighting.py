@@ -1,5 +1,8 @@
 """The illumination model, evaluated at one point (per vertex, per face or per pixel).
 
+Materials come as tables (one row per material: ka, ks, ns) and a material index m per point;
+kd comes per point, since vertex colours, face colours and textures vary it within a material.
+
     I = ka Ia + sum_l fatt_l spot_l Il ( kd max(N.L, 0) + ks max(V.R, 0)^ns )
 
 Specular only where N.L > 0; R = 2 (N.L) N - L (phong) or N.H, H = normalize(L + V) (blinn).
@@ -37,11 +40,13 @@ def power(x, ns):
 
 
 @jit(inline="always")  # a call per pixel would pay reference counting on its seven array arguments
-def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided):
-    """RGB intensity at world point P with normal N (normalised here). Returns a clamped (r, g, b)."""
-    r = ka[0] * Ia[0]
-    g = ka[1] * Ia[1]
-    b = ka[2] * Ia[2]
+def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+               two_sided):
+    """RGB intensity at world point P with normal N (normalised here) and diffuse reflectance kd,
+    material m of the tables ka, ks (k x 3) and ns (k). Returns a clamped (r, g, b)."""
+    r = ka[m, 0] * Ia[0]
+    g = ka[m, 1] * Ia[1]
+    b = ka[m, 2] * Ia[2]
     nn = math.sqrt(nx * nx + ny * ny + nz * nz)
     if nn > 0.0:
         nx /= nn
@@ -81,35 +86,36 @@ def illuminate(px, py, pz, nx, ny, nz, lights, ka, kd, ks, ns, Ia, eye, Vd, blin
                 hx, hy, hz = lx + vx, ly + vy, lz + vz
                 hl = math.sqrt(hx * hx + hy * hy + hz * hz)
                 NH = (nx * hx + ny * hy + nz * hz) / hl if hl > 0.0 else 0.0
-                s = power(max(NH, 0.0), ns)
+                s = power(max(NH, 0.0), ns[m])
             else:
                 Rx, Ry, Rz = 2.0 * NL * nx - lx, 2.0 * NL * ny - ly, 2.0 * NL * nz - lz
-                s = power(max(Rx * vx + Ry * vy + Rz * vz, 0.0), ns)
+                s = power(max(Rx * vx + Ry * vy + Rz * vz, 0.0), ns[m])
             f = fatt * spot
-            r += f * lights[l, 7] * (kd[0] * NL + ks[0] * s)
-            g += f * lights[l, 8] * (kd[1] * NL + ks[1] * s)
-            b += f * lights[l, 9] * (kd[2] * NL + ks[2] * s)
+            r += f * lights[l, 7] * (kdr * NL + ks[m, 0] * s)
+            g += f * lights[l, 8] * (kdg * NL + ks[m, 1] * s)
+            b += f * lights[l, 9] * (kdb * NL + ks[m, 2] * s)
     return _clamp01(r), _clamp01(g), _clamp01(b)
 
 
 @jit(nogil=True, _nrt=False)
-def shade_points(w, workers, P, N, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
-    """out[i] = illuminate(P[i], N[i]) over chunk w of the points: Gouraud's vertex intensities."""
+def shade_points(w, workers, P, N, KD, M, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[i] = illuminate(P[i], N[i], KD[i], material M[i]) over chunk w of the points: Gouraud's
+    vertex intensities."""
     n = P.shape[0]
     for i in range(w * n // workers, (w + 1) * n // workers):
         out[i, 0], out[i, 1], out[i, 2] = illuminate(
-            P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2],
-            lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+            P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2], KD[i, 0], KD[i, 1], KD[i, 2], M[i],
+            lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
 
 
 @jit(nogil=True, _nrt=False)
-def shade_faces(w, workers, V, F, Nf, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
-    """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f]) over chunk w of the faces: flat's one
-    intensity per triangle."""
+def shade_faces(w, workers, V, F, Nf, KD, M, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f], KD[f], material M[f]) over chunk w of the
+    faces: flat's one intensity per triangle."""
     n = F.shape[0]
     for f in range(w * n // workers, (w + 1) * n // workers):
         a, b, c = F[f, 0], F[f, 1], F[f, 2]
         out[f, 0], out[f, 1], out[f, 2] = illuminate(
             (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0, (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0,
-            (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0, Nf[f, 0], Nf[f, 1], Nf[f, 2],
-            lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+            (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0, Nf[f, 0], Nf[f, 1], Nf[f, 2], KD[f, 0], KD[f, 1], KD[f, 2], M[f],
+            lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)

@@ -115,7 +115,7 @@ def make_draw(mode, trace=False):
 
     @jit(_nrt=False, nogil=True)
     def draw(worker, workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx,
-             sx, sy, sz, sq, sa, face_rgb, lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite,
+             sx, sy, sz, sq, sa, face_rgb, fmat, fkd, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
              two_sided, background, color, depth, face_id, frags, mask, totals, log_e, log_s, log_p, nlog,
              iscratch, fscratch, ascratch, zbuf):
         """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
@@ -268,10 +268,15 @@ def make_draw(mode, trace=False):
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
                             else:
                                 w = 1.0 / (q4 + t * dqx)
+                                if K > 6:  # kd varies over the face (vertex colours): interpolated too
+                                    kdr, kdg, kdb = ((I4[6] + t * dI[6]) * w, (I4[7] + t * dI[7]) * w,
+                                                     (I4[8] + t * dI[8]) * w)
+                                else:
+                                    kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
                                     (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
                                     (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+                                    kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
                             if trace:
                                 _log_pixel(log_p, nlog[2], mode, y, i, t, zp, q4 + t * dqx, I4, dI, color)
                                 nlog[2] += 1

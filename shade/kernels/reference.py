@@ -111,7 +111,7 @@ def make_draw(mode):
 
     @jit(parallel=True)
     def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
-             lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
+             fmat, fkd, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
              color, depth, face_id, frags):
         """Scan-convert every polygon, in index order, into the buffers."""
         H, W = depth.shape
@@ -193,10 +193,15 @@ def make_draw(mode):
                                 color[y, i, 2] = (I4[2] + t * dI[2]) * w
                             else:
                                 w = 1.0 / (q4 + t * dqx)
+                                if K > 6:  # kd varies over the face (vertex colours): interpolated too
+                                    kdr, kdg, kdb = ((I4[6] + t * dI[6]) * w, (I4[7] + t * dI[7]) * w,
+                                                     (I4[8] + t * dI[8]) * w)
+                                else:
+                                    kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
                                     (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
                                     (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                    lights, ka, kd, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+                                    kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
 
     return draw
 

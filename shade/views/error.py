@@ -87,7 +87,8 @@ def exact_sphere(view, lighting: Lighting, centre=(0.0, 0.0, 0.0), radius: float
     P = np.ascontiguousarray(view.eye + d[hit] * t[hit][:, None])
     N = np.ascontiguousarray((P - c) / r)
     lit = np.empty((len(P), 3))
-    launch(shade_points, threads or cores(), P, N, *lighting.args(), lit)
+    KD = np.ascontiguousarray(np.repeat(lighting.fkd[:1], len(P), axis=0))  # the sphere's one material
+    launch(shade_points, threads or cores(), P, N, KD, np.zeros(len(P), np.int64), *lighting.args(), lit)
     rgb = np.zeros(hit.shape + (3,))
     rgb[hit] = lit
     return rgb, hit

@@ -322,7 +322,8 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title
     screen = np.column_stack([s.sx[ids], s.sy[ids], s.sz[ids], s.sq[ids], s.sa[ids]])
     return Trace(mode=mode_name, interp=interp, size=(W, H), face=face, vertex_ids=np.asarray(ids), screen=screen,
                  face_rgb=face_rgb[face] if mode_name == "flat" else np.zeros(3), edges=log_e[:nlog[0]].copy(),
-                 spans=log_s[:nlog[1]].copy(), pixels=log_p[:nlog[2]].copy(), title=title, attrs=ATTRS[mode_name])
+                 spans=log_s[:nlog[1]].copy(), pixels=log_p[:nlog[2]].copy(), title=title,
+                 attrs=ATTRS[mode_name] + (("kdr", "kdg", "kdb") if K > len(ATTRS[mode_name]) else ()))
 
 
 def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwargs) -> Trace:
@@ -343,7 +344,7 @@ def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwar
         title += (f"\nclipped (near/far plane or guard band) into a {n}-gon, whose vertices the clipper numbers "
                   f"from {len(f.mesh.vertices)} on (the inside corners copied, plus the cut points)")
     return _run(mode, interp, (f.view.width, f.view.height), int(face), f.setup, f.mesh.faces, f.face_rgb,
-                f.lighting.args(), title)
+                f.lighting.draw_args(), title)
 
 
 def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None = None, size=None,
@@ -356,7 +357,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     from ..kernels import launch
     from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
-    from ..lighting import SPECULAR, DirectionalLight, Ia_DEFAULT, Material, pack_lights, rgb
+    from ..lighting import DEFAULT_MATERIAL, SPECULAR, DirectionalLight, Ia_DEFAULT, Material, pack_lights, rgb
     from ..vertex import MODES, Lighting
 
     P2 = _array(xy, (3, 2), "xy: three screen points x,y")
@@ -374,12 +375,14 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     if W <= 0 or H <= 0 or W * H > 16_000_000:
         raise ShadeError(f"the image ({W}x{H}, from --size or else the triangle's extent) must be positive and "
                          "at most 16M pixels; a trace is for a triangle a few pixels across")
-    mat = (material or Material()).checked()
+    mat = (material or Material()).checked().over(DEFAULT_MATERIAL)
+    kd = np.array([mat.kd])
     lighting = Lighting(
         lights=pack_lights(lights or [DirectionalLight(direction=(1.0, -1.0, -1.0))]),
-        ka=np.array(mat.ka), kd=np.array(mat.kd), ks=np.array(mat.ks), ns=mat.ns,
+        ka=np.array([mat.ka]), ks=np.array([mat.ks]), ns=np.array([mat.ns]),
         Ia=np.array(rgb(Ia_DEFAULT if ambient is None else ambient, "ambient Ia")), eye=np.array([0.0, 0.0, 1.0]),
-        Vd=np.array([0.0, 0.0, 1.0]), blinn=SPECULAR.index(specular) == 1, infinite=True, two_sided=bool(two_sided))
+        Vd=np.array([0.0, 0.0, 1.0]), blinn=SPECULAR.index(specular) == 1, infinite=True, two_sided=bool(two_sided),
+        fmat=np.zeros(1, np.int64), fkd=kd, vmat=np.zeros(3, np.int64), vkd=np.repeat(kd, 3, axis=0))
     P = np.column_stack([P2[:, 0], -P2[:, 1], np.zeros(3)])  # eye frame (y up); the distant viewer ignores it
     if normals is not None:
         N = _array(normals, (3, 3), "normals: three vectors x,y,z")
@@ -394,7 +397,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
             pts = P if mode == "gouraud" else P.mean(axis=0, keepdims=True)
             nrm = N if mode == "gouraud" else (centre / np.linalg.norm(centre))[None]
             lit = np.empty((len(pts), 3))
-            launch(shade_points, 1, np.ascontiguousarray(pts), np.ascontiguousarray(nrm), *lighting.args(), lit)
+            launch(shade_points, 1, np.ascontiguousarray(pts), np.ascontiguousarray(nrm), lighting.vkd[:len(pts)],
+                   lighting.vmat[:len(pts)], *lighting.args(), lit)
             attr = lit if mode == "gouraud" else np.empty((3, 0))
             face_rgb = lit[:1] if mode == "flat" else np.empty((0, 3))
     else:
@@ -414,7 +418,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
               np.full(1, -1, np.int64), np.zeros(1, np.int64), np.empty(0, np.int64))
     what = "intensities" if normals is None else "normals"
     title = f"trace of a screen-space triangle with vertex {what}: {mode}, screen interpolation, {W}x{H} image"
-    return _run(mode, "screen", (W, H), 0, s, faces, face_rgb, lighting.args(), title, label="the triangle")
+    return _run(mode, "screen", (W, H), 0, s, faces, face_rgb, lighting.draw_args(), title, label="the triangle")
 
 
 def _array(value, shape, what) -> np.ndarray:
