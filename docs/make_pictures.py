@@ -49,6 +49,13 @@ def views() -> None:
         pics.append(overlay(image, mesh, kind).to_uint8())
     iio.imwrite(HERE / "overlay.png", np.hstack(pics), extension=".png")
     print(HERE / "overlay.png")
+    # shade render meshes/room.obj --mode M --eye 0,0,3.4 --target 0,0,0 --fov 40 --ssaa 2 --size 200x150
+    #   --light point:0,0.8,0.6 --light headlight:0.3      (M = gouraud, phong)
+    room = dict(size=(200, 150), ssaa=2, camera=shade.Camera(eye=(0, 0, 3.4), target=(0, 0, 0), fov=40),
+                lights=[shade.PointLight((0, 0.8, 0.6)), shade.Headlight(Il=(0.3, 0.3, 0.3))])
+    iio.imwrite(HERE / "materials.png", np.hstack([shade.render(MESHES / "room.obj", mode=m, **room).to_uint8()
+                                                    for m in ("gouraud", "phong")]), extension=".png")
+    print(HERE / "materials.png")
 
 
 if __name__ == "__main__":

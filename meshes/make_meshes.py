@@ -5,6 +5,8 @@
   torus.obj          torus R = 1, r = 0.35 (48 x 24 quads, 2304 faces)
   cube.obj           unit cube, 8 shared vertices (12 faces): smooth normals round its corners
   knot.obj           (2,3) torus knot tube (200 x 16 quads, 6400 faces)
+  room.obj + .mtl    a Cornell-style room: white floor, ceiling and back wall, red left and green
+                     right walls (seen from +z), two white blocks; one material per part (MTL)
 
 Every file stores the exact analytic vertex normals (`--normals file`) where the surface has
 them (spheres, torus, knot); the cube stores none.
@@ -76,6 +78,66 @@ def main() -> None:
         (HERE / f"{name}.obj").write_text(text)
         print(f"{name}.obj: {len(mesh.faces)} faces, {len(mesh.vertices)} vertices, "
               f"watertight {mesh.is_watertight}")
+    (HERE / "room.obj").write_text(room())
+    (HERE / "room.mtl").write_text(ROOM_MTL)
+    print("room.obj + room.mtl")
+
+
+ROOM_MTL = """# shade sample materials for room.obj (meshes/make_meshes.py)
+newmtl white
+Ka 0.6 0.6 0.6
+Kd 0.75 0.75 0.75
+Ks 0.1 0.1 0.1
+Ns 16
+illum 2
+
+newmtl red
+Ka 0.5 0.05 0.05
+Kd 0.65 0.06 0.05
+Ks 0 0 0
+illum 1
+
+newmtl green
+Ka 0.1 0.4 0.1
+Kd 0.12 0.45 0.09
+Ks 0 0 0
+illum 1
+
+newmtl block
+Ka 0.6 0.6 0.6
+Kd 0.7 0.7 0.7
+Ks 0.4 0.4 0.4
+Ns 40
+illum 2
+"""
+
+
+def _quad(a, b, c, d):
+    return [a, b, c, d]
+
+
+def room() -> str:
+    """room.obj: quads facing into the room (CCW seen from inside), boxes facing out; usemtl per part."""
+    parts = {"white": [], "red": [], "green": [], "block": []}
+    s = 2.0  # the room spans [-1, 1]^3 scaled by s/2, open at z = +1
+    parts["white"] += [_quad((-1, -1, 1), (1, -1, 1), (1, -1, -1), (-1, -1, -1)),   # floor, up
+                       _quad((-1, 1, -1), (1, 1, -1), (1, 1, 1), (-1, 1, 1)),       # ceiling, down
+                       _quad((-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1))]   # back wall, +z
+    parts["red"] += [_quad((-1, -1, 1), (-1, -1, -1), (-1, 1, -1), (-1, 1, 1))]     # left wall, +x
+    parts["green"] += [_quad((1, -1, -1), (1, -1, 1), (1, 1, 1), (1, 1, -1))]       # right wall, -x
+    for (cx, cz, h, w) in ((-0.35, -0.3, 1.2, 0.55), (0.4, 0.35, 0.6, 0.5)):
+        box = trimesh.creation.box(extents=(w, h, w))
+        box.apply_translation((cx, -1 + h / 2, cz))
+        parts["block"] += [[tuple(box.vertices[i]) for i in f] for f in box.faces]
+    lines = ["# shade sample mesh room (meshes/make_meshes.py)", "mtllib room.mtl"]
+    count = 0
+    for name, polys in parts.items():
+        lines += [f"o {name}", f"usemtl {name}"]
+        for poly in polys:
+            lines += [f"v {x * s / 2:.6g} {y * s / 2:.6g} {z * s / 2:.6g}" for x, y, z in poly]
+            lines.append("f " + " ".join(str(count + k + 1) for k in range(len(poly))))
+            count += len(poly)
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

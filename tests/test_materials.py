@@ -144,3 +144,15 @@ def test_the_cornell_box_has_its_coloured_walls():
     left, right = img.color[30, 14], img.color[30, 66]  # x = 552 (red) is on the left, seen from -z
     assert left[0] > 0.3 and left[1] == left[2] == 0
     assert right[1] > 0.3 and right[0] == right[2] == 0
+
+
+def test_the_sample_room_has_its_mtl_colours():
+    from conftest import MESHES
+
+    mesh = shade.load_mesh(MESHES / "room.obj")
+    assert sorted(m.kd for m in mesh.materials) == sorted([(0.75, 0.75, 0.75), (0.65, 0.06, 0.05),
+                                                          (0.12, 0.45, 0.09), (0.7, 0.7, 0.7)])
+    img = shade.render(mesh, size=(80, 60), camera=shade.Camera(eye=(0, 0, 3.4), target=(0, 0, 0), fov=40),
+                       lights=[shade.PointLight((0, 0.8, 0.6))], material=shade.Material(ka=0))
+    left, right = img.color[30, 8], img.color[30, 72]
+    assert left[0] > 4 * left[1] and right[1] > 3 * right[0]  # red on the left, green on the right
