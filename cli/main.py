@@ -76,7 +76,11 @@ Examples:
   shade render sphere.obj --light point:3,3,3 --light dir:0,-1,0:0.3 --ks 0 --ns 8
   shade render mesh.ply --eye 0,0,5 --target 0,0,0 --fov 40 -o linear.npy
 """)
-@click.argument("mesh", metavar="MESH")
+@click.argument("mesh", metavar="MESH", required=False)
+@click.option("--from", "from_png", type=click.Path(exists=True, dir_okay=False), is_eager=True,
+              callback=lambda ctx, param, value: _from_png(ctx, value),
+              help="Re-render a PNG shade made: its mesh and options (stored in the PNG) are the defaults; "
+                   "options given here override them. See 'shade info'.")
 @click.option("--mode", type=click.Choice(MODES), default="phong", show_default=True,
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
@@ -109,8 +113,8 @@ Examples:
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
-def render(mesh, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_out, aux, overlay, png_compression,
-           verbose, **opts):
+def render(mesh, from_png, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_out, aux, overlay,
+           png_compression, verbose, **opts):
     """Render MESH to an image. MESH is any file trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF ...)
     or a built-in shape: sphere[:K] (icosphere, K subdivisions), torus[:NU,NV], cube.
 
@@ -121,6 +125,11 @@ def render(mesh, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_
     from shade.framebuffer import FORMATS, check_output as check_format
     from shade.mesh import stem
 
+    if mesh is None:
+        raise click.UsageError("Missing argument 'MESH' (a mesh file or a built-in shape such as sphere:3)")
+    metadata = dict(shade=_version(), command="render", mesh=mesh,
+                    mesh_path=os.path.abspath(mesh) if os.path.exists(mesh) else mesh,
+                    options={k: v for k, v in click.get_current_context().params.items() if k not in NOT_RECORDED})
     if output is None:
         output = f"{stem(mesh)}_{mode}.png"
     ext = os.path.splitext(output)[1].lower()
@@ -145,12 +154,30 @@ def render(mesh, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_
 
         image = draw_overlay(image, loaded, overlay)
     written = image.save(output, png_compression=png_compression, bit_depth=int(bit_depth), gamma=gamma,
-                         transparent=transparent)
+                         transparent=transparent, metadata=metadata)
     if depth_out is not None:
         written.append(image.save_depth(depth_out))
     written += image.save_aux(output, aux)
     for path in written:
         click.echo(path)
+
+
+NOT_RECORDED = ("mesh", "from_png", "output", "depth_out", "aux", "verbose")  # outputs are not a render's parameters
+
+
+def _from_png(ctx, path):
+    """--from: the mesh and options a shade PNG carries become this command's defaults."""
+    if path is None:
+        return None
+    from shade.framebuffer import read_metadata
+
+    meta = read_metadata(path)
+    if not meta or meta.get("command") != "render":
+        raise click.BadParameter(f"{path} carries no shade render parameters (was it written by shade render?)",
+                                 param_hint="'--from'")
+    mesh = meta["mesh_path"] if os.path.exists(meta.get("mesh_path", "")) else meta["mesh"]
+    ctx.default_map = {**(ctx.default_map or {}), **meta["options"], "mesh": mesh}
+    return path
 
 
 def check_output(mesh, output):
@@ -216,6 +243,9 @@ cli.add_command(compare)
 from .error import error  # noqa: E402
 
 cli.add_command(error)
+from .info import info  # noqa: E402
+
+cli.add_command(info)
 
 
 def main():

@@ -57,8 +57,8 @@ class Vec3(click.ParamType):
     name = "x,y,z"
 
     def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
+        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
+            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
         try:
             return _numbers(value, "vector", (3,))
         except ValueError as exc:
@@ -74,8 +74,8 @@ class Color(click.ParamType):
         self.high = high
 
     def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
+        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
+            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
         try:
             v = _numbers(value, "colour", (1, 3))
         except ValueError as exc:
@@ -105,8 +105,8 @@ class Size(click.ParamType):
     name = "WxH"
 
     def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
+        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
+            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
         parts = value.lower().split("x")
         try:
             if len(parts) != 2:
@@ -125,8 +125,8 @@ class LightSpec(click.ParamType):
     name = "KIND:..."
 
     def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
+        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
+            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
         kind, _, rest = value.partition(":")
         parts = rest.split(":") if rest else []
         try:
@@ -167,8 +167,8 @@ class AuxList(click.ParamType):
     name = "normals,faceid"
 
     def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
+        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
+            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
         parts = tuple(p.strip() for p in value.split(",") if p.strip())
         for p in parts:
             if p not in ("normals", "faceid"):

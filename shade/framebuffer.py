@@ -11,6 +11,8 @@ a partial file.
 """
 from __future__ import annotations
 
+import io
+import json
 import os
 import tempfile
 from dataclasses import dataclass, field
@@ -23,6 +25,7 @@ FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp")
 GAMMA = ("linear", "srgb")
 BIT_DEPTHS = (8, 16)
 JPEG_QUALITY = 95
+METADATA_KEY = "shade"  # the PNG text chunk holding the render parameters
 PNG_COMPRESSION = 1  # zlib level: 1 writes a 1024x1024 frame about 3x faster than 6, files ~25% larger
 
 
@@ -97,10 +100,11 @@ class Image:
         return iio.imwrite("<bytes>", self.to_uint8(), extension=".png")
 
     def save(self, path, png_compression: int = PNG_COMPRESSION, bit_depth: int = 8, gamma: str = "linear",
-             transparent: bool = False) -> list[str]:
+             transparent: bool = False, metadata: dict | None = None) -> list[str]:
         """Write .png, .jpg, .webp or .npy (+ _mask.npy) atomically; return the paths written.
         png_compression is zlib's level, 0 (none, fastest) to 9 (smallest); bit_depth 8 or 16 (PNG);
-        gamma 'linear' or 'srgb'; transparent: RGBA with alpha = coverage (PNG, WebP)."""
+        gamma 'linear' or 'srgb'; transparent: RGBA with alpha = coverage (PNG, WebP); metadata: a
+        JSON-able dict stored in a PNG as the text chunk 'shade' (see read_metadata)."""
         if png_compression not in range(10):
             raise ShadeError(f"png compression must be a whole number from 0 to 9, got {png_compression!r}")
         _choice(bit_depth, BIT_DEPTHS, "bit depth")
@@ -119,13 +123,18 @@ class Image:
             _atomic_write(mask_path, lambda f: np.save(f, self.mask))
             return [path, mask_path]
         if bit_depth == 16:
-            _atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression))
+            _atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression, metadata))
             return [path]
         import imageio.v3 as iio
 
         rgb8 = self.to_uint8(gamma=gamma, transparent=transparent)
         options = {".png": dict(compress_level=png_compression), ".webp": dict(lossless=True)}.get(
             ext, dict(quality=JPEG_QUALITY))
+        if ext == ".png" and metadata is not None:
+            from PIL.PngImagePlugin import PngInfo
+
+            options["pnginfo"] = PngInfo()
+            options["pnginfo"].add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
         _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=ext, **options))
         return [path]
 
@@ -181,13 +190,33 @@ def check_output(path: str, ext: str, bit_depth: int, gamma: str, transparent: b
         raise ShadeError(f"{path}: JPEG has no alpha channel; use .png or .webp for a transparent image")
 
 
-def write_png16(f, pixels: np.ndarray, compression: int) -> None:
-    """A 16-bit RGB or RGBA PNG (pypng: Pillow writes 16-bit grey only)."""
+def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None = None) -> None:
+    """A 16-bit RGB or RGBA PNG (pypng: Pillow writes 16-bit grey only), with the metadata as a
+    tEXt chunk before the image data."""
     import png
 
     H, W, C = pixels.shape
     writer = png.Writer(W, H, greyscale=False, alpha=C == 4, bitdepth=16, compression=compression)
-    writer.write(f, pixels.reshape(H, W * C))
+    if metadata is None:
+        writer.write(f, pixels.reshape(H, W * C))
+        return
+    buf = io.BytesIO()
+    writer.write(buf, pixels.reshape(H, W * C))
+    chunks = list(png.Reader(bytes=buf.getvalue()).chunks())
+    text = METADATA_KEY.encode("latin-1") + b"\0" + json.dumps(metadata, sort_keys=True).encode("latin-1", "replace")
+    png.write_chunks(f, chunks[:1] + [(b"tEXt", text)] + chunks[1:])
+
+
+def read_metadata(path) -> dict | None:
+    """The render parameters a shade PNG carries (the 'shade' text chunk), or None."""
+    from PIL import Image as PILImage
+
+    try:
+        with PILImage.open(path) as im:
+            text = im.text.get(METADATA_KEY) if hasattr(im, "text") else None
+    except (OSError, ValueError) as exc:
+        raise ShadeError(f"cannot read {path}: {exc}") from exc
+    return None if text is None else json.loads(text)
 
 
 def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:
