@@ -246,6 +246,9 @@ cli.add_command(error)
 from .info import info  # noqa: E402
 
 cli.add_command(info)
+from .turntable import turntable  # noqa: E402
+
+cli.add_command(turntable)
 
 
 def main():

@@ -1,0 +1,97 @@
+"""Turntables: the camera orbits the mesh about the up axis, one frame every 360/frames degrees.
+
+Without an eye the orbit is the auto-framing of every azimuth from the given one (the bounding
+sphere stays framed, the distance never changes); with an eye, the eye turns about the up axis
+through the target. Each frame is one or several modes side by side, rendered like shade.render.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import tempfile
+
+import numpy as np
+
+from .camera import Camera
+from .errors import ShadeError
+
+FORMATS = (".gif", ".mp4")
+GAP = 2  # pixels between the modes of a frame
+
+
+def orbit(camera: Camera | None, frames: int, centre=(0.0, 0.0, 0.0)) -> list[Camera]:
+    """The camera of each frame: azimuth + 360 k / frames, or the eye rotated by that angle about
+    the up axis through the target (the mesh's box centre when no target is given)."""
+    camera = camera or Camera()
+    if camera.fit is not None:
+        raise ShadeError("a turntable keeps the bounding sphere framed; --fit would zoom from frame to frame")
+    if camera.eye is None:
+        return [dataclasses.replace(camera, azimuth=camera.azimuth + 360.0 * k / frames) for k in range(frames)]
+    target = np.asarray(centre if camera.target is None else camera.target, np.float64)
+    up = np.asarray(camera.up, np.float64) / np.linalg.norm(camera.up)
+    out = []
+    for k in range(frames):
+        a = 2.0 * math.pi * k / frames  # Rodrigues: v cos a + (u x v) sin a + u (u.v)(1 - cos a)
+        v = np.asarray(camera.eye, np.float64) - target
+        v = v * math.cos(a) + np.cross(up, v) * math.sin(a) + up * np.dot(up, v) * (1.0 - math.cos(a))
+        out.append(dataclasses.replace(camera, eye=tuple(float(c) for c in target + v), target=tuple(target)))
+    return out
+
+
+def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera | None = None, progress=None,
+           **render_kwargs):
+    """Yield the n frames (uint8 H x W' x 3, the modes side by side) of the orbit."""
+    from .mesh import load_mesh
+    from .render import render
+
+    if not (isinstance(n, int) and 1 <= n <= 10_000):
+        raise ShadeError(f"frames must be a whole number from 1 to 10000, got {n!r}")
+    mesh = load_mesh(mesh, normals=render_kwargs.pop("normals", None) or "mean")
+    gap = np.zeros((size[1], GAP, 3), np.uint8)
+    for k, cam in enumerate(orbit(camera, n, mesh.bounds.mean(axis=0))):
+        row = []
+        for m in modes:
+            row += [render(mesh, mode=m, size=size, camera=cam, **render_kwargs).to_uint8(), gap]
+        if progress:
+            progress(k)
+        yield np.hstack(row[:-1])
+
+
+def save(path, frame_iter, fps: float = 24.0) -> str:
+    """Write the frames as an animated .gif (looping) or an .mp4 (needs the imageio-ffmpeg extra:
+    pip install 'shade[video]'), through a temporary file renamed when complete."""
+    import imageio.v3 as iio
+
+    path = os.fspath(path)
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in FORMATS:
+        raise ShadeError(f"cannot write {path!r}: a turntable is a .gif or an .mp4")
+    if ext == ".mp4":
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            raise ShadeError("writing .mp4 needs imageio-ffmpeg: pip install 'shade[video]' (or write a .gif)") from None
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ShadeError(f"output folder does not exist: {folder}")
+    stack = np.stack(list(frame_iter))
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=ext, dir=folder)
+    os.close(fd)
+    try:
+        if ext == ".gif":
+            # GIF delays are whole hundredths of a second: the nearest one to 1/fps
+            iio.imwrite(tmp, stack, extension=".gif", duration=10.0 * max(1, round(100.0 / fps)), loop=0)
+        else:  # H.264 in yuv420p needs even sizes: pad with the edge rows/columns instead of resizing
+            H, W = stack.shape[1:3]
+            stack = np.pad(stack, ((0, 0), (0, H % 2), (0, W % 2), (0, 0)), mode="edge")
+            iio.imwrite(tmp, stack, extension=".mp4", fps=fps, macro_block_size=2)
+        from .framebuffer import _umask
+
+        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
