@@ -45,7 +45,7 @@ def changed(meta: dict) -> list:
 
 def command_line(meta: dict) -> str:
     """`shade render MESH --option value ...` with every recorded option that differs from its default."""
-    words = ["shade", "render", meta["mesh"]]
+    words = ["shade", "render"] + (["--scene", meta["scene"]] if meta.get("scene") else [meta["mesh"]])
     for flag, param, value in changed(meta):
         if param.is_flag:
             words.append(flag)
@@ -83,8 +83,8 @@ def info(png, as_json):
     if as_json:
         click.echo(json.dumps(meta, indent=1, sort_keys=True))
         return
-    click.echo(f"{png}: shade {meta.get('shade', '?')} render of {meta['mesh']}")
-    if meta.get("mesh_path") not in (None, meta["mesh"]):
+    click.echo(f"{png}: shade {meta.get('shade', '?')} render of {meta.get('mesh') or 'the scene ' + meta['scene']}")
+    if meta.get("mesh_path") not in (None, meta.get("mesh")):
         click.echo(f"  mesh file: {meta['mesh_path']}")
     diff = changed(meta)
     click.echo("  options that differ from the defaults:" if diff else "  every option at its default")

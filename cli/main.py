@@ -81,6 +81,10 @@ Examples:
               callback=lambda ctx, param, value: _from_png(ctx, value),
               help="Re-render a PNG shade made: its mesh and options (stored in the PNG) are the defaults; "
                    "options given here override them. See 'shade info'.")
+@click.option("--scene", type=click.Path(dir_okay=False), is_eager=True,
+              callback=lambda ctx, param, value: _scene(ctx, value),
+              help="A scene file (TOML) instead of MESH: meshes with transforms and materials, camera, lights "
+                   "and any of these options by name; options given here override the file's.")
 @click.option("--mode", type=click.Choice(MODES), default="phong", show_default=True,
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
@@ -113,7 +117,7 @@ Examples:
 @click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
               help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
 @click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
-def render(mesh, from_png, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_out, aux, overlay,
+def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_out, aux, overlay,
            png_compression, verbose, **opts):
     """Render MESH to an image. MESH is any file trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF ...)
     or a built-in shape: sphere[:K] (icosphere, K subdivisions), torus[:NU,NV], cube.
@@ -125,13 +129,19 @@ def render(mesh, from_png, mode, size, output, ssaa, transparent, bit_depth, gam
     from shade.framebuffer import FORMATS, check_output as check_format
     from shade.mesh import stem
 
-    if mesh is None:
+    ctx = click.get_current_context()
+    if mesh is not None and scene is not None and ctx.get_parameter_source("mesh") == click.core.ParameterSource.COMMANDLINE:
+        raise click.UsageError("give MESH or --scene, not both")
+    if scene is not None:
+        mesh = None
+    elif mesh is None:
         raise click.UsageError("Missing argument 'MESH' (a mesh file or a built-in shape such as sphere:3)")
     metadata = dict(shade=_version(), command="render", mesh=mesh,
-                    mesh_path=os.path.abspath(mesh) if os.path.exists(mesh) else mesh,
-                    options={k: v for k, v in click.get_current_context().params.items() if k not in NOT_RECORDED})
+                    mesh_path=mesh and (os.path.abspath(mesh) if os.path.exists(mesh) else mesh),
+                    scene=scene and os.path.abspath(scene),
+                    options={k: v for k, v in ctx.params.items() if k not in NOT_RECORDED})
     if output is None:
-        output = f"{stem(mesh)}_{mode}.png"
+        output = f"{stem(mesh or scene)}_{mode}.png"
     ext = os.path.splitext(output)[1].lower()
     if ext not in FORMATS:  # checked here too, so that a bad name fails before the render
         raise click.BadParameter(f"{output!r} must end in {', '.join(FORMATS)}", param_hint="'-o' / '--output'")
@@ -141,14 +151,15 @@ def render(mesh, from_png, mode, size, output, ssaa, transparent, bit_depth, gam
         raise click.UsageError(str(exc)) from None
     if depth_out is not None and os.path.splitext(depth_out)[1].lower() not in (".npy", ".png"):
         raise click.BadParameter(f"{depth_out!r} must end in .npy or .png", param_hint="'--depth'")
-    check_output(mesh, output)
+    check_output(mesh or scene, output)
     if depth_out is not None:
-        check_output(mesh, depth_out)
+        check_output(mesh or scene, depth_out)
     args = pop_render_args(opts)
-    loaded = shade.load_mesh(mesh, normals=args.pop("normals"))
+    normals = args.pop("normals")
+    loaded = ctx.meta["scene"].mesh(normals) if scene is not None else shade.load_mesh(mesh, normals=normals)
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
-    _report(mesh, loaded, image.stats, args["two_sided"], verbose)
+    _report(mesh or scene, loaded, image.stats, args["two_sided"], verbose)
     if overlay:
         from shade.views.overlay import overlay as draw_overlay
 
@@ -162,7 +173,7 @@ def render(mesh, from_png, mode, size, output, ssaa, transparent, bit_depth, gam
         click.echo(path)
 
 
-NOT_RECORDED = ("mesh", "from_png", "output", "depth_out", "aux", "verbose")  # outputs are not a render's parameters
+NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose")  # outputs are not a render's parameters
 
 
 def _from_png(ctx, path):
@@ -175,8 +186,21 @@ def _from_png(ctx, path):
     if not meta or meta.get("command") != "render":
         raise click.BadParameter(f"{path} carries no shade render parameters (was it written by shade render?)",
                                  param_hint="'--from'")
-    mesh = meta["mesh_path"] if os.path.exists(meta.get("mesh_path", "")) else meta["mesh"]
-    ctx.default_map = {**(ctx.default_map or {}), **meta["options"], "mesh": mesh}
+    source = {"scene": meta["scene"]} if meta.get("scene") else {
+        "mesh": meta["mesh_path"] if os.path.exists(meta.get("mesh_path") or "") else meta["mesh"]}
+    ctx.default_map = {**(ctx.default_map or {}), **meta["options"], **source}
+    return path
+
+
+def _scene(ctx, path):
+    """--scene: the file's options become this command's defaults; its meshes are kept for render."""
+    if path is None:
+        return None
+    from shade.scene import load_scene
+
+    scene = load_scene(path)
+    ctx.meta["scene"] = scene
+    ctx.default_map = {**scene.options, **(ctx.default_map or {})}  # a PNG's options (--from) win over the file
     return path
 
 

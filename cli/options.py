@@ -110,29 +110,11 @@ def check_picture(path, hint: str) -> None:
 def pop_render_args(opts: dict) -> dict:
     """Remove the camera, lighting and surface options from `opts` (a command's keyword
     arguments) and return them as shade.render keyword arguments (camera=, lights=, material=...)."""
-    import shade
-
     near, far = opts.get("near"), opts.get("far")
     if near is not None and far is not None and far <= near:
         raise click.BadParameter(f"far ({far:g}) must be greater than near ({near:g})", param_hint="'--far'")
-    camera = shade.Camera(**{k: opts.pop(k) for k in CAMERA})
-    lit = {k: opts.pop(k) for k in LIGHTING}
-    lights = None
-    if lit["lights"]:
-        lights = []
-        for spec in lit["lights"]:
-            kind, vec, Il = spec[:3]
-            if kind == "headlight":
-                lights.append(shade.Headlight(Il=Il))
-            elif kind == "point":
-                lights.append(shade.PointLight(position=vec, Il=Il, atten=lit["atten"]))
-            elif kind == "dir":
-                lights.append(shade.DirectionalLight(direction=vec, Il=Il))
-            else:
-                lights.append(shade.SpotLight(position=vec, direction=spec[3], cutoff=spec[4], exponent=spec[5],
-                                              Il=Il, atten=lit["atten"]))
-    material = shade.Material(ka=lit["ka"], kd=lit["kd"], ks=lit["ks"], ns=lit["ns"])
-    out = dict(camera=camera, lights=lights, material=material, ambient=lit["ambient"], specular=lit["specular"],
-               viewer=lit["viewer"], two_sided=lit["two_sided"])
-    out.update({k: opts.pop(k) for k in SURFACE})
+    from shade.scene import render_kwargs
+
+    out = render_kwargs({k: opts.pop(k) for k in CAMERA + LIGHTING + SURFACE})
+    out.setdefault("normals", "mean")
     return out

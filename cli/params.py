@@ -7,6 +7,8 @@ import click
 
 
 def _numbers(text: str, what: str, count: tuple[int, ...]) -> tuple[float, ...]:
+    if isinstance(text, (int, float)) and not isinstance(text, bool):  # a number from a scene file
+        text = repr(float(text))
     parts = text.split(",")
     if len(parts) not in count:
         want = " or ".join(str(c) for c in count)

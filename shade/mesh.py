@@ -111,6 +111,36 @@ class Mesh:
                                    vertex_kd=None if self.vertex_kd is None else self.vertex_kd[old])
 
 
+def combine(parts, name: str = "scene") -> "Mesh":
+    """One Mesh of several (mesh, Material) pairs: each material over the mesh's own materials
+    (a kd also replaces its vertex colours); faces, materials and colours renumbered."""
+    from .lighting import DEFAULT_MATERIAL, Material
+
+    meshes = [m for m, _ in parts]
+    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes])
+    materials, face_material, colours = [], [], []
+    any_colours = any(m.vertex_kd is not None and o.kd is None for m, o in parts)
+    for (m, over), off in zip(parts, offsets):
+        own = m.materials or (Material(),)
+        fm = np.zeros(len(m.faces), np.int64) if m.face_material is None else m.face_material
+        face_material.append(fm + len(materials))
+        materials += [over.over(x) for x in own]
+        if any_colours:
+            if m.vertex_kd is not None and over.kd is None:
+                colours.append(m.vertex_kd)
+            else:  # the kd of each vertex's material (materials split vertices, so one per vertex)
+                vm = np.zeros(len(m.vertices), np.int64)
+                vm[m.faces.ravel()] = np.repeat(fm, 3)
+                kd = np.array([over.over(x).over(DEFAULT_MATERIAL).kd for x in own])
+                colours.append(kd[vm])
+    return Mesh(np.concatenate([m.vertices for m in meshes]),
+                np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
+                np.concatenate([m.face_normals for m in meshes]), np.concatenate([m.vertex_normals for m in meshes]),
+                name=name, normals=meshes[0].normals, notes=sum((m.notes for m in meshes), ()),
+                materials=tuple(materials), face_material=np.concatenate(face_material),
+                vertex_kd=np.concatenate(colours) if any_colours else None)
+
+
 def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk: int = 4_000_000) -> np.ndarray:
     """(m, 3, 3) unit normal at each face corner: N = normalize(sum of w_g over the faces g at the
     corner's vertex with Nf_g . Nf_f >= cos(degrees)), w_g the method's weight (mean: Nf_g, area:

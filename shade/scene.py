@@ -1,0 +1,202 @@
+"""Scene files (TOML): meshes with transforms and materials, camera, lights and render options.
+
+    mode = "phong"                 # any render option, by its name (size, ssaa, ambient, background ...)
+    size = [640, 480]
+    [camera]                       # eye, target, up, fov, near, far, azimuth, elevation, fit, ortho
+    eye = [0, 1.5, 4]
+    [material]                     # ka, kd, ks, ns for every mesh: over the files' materials,
+    ks = 0.2                       #   under each mesh's own material below
+    [[lights]]                     # kind = point | dir | spot | headlight; position, direction, Il,
+    kind = "point"                 #   cutoff, exponent (as --light takes them)
+    position = [3, 3, 3]
+    [[meshes]]                     # file (relative to the scene file) or shape ("sphere:3" ...)
+    file = "knot.obj"
+    scale = 0.5                    # a number or [sx, sy, sz]; then rotate (degrees about x, y, z,
+    rotate = [0, 30, 0]            #   in that order), then translate
+    translate = [1, 0, 0]
+    material = { kd = [0.8, 0.2, 0.2] }   # over this mesh's own materials and colours
+
+render_kwargs turns options (named as the render command's) into shade.render's keyword
+arguments; the command line uses the same function, and its options (--ka ... included) override
+everything in the file.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ShadeError
+
+CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
+MATERIAL_KEYS = ("ka", "kd", "ks", "ns")
+LIGHT_KEYS = ("kind", "position", "direction", "Il", "cutoff", "exponent")
+MESH_KEYS = ("file", "shape", "scale", "rotate", "translate", "material")
+OPTION_KEYS = ("mode", "size", "interp", "normals", "crease", "cull", "background", "threads", "max_pixels", "ssaa",
+               "transparent", "bit_depth", "gamma", "overlay", "atten", "ambient", "specular", "viewer", "two_sided")
+
+
+@dataclass(eq=False)
+class Scene:
+    """A parsed scene file: its meshes (source, 4x4 transform, Material) and its options, named
+    as the render command's (camera keys and lights included: eye, fov, lights ...)."""
+
+    path: str
+    meshes: list = field(default_factory=list)
+    options: dict = field(default_factory=dict)
+
+    def mesh(self, normals: str = "mean"):
+        """Every mesh loaded, transformed, with its material over its own, as one shade.Mesh."""
+        import trimesh
+
+        from .mesh import combine, load_mesh, _read
+        from . import shapes
+
+        parts = []
+        for m in self.meshes:
+            if m["shape"] is not None:
+                loaded = shapes.make(m["shape"])
+            else:
+                loaded, _ = _read(m["file"])
+            scene = trimesh.Scene()
+            if isinstance(loaded, trimesh.Scene):
+                for node in loaded.graph.nodes_geometry:
+                    T, name = loaded.graph[node]
+                    scene.add_geometry(loaded.geometry[name], transform=m["transform"] @ T)
+            else:
+                scene.add_geometry(loaded, transform=m["transform"])
+            parts.append((load_mesh(scene, normals=normals), m["material"]))
+        return combine(parts, name=os.path.splitext(os.path.basename(self.path))[0])
+
+    def render_kwargs(self) -> dict:
+        return render_kwargs(self.options)
+
+
+def _vec(value, where, n=3):
+    try:
+        v = [float(x) for x in (value if isinstance(value, (list, tuple)) else [value])]
+    except (TypeError, ValueError):
+        v = []
+    if len(v) not in ((1, n) if n == 3 else (n,)) or not all(math.isfinite(x) for x in v):
+        raise ShadeError(f"{where} must be {'one number or ' if n == 3 else ''}{n} numbers, got {value!r}")
+    return v * n if len(v) == 1 else v
+
+
+def _unknown(table: dict, allowed, where):
+    extra = sorted(set(table) - set(allowed))
+    if extra:
+        raise ShadeError(f"{where}: unknown key {extra[0]!r}; use {', '.join(allowed)}")
+
+
+def transform(scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """M = T Rz Ry Rx S: scale, then rotate about x, y and z (degrees), then translate."""
+    S = np.diag(list(scale) + [1.0])
+    M = S
+    for axis, deg in enumerate(rotate):
+        c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        R = np.eye(4)
+        R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+        M = R @ M
+    M[:3, 3] = translate
+    return M
+
+
+def load_scene(path) -> Scene:
+    """Parse a scene file (see the module docstring); raise ShadeError naming what is wrong."""
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+    from .lighting import Material
+
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ShadeError(f"scene file not found: {path}")
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ShadeError(f"cannot read scene {path}: {exc}") from exc
+    _unknown(data, OPTION_KEYS + ("camera", "material", "lights", "meshes"), path)
+    options = {k: v for k, v in data.items() if k in OPTION_KEYS}
+    camera = data.get("camera", {})
+    _unknown(camera, CAMERA_KEYS, f"{path} [camera]")
+    options.update(camera)
+    material = data.get("material", {})
+    _unknown(material, MATERIAL_KEYS, f"{path} [material]")
+    base = Material(**material).checked()  # under each mesh's own [[meshes]] material, over the files'
+
+    lights = []
+    for k, light in enumerate(data.get("lights", [])):
+        where = f"{path} [[lights]] {k + 1}"
+        _unknown(light, LIGHT_KEYS, where)
+        kind = light.get("kind")
+        Il = _vec(light.get("Il", 1.0), f"{where} Il")
+        if kind == "point":
+            lights.append(("point", _vec(light.get("position"), f"{where} position"), Il))
+        elif kind == "dir":
+            lights.append(("dir", _vec(light.get("direction"), f"{where} direction"), Il))
+        elif kind == "spot":
+            lights.append(("spot", _vec(light.get("position"), f"{where} position"), Il,
+                           _vec(light.get("direction"), f"{where} direction"), float(light.get("cutoff", 30.0)),
+                           float(light.get("exponent", 0.0))))
+        elif kind == "headlight":
+            lights.append(("headlight", None, Il))
+        else:
+            raise ShadeError(f"{where}: kind must be point, dir, spot or headlight, got {kind!r}")
+    if lights:
+        options["lights"] = lights
+    meshes = []
+    for k, m in enumerate(data.get("meshes", [])):
+        where = f"{path} [[meshes]] {k + 1}"
+        _unknown(m, MESH_KEYS, where)
+        if ("file" in m) == ("shape" in m):
+            raise ShadeError(f"{where}: give a file or a shape (one of the two)")
+        file = None if "file" not in m else os.path.join(os.path.dirname(os.path.abspath(path)), m["file"])
+        mat = m.get("material", {})
+        _unknown(mat, MATERIAL_KEYS, f"{where} material")
+        meshes.append(dict(file=file, shape=m.get("shape"), material=Material(**mat).checked().over(base),
+                           transform=transform(_vec(m.get("scale", 1.0), f"{where} scale"),
+                                               _vec(m.get("rotate", [0, 0, 0]), f"{where} rotate"),
+                                               _vec(m.get("translate", [0, 0, 0]), f"{where} translate"))))
+    if not meshes:
+        raise ShadeError(f"{path} has no [[meshes]]; add one with file = \"...\" or shape = \"sphere:3\"")
+    return Scene(path, meshes, options)
+
+
+def render_kwargs(options: dict) -> dict:
+    """shade.render keyword arguments from options named as the render command's (eye, fov,
+    lights as --light specs, ka ...); options missing or None take shade.render's defaults, and
+    the options that are not shade.render's (transparent, gamma, bit_depth, overlay) are left out."""
+    from .camera import Camera
+    from .lighting import DirectionalLight, Headlight, Material, PointLight, SpotLight
+
+    o = dict(options)
+    camera = Camera(**{k: o.pop(k) for k in CAMERA_KEYS if o.get(k) is not None})
+    atten = o.pop("atten", None) or (1.0, 0.0, 0.0)
+    lights = None
+    if o.get("lights"):
+        lights = []
+        for spec in o["lights"]:
+            kind, vec, Il = spec[:3]
+            if kind == "headlight":
+                lights.append(Headlight(Il=tuple(Il)))
+            elif kind == "point":
+                lights.append(PointLight(position=tuple(vec), Il=tuple(Il), atten=tuple(atten)))
+            elif kind == "dir":
+                lights.append(DirectionalLight(direction=tuple(vec), Il=tuple(Il)))
+            else:
+                lights.append(SpotLight(position=tuple(vec), direction=tuple(spec[3]), cutoff=spec[4],
+                                        exponent=spec[5], Il=tuple(Il), atten=tuple(atten)))
+    o.pop("lights", None)
+    material = Material(**{k: o.pop(k) for k in MATERIAL_KEYS if k in o})
+    out = dict(camera=camera, lights=lights, material=material)
+    out.update({k: v for k, v in o.items() if v is not None and k in RENDER_KEYS})
+    return out
+
+
+RENDER_KEYS = ("mode", "size", "ambient", "interp", "normals", "specular", "viewer", "two_sided", "cull", "background",
+               "threads", "max_pixels", "ssaa", "crease")  # shade.render's other keyword arguments
