@@ -56,6 +56,11 @@ def views() -> None:
     iio.imwrite(HERE / "materials.png", np.hstack([shade.render(MESHES / "room.obj", mode=m, **room).to_uint8()
                                                     for m in ("gouraud", "phong")]), extension=".png")
     print(HERE / "materials.png")
+    # shade render meshes/checker_cube.obj --mode M --fit 0.05 --size 160x120
+    iio.imwrite(HERE / "textures.png", np.hstack([shade.render(MESHES / "checker_cube.obj", mode=m, size=(160, 120),
+                                                               camera=shade.Camera(fit=0.05)).to_uint8()
+                                                  for m in ("flat", "gouraud", "phong")]), extension=".png")
+    print(HERE / "textures.png")
 
 
 if __name__ == "__main__":

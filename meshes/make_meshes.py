@@ -5,6 +5,8 @@
   torus.obj          torus R = 1, r = 0.35 (48 x 24 quads, 2304 faces)
   cube.obj           unit cube, 8 shared vertices (12 faces): smooth normals round its corners
   knot.obj           (2,3) torus knot tube (200 x 16 quads, 6400 faces)
+  checker_cube.obj   unit cube with a texture (checker.png, map_Kd in checker_cube.mtl), each face
+                     the whole image: a checkerboard of 8 x 8 squares with a red corner square
   room.obj + .mtl    a Cornell-style room: white floor, ceiling and back wall, red left and green
                      right walls (seen from +z), two white blocks; one material per part (MTL)
 
@@ -78,6 +80,13 @@ def main() -> None:
         (HERE / f"{name}.obj").write_text(text)
         print(f"{name}.obj: {len(mesh.faces)} faces, {len(mesh.vertices)} vertices, "
               f"watertight {mesh.is_watertight}")
+    (HERE / "checker_cube.obj").write_text(checker_cube())
+    (HERE / "checker_cube.mtl").write_text("# shade sample material (meshes/make_meshes.py)\nnewmtl checker\n"
+                                           "Ka 1 1 1\nKd 1 1 1\nKs 0.3 0.3 0.3\nNs 32\nmap_Kd checker.png\n")
+    import imageio.v3 as iio
+
+    iio.imwrite(HERE / "checker.png", checker())
+    print("checker_cube.obj + checker_cube.mtl + checker.png")
     (HERE / "room.obj").write_text(room())
     (HERE / "room.mtl").write_text(ROOM_MTL)
     print("room.obj + room.mtl")
@@ -110,6 +119,31 @@ Ks 0.4 0.4 0.4
 Ns 40
 illum 2
 """
+
+
+def checker(n: int = 8, px: int = 16) -> np.ndarray:
+    """An n x n checkerboard of px-pixel squares, light and dark grey, the top-left square red."""
+    i, j = np.meshgrid(np.arange(n * px) // px, np.arange(n * px) // px, indexing="ij")
+    img = np.where(((i + j) % 2 == 0)[..., None], np.uint8(230), np.uint8(60)).repeat(3, axis=2)
+    img[:px, :px] = (220, 40, 30)
+    return img
+
+
+def checker_cube() -> str:
+    """checker_cube.obj: 6 faces of 4 vertices each, uv (0,0)..(1,1) on every face, CCW outward."""
+    faces = [((1, 0, 0), (0, 0, -1)), ((-1, 0, 0), (0, 0, 1)), ((0, 1, 0), (1, 0, 0)), ((0, -1, 0), (1, 0, 0)),
+             ((0, 0, 1), (1, 0, 0)), ((0, 0, -1), (-1, 0, 0))]  # (normal, u direction)
+    lines = ["# shade sample mesh checker_cube (meshes/make_meshes.py)", "mtllib checker_cube.mtl",
+             "usemtl checker", "vt 0 0", "vt 1 0", "vt 1 1", "vt 0 1"]
+    for k, (n, u) in enumerate(faces):
+        n, u = np.array(n, float), np.array(u, float)
+        v = np.cross(n, u)
+        for du, dv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            p = 0.5 * (n + du * u + dv * v)
+            lines.append(f"v {p[0]:g} {p[1]:g} {p[2]:g}")
+        a = 4 * k
+        lines.append(f"f {a + 1}/1 {a + 2}/2 {a + 3}/3 {a + 4}/4")
+    return "\n".join(lines) + "\n"
 
 
 def _quad(a, b, c, d):

@@ -6,7 +6,7 @@ Per RGB channel, in world space (the kernel is shade.kernels.lighting.illuminate
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -40,18 +40,19 @@ class Material:
     kd: tuple | None = None
     ks: tuple | None = None
     ns: float | None = None
+    texture: object = field(default=None, compare=False, repr=False)  # float H x W x 3 modulating kd (map_Kd)
 
     def checked(self) -> "Material":
         ns = None if self.ns is None else float(self.ns)
         if ns is not None and not (math.isfinite(ns) and ns >= 0.0):
             raise ShadeError(f"ns must be a number >= 0, got {self.ns}")
         return Material(*(None if v is None else rgb(v, n) for v, n in ((self.ka, "ka"), (self.kd, "kd"),
-                                                                      (self.ks, "ks"))), ns)
+                                                                      (self.ks, "ks"))), ns, self.texture)
 
     def over(self, base: "Material") -> "Material":
         """This material where it says something, `base` elsewhere."""
-        return Material(*(b if v is None else v for v, b in zip((self.ka, self.kd, self.ks, self.ns),
-                                                                (base.ka, base.kd, base.ks, base.ns))))
+        return Material(*(b if v is None else v for v, b in zip((self.ka, self.kd, self.ks, self.ns, self.texture),
+                                                                (base.ka, base.kd, base.ks, base.ns, base.texture))))
 
 
 DEFAULT_MATERIAL = Material(ka=(0.8, 0.8, 0.8), kd=(0.8, 0.8, 0.8), ks=(0.5, 0.5, 0.5), ns=32.0)
@@ -60,8 +61,9 @@ DEFAULT_MATERIAL = Material(ka=(0.8, 0.8, 0.8), kd=(0.8, 0.8, 0.8), ks=(0.5, 0.5
 def material_tables(mesh, material: Material | None):
     """The kernels' material data for `mesh` with `material` over its file materials over
     DEFAULT_MATERIAL: tables ka, ks (k x 3), ns (k); per face its material fmat and kd fkd
-    (flat's kd at the centroid: the mean of vertex colours); per vertex vmat and vkd; and whether
-    kd varies within faces (vertex colours), so that Phong interpolates it."""
+    (flat's kd at the centroid: the mean of vertex colours); per vertex vmat and vkd; whether kd
+    varies within faces (vertex colours), so that Phong interpolates it; and the textures packed
+    (pack_textures)."""
     top = (material or Material()).checked()
     mats = [top.over(m).over(DEFAULT_MATERIAL) for m in (mesh.materials or (Material(),))]
     ka, kd, ks = (np.array([getattr(m, k) for m in mats], np.float64) for k in ("ka", "kd", "ks"))
@@ -76,7 +78,21 @@ def material_tables(mesh, material: Material | None):
         fkd = mesh.vertex_kd[F].mean(axis=1)
     else:
         vkd, fkd = kd[vmat], kd[fmat]
-    return ka, ks, ns, np.ascontiguousarray(fmat), np.ascontiguousarray(fkd), vmat, np.ascontiguousarray(vkd), varying
+    tex, tinfo = pack_textures([m.texture for m in mats])
+    return (ka, ks, ns, np.ascontiguousarray(fmat), np.ascontiguousarray(fkd), vmat, np.ascontiguousarray(vkd), varying,
+            tex, tinfo)
+
+
+def pack_textures(textures):
+    """Every material's texture (float H x W x 3, or None: a 1 x 1 white one, so texel() = 1 and
+    kd is kept exactly) as one flat array and a table of (offset, width, height) per material."""
+    flat, info, off = [], [], 0
+    for t in textures:
+        t = np.ones((1, 1, 3)) if t is None else np.asarray(t, np.float64)
+        flat.append(t.reshape(-1))
+        info.append((off, t.shape[1], t.shape[0]))
+        off += t.size
+    return np.ascontiguousarray(np.concatenate(flat)), np.array(info, np.int64)
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,7 @@ class Mesh:
     materials: tuple = ()       # the file's materials (lighting.Material, None where a file says nothing)
     face_material: np.ndarray | None = None  # (m,) int64 index into materials
     vertex_kd: np.ndarray | None = None      # (n, 3) vertex (or face) colours, used as kd
+    uv: np.ndarray | None = None             # (n, 2) texture coordinates, when a material has a texture
 
     def __post_init__(self):
         used = np.zeros(len(self.vertices), dtype=bool)
@@ -108,7 +109,8 @@ class Mesh:
         old = self.faces.ravel()[keep]
         return dataclasses.replace(self, vertices=self.vertices[old], faces=faces,
                                    vertex_normals=np.ascontiguousarray(N.reshape(-1, 3)[keep]),
-                                   vertex_kd=None if self.vertex_kd is None else self.vertex_kd[old])
+                                   vertex_kd=None if self.vertex_kd is None else self.vertex_kd[old],
+                                   uv=None if self.uv is None else self.uv[old])
 
 
 def combine(parts, name: str = "scene") -> "Mesh":
@@ -133,12 +135,15 @@ def combine(parts, name: str = "scene") -> "Mesh":
                 vm[m.faces.ravel()] = np.repeat(fm, 3)
                 kd = np.array([over.over(x).over(DEFAULT_MATERIAL).kd for x in own])
                 colours.append(kd[vm])
+    uv = None
+    if any(m.uv is not None for m in meshes):
+        uv = np.concatenate([m.uv if m.uv is not None else np.zeros((len(m.vertices), 2)) for m in meshes])
     return Mesh(np.concatenate([m.vertices for m in meshes]),
                 np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
                 np.concatenate([m.face_normals for m in meshes]), np.concatenate([m.vertex_normals for m in meshes]),
                 name=name, normals=meshes[0].normals, notes=sum((m.notes for m in meshes), ()),
                 materials=tuple(materials), face_material=np.concatenate(face_material),
-                vertex_kd=np.concatenate(colours) if any_colours else None)
+                vertex_kd=np.concatenate(colours) if any_colours else None, uv=uv)
 
 
 def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk: int = 4_000_000) -> np.ndarray:
@@ -359,11 +364,11 @@ def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
         return None if n is None or len(n) != len(m.vertices) else np.asarray(n, dtype=np.float64)
 
     def part(g, V, F, N):
-        material, kd = _surface(g)
+        material, kd, uv = _surface(g)
         if kd is not None and len(kd) == len(F):  # face colours: one vertex per corner, welded again later
             V, N, kd = V[F.ravel()], None if N is None else N[F.ravel()], np.repeat(kd, 3, axis=0)
             F = np.arange(3 * len(F)).reshape(-1, 3)
-        return V, F, N, material, kd
+        return V, F, N, material, kd, uv
 
     if isinstance(loaded, trimesh.Trimesh):
         return [part(loaded, np.asarray(loaded.vertices, np.float64), np.asarray(loaded.faces, np.int64),
@@ -389,23 +394,32 @@ def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
 
 
 def _surface(g):
-    """(Material or None, kd per vertex or per face or None) of a trimesh geometry.
+    """(Material or None, kd per vertex or per face or None, uv or None) of a trimesh geometry.
 
     OBJ/MTL: Ka, Kd, Ks, Ns as the file gives them; illum 0 and 1 (no highlight) give ks = 0.
     glTF PBR (metallic-roughness), approximated: kd = base (1 - metallic), ka = kd,
     ks = 0.04 (1 - metallic) + base metallic, ns = 2 / roughness^4 - 2 (the Blinn-Phong exponent of
     the same highlight width, alpha = roughness^2), at most 1024. Colours (PLY, OBJ, glTF) are
-    taken as stored, c / 255, with no sRGB decoding."""
+    taken as stored, c / 255, with no sRGB decoding; so are textures (map_Kd, the glTF base-colour
+    texture), which come with the geometry's uv."""
     from .lighting import Material
 
     visual = getattr(g, "visual", None)
     kind = getattr(visual, "kind", None)
     if kind in ("vertex", "face"):
         c = visual.vertex_colors if kind == "vertex" else visual.face_colors
-        return None, np.asarray(c, np.float64)[:, :3] / 255.0
+        return None, np.asarray(c, np.float64)[:, :3] / 255.0, None
     m = getattr(visual, "material", None)
     if m is None:
-        return None, None
+        return None, None, None
+    image = getattr(m, "baseColorTexture", None) if type(m).__name__ == "PBRMaterial" else getattr(m, "image", None)
+    uv = getattr(visual, "uv", None)
+    texture = None
+    if image is not None and uv is not None and len(uv) == len(g.vertices):
+        texture = np.asarray(image.convert("RGB"), np.float64) / 255.0  # as stored, no sRGB decoding
+        uv = np.asarray(uv, np.float64)[:, :2]
+    else:
+        uv = None
     if type(m).__name__ == "PBRMaterial":
         base = np.asarray(m.baseColorFactor if m.baseColorFactor is not None else (255, 255, 255, 255), np.float64)
         base = base[:3] / (255.0 if base.max() > 1.0 or base.dtype.kind in "ui" else 1.0)
@@ -415,7 +429,7 @@ def _surface(g):
         ks = 0.04 * (1.0 - metal) + base * metal
         ns = min(1024.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0)
         return Material(ka=tuple(map(float, kd)), kd=tuple(map(float, kd)), ks=tuple(map(float, ks)),
-                        ns=max(ns, 0.0)), None
+                        ns=max(ns, 0.0), texture=texture), None, uv
     kw = getattr(m, "kwargs", None) or {}
 
     def triple(key):
@@ -427,7 +441,8 @@ def _surface(g):
     if illum is not None and str(np.asarray(illum).reshape(-1)[0]).strip() in ("0", "1"):
         ks = (0.0, 0.0, 0.0)
     ns = kw.get("ns")
-    return Material(ka=triple("ka"), kd=triple("kd"), ks=ks, ns=None if ns is None else float(ns)), None
+    return Material(ka=triple("ka"), kd=triple("kd"), ks=ks, ns=None if ns is None else float(ns),
+                    texture=texture), None, uv
 
 
 def _weld(V, F, *attrs):
@@ -481,6 +496,9 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     faces = np.concatenate([p[1] + o for p, o in zip(parts, offsets)])
     stored = None if any(p[2] is None for p in parts) else np.concatenate([p[2] for p in parts])
     materials, face_material, vmat, colours = _materials(parts)
+    uv = None
+    if any(p[5] is not None for p in parts):  # textures: vertices split along UV seams
+        uv = np.concatenate([p[5] if p[5] is not None else np.zeros((len(p[0]), 2)) for p in parts])
     finite = np.isfinite(vertices).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
@@ -496,15 +514,17 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
                          "scale the mesh up")
     # Merge vertices that share a position (and normal, when the file has normals), so that
     # a triangle soup such as STL gets shared vertices and smooth normals.
-    # (Vertices that differ only in texture coordinates are merged: smooth normals across UV seams.)
-    vertices, faces, stored, vmat, colours = _weld(vertices, faces, stored, vmat, colours)
+    # (Vertices that differ only in texture coordinates are merged, unless a material is textured:
+    # then smooth normals have no seams along UV seams, but a textured mesh splits there.)
+    vertices, faces, stored, vmat, colours, uv = _weld(vertices, faces, stored, vmat, colours, uv)
     vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
     if normals == "file" and stored is None:
         raise ShadeError(f"{path} stores no vertex normals; use --normals mean, area or angle")
     Nf, _ = face_normals(vertices, faces)
     Nv = vertex_normals(vertices, faces, normals, stored)
     return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals, notes=tuple(notes), materials=materials,
-                face_material=face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours))
+                face_material=face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
+                uv=None if uv is None else np.ascontiguousarray(uv))
 
 
 def _materials(parts):

@@ -91,11 +91,11 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
     if crease is not None:
         mesh = mesh.with_crease(crease)
     view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
-    ka, ks, ns, fmat, fkd, vmat, vkd, varying = material_tables(mesh, mat)
+    ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo = material_tables(mesh, mat)
     lighting = Lighting(
         lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),
         ka=ka, ks=ks, ns=ns, Ia=Ia, eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite,
-        two_sided=bool(two_sided), fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying)
+        two_sided=bool(two_sided), fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying, tex=tex, tinfo=tinfo)
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting, threads)

@@ -35,7 +35,8 @@ def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, 
     out = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32), np.empty((H, W), np.int32),
            np.empty((H, W), np.int32), np.empty((H, W), np.bool_))
     kd, args = lighting
-    draw_args = (np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1))) + args
+    draw_args = (np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1)), np.ones(3),
+                 np.array([[0, 1, 1]], np.int64)) + args
     pixels, fragments = draw(mode, workers, s, faces, face_rgb, draw_args, np.zeros(3), *out)
     return s, out, pixels, fragments
 

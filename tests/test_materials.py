@@ -116,9 +116,9 @@ def test_gltf_pbr_is_mapped_to_phong_as_documented():
     tm = trimesh.creation.box()
     tm.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
         baseColorFactor=[0.8, 0.4, 0.2, 1.0], metallicFactor=0.25, roughnessFactor=0.5))
-    m, colours = _surface(tm)
+    m, colours, uv = _surface(tm)
     base = np.array([0.8, 0.4, 0.2])
-    assert colours is None
+    assert colours is None and uv is None and m.texture is None
     assert np.allclose(m.kd, base * 0.75) and np.allclose(m.ka, m.kd)
     assert np.allclose(m.ks, 0.04 * 0.75 + base * 0.25)
     assert m.ns == pytest.approx(2 / 0.5 ** 4 - 2)

@@ -14,10 +14,10 @@ from conftest import MESHES
 def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two_sided=False):
     W, H = size
     view = resolve(camera, mesh.bounds, W, H)
-    ka, ks, ns, fmat, fkd, vmat, vkd, varying = material_tables(mesh, Material())
+    ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo = material_tables(mesh, Material())
     lighting = Lighting(lights=pack_lights(default_lights(view)), ka=ka, ks=ks, ns=ns, Ia=np.full(3, 0.2),
                         eye=view.eye, Vd=-view.forward, blinn=False, infinite=False, two_sided=two_sided,
-                        fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying)
+                        fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying, tex=tex, tinfo=tinfo)
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb = vertex_stage(mesh, mode, lighting)
     sx, sy, sz, sq, sa, off, idx, pface, r0, r1, _ = assemble(C, mesh.faces, attr, interp == "perspective",

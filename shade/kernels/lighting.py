@@ -40,13 +40,14 @@ def power(x, ns):
 
 
 @jit(inline="always")  # a call per pixel would pay reference counting on its seven array arguments
-def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
-               two_sided):
-    """RGB intensity at world point P with normal N (normalised here) and diffuse reflectance kd,
-    material m of the tables ka, ks (k x 3) and ns (k). Returns a clamped (r, g, b)."""
+def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+           two_sided, split):
+    """The model at P with normal N, unclamped: (r, g, b) and, when split (a compile-time
+    constant), the specular part apart: (ambient + diffuse, specular); else (all, 0)."""
     r = ka[m, 0] * Ia[0]
     g = ka[m, 1] * Ia[1]
     b = ka[m, 2] * Ia[2]
+    sr = sg = sb = 0.0
     nn = math.sqrt(nx * nx + ny * ny + nz * nz)
     if nn > 0.0:
         nx /= nn
@@ -91,10 +92,48 @@ def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia,
                 Rx, Ry, Rz = 2.0 * NL * nx - lx, 2.0 * NL * ny - ly, 2.0 * NL * nz - lz
                 s = power(max(Rx * vx + Ry * vy + Rz * vz, 0.0), ns[m])
             f = fatt * spot
-            r += f * lights[l, 7] * (kdr * NL + ks[m, 0] * s)
-            g += f * lights[l, 8] * (kdg * NL + ks[m, 1] * s)
-            b += f * lights[l, 9] * (kdb * NL + ks[m, 2] * s)
+            if split:
+                r += f * lights[l, 7] * kdr * NL
+                g += f * lights[l, 8] * kdg * NL
+                b += f * lights[l, 9] * kdb * NL
+                sr += f * lights[l, 7] * ks[m, 0] * s
+                sg += f * lights[l, 8] * ks[m, 1] * s
+                sb += f * lights[l, 9] * ks[m, 2] * s
+            else:
+                r += f * lights[l, 7] * (kdr * NL + ks[m, 0] * s)
+                g += f * lights[l, 8] * (kdg * NL + ks[m, 1] * s)
+                b += f * lights[l, 9] * (kdb * NL + ks[m, 2] * s)
+    return r, g, b, sr, sg, sb
+
+
+@jit(inline="always")
+def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+               two_sided):
+    """RGB intensity at world point P with normal N (normalised here) and diffuse reflectance kd,
+    material m of the tables ka, ks (k x 3) and ns (k). Returns a clamped (r, g, b)."""
+    r, g, b, _, _, _ = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn,
+                              infinite, two_sided, False)
     return _clamp01(r), _clamp01(g), _clamp01(b)
+
+
+@jit(inline="always")
+def texel(tex, tinfo, m, u, v):
+    """Material m's texture at (u, v), bilinear between the four nearest texel centres, repeating
+    (u right, v up from the image's bottom row, as OBJ and trimesh's glTF give them). tex holds
+    every texture's float RGB rows one after another; tinfo[m] = (offset, width, height)."""
+    off, W, H = tinfo[m, 0], tinfo[m, 1], tinfo[m, 2]
+    x = u * W - 0.5
+    y = (1.0 - v) * H - 0.5
+    fx, fy = math.floor(x), math.floor(y)
+    ax, ay = x - fx, y - fy
+    x0, y0 = int(fx) % W, int(fy) % H
+    x1, y1 = (x0 + 1) % W, (y0 + 1) % H
+    i00, i10 = off + 3 * (y0 * W + x0), off + 3 * (y0 * W + x1)
+    i01, i11 = off + 3 * (y1 * W + x0), off + 3 * (y1 * W + x1)
+    w00, w10, w01, w11 = (1 - ax) * (1 - ay), ax * (1 - ay), (1 - ax) * ay, ax * ay
+    return (w00 * tex[i00] + w10 * tex[i10] + w01 * tex[i01] + w11 * tex[i11],
+            w00 * tex[i00 + 1] + w10 * tex[i10 + 1] + w01 * tex[i01 + 1] + w11 * tex[i11 + 1],
+            w00 * tex[i00 + 2] + w10 * tex[i10 + 2] + w01 * tex[i01 + 2] + w11 * tex[i11 + 2])
 
 
 @jit(nogil=True, _nrt=False)
@@ -119,3 +158,23 @@ def shade_faces(w, workers, V, F, Nf, KD, M, lights, ka, ks, ns, Ia, eye, Vd, bl
             (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0, (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0,
             (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0, Nf[f, 0], Nf[f, 1], Nf[f, 2], KD[f, 0], KD[f, 1], KD[f, 2], M[f],
             lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+
+
+@jit(nogil=True, _nrt=False)
+def shade_points_split(w, workers, P, N, KD, M, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+    """out[i] = (clamp(ambient + diffuse), clamp(specular)) at P[i], N[i], KD[i], material M[i]:
+    textured Gouraud's two vertex colours (the texture multiplies the first; the second is added)."""
+    n = P.shape[0]
+    for i in range(w * n // workers, (w + 1) * n // workers):
+        r, g, b, sr, sg, sb = _light(P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2], KD[i, 0], KD[i, 1],
+                                     KD[i, 2], M[i], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, True)
+        out[i, 0], out[i, 1], out[i, 2] = _clamp01(r), _clamp01(g), _clamp01(b)
+        out[i, 3], out[i, 4], out[i, 5] = _clamp01(sr), _clamp01(sg), _clamp01(sb)
+
+
+@jit(nogil=True, _nrt=False)
+def sample_points(w, workers, uv, M, tex, tinfo, out):
+    """out[i] = texel(material M[i], uv[i]) over chunk w (flat's texture at each centroid)."""
+    n = uv.shape[0]
+    for i in range(w * n // workers, (w + 1) * n // workers):
+        out[i, 0], out[i, 1], out[i, 2] = texel(tex, tinfo, M[i], uv[i, 0], uv[i, 1])

@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from . import jit
-from .lighting import illuminate
+from .lighting import _clamp01, _light, illuminate, texel
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
@@ -115,7 +115,8 @@ def make_draw(mode, trace=False):
 
     @jit(_nrt=False, nogil=True)
     def draw(worker, workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx,
-             sx, sy, sz, sq, sa, face_rgb, fmat, fkd, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+             sx, sy, sz, sq, sa, face_rgb, fmat, fkd, tex, tinfo, lights, ka, ks, ns, Ia, eye, Vd, blinn,
+             infinite,
              two_sided, background, color, depth, face_id, frags, mask, totals, log_e, log_s, log_p, nlog,
              iscratch, fscratch, ascratch, zbuf):
         """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
@@ -256,9 +257,16 @@ def make_draw(mode, trace=False):
                                 color[y, i, 2] = face_rgb[f, 2]
                             elif mode == GOURAUD:
                                 w = 1.0 / (q4 + t * dqx)
-                                color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                                color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                                color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                                if K == 8:  # textured: I = texture(uv) (ambient + diffuse) + specular
+                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[6] + t * dI[6]) * w,
+                                                       (I4[7] + t * dI[7]) * w)
+                                    color[y, i, 0] = min(1.0, tr * (I4[0] + t * dI[0]) * w + (I4[3] + t * dI[3]) * w)
+                                    color[y, i, 1] = min(1.0, tg * (I4[1] + t * dI[1]) * w + (I4[4] + t * dI[4]) * w)
+                                    color[y, i, 2] = min(1.0, tb * (I4[2] + t * dI[2]) * w + (I4[5] + t * dI[5]) * w)
+                                else:
+                                    color[y, i, 0] = (I4[0] + t * dI[0]) * w
+                                    color[y, i, 1] = (I4[1] + t * dI[1]) * w
+                                    color[y, i, 2] = (I4[2] + t * dI[2]) * w
                             elif mode == NORMAL:
                                 w = 1.0 / (q4 + t * dqx)
                                 nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
@@ -268,15 +276,28 @@ def make_draw(mode, trace=False):
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
                             else:
                                 w = 1.0 / (q4 + t * dqx)
-                                if K > 6:  # kd varies over the face (vertex colours): interpolated too
+                                if K >= 9:  # kd varies over the face (vertex colours): interpolated too
                                     kdr, kdg, kdb = ((I4[6] + t * dI[6]) * w, (I4[7] + t * dI[7]) * w,
                                                      (I4[8] + t * dI[8]) * w)
                                 else:
                                     kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
-                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                    kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+                                if K == 8 or K == 11:  # textured: texture(uv) (ambient + diffuse) + specular
+                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[K - 2] + t * dI[K - 2]) * w,
+                                                       (I4[K - 1] + t * dI[K - 1]) * w)
+                                    dr, dg, db, sr, sg, sb = _light(
+                                        (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
+                                        (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
+                                        kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+                                        two_sided, True)
+                                    color[y, i, 0] = min(1.0, tr * _clamp01(dr) + _clamp01(sr))
+                                    color[y, i, 1] = min(1.0, tg * _clamp01(dg) + _clamp01(sg))
+                                    color[y, i, 2] = min(1.0, tb * _clamp01(db) + _clamp01(sb))
+                                else:
+                                    color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
+                                        (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
+                                        (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
+                                        kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+                                        two_sided)
                             if trace:
                                 _log_pixel(log_p, nlog[2], mode, y, i, t, zp, q4 + t * dqx, I4, dI, color)
                                 nlog[2] += 1

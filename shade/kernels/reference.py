@@ -111,9 +111,10 @@ def make_draw(mode):
 
     @jit(parallel=True)
     def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
-             fmat, fkd, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
+             fmat, fkd, tex, tinfo, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
              color, depth, face_id, frags):
-        """Scan-convert every polygon, in index order, into the buffers."""
+        """Scan-convert every polygon, in index order, into the buffers (untextured meshes: the
+        tests compare the fast path with this one on those; tex and tinfo are not read)."""
         H, W = depth.shape
         K = sa.shape[1]
         npoly = poly_face.shape[0]

@@ -277,6 +277,15 @@ def _q5(s) -> float:
     return s[9] + (s[4] - s[3]) * s[10]
 
 
+def _attrs(mode: str, K: int) -> tuple:
+    """The names of the K interpolated attributes (vertex colours add kd, textures uv)."""
+    if mode == "gouraud" and K == 8:
+        return ("r", "g", "b", "sr", "sg", "sb", "u", "v")
+    if mode == "phong" and K > 6:
+        return ATTRS["phong"] + (("kdr", "kdg", "kdb") if K >= 9 else ()) + (("u", "v") if K in (8, 11) else ())
+    return ATTRS[mode]
+
+
 def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title, label=None) -> Trace:
     """Run the mode's trace kernel over face `face` of the set-up `s` alone, one worker."""
     from ..kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
@@ -323,7 +332,7 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title
     return Trace(mode=mode_name, interp=interp, size=(W, H), face=face, vertex_ids=np.asarray(ids), screen=screen,
                  face_rgb=face_rgb[face] if mode_name == "flat" else np.zeros(3), edges=log_e[:nlog[0]].copy(),
                  spans=log_s[:nlog[1]].copy(), pixels=log_p[:nlog[2]].copy(), title=title,
-                 attrs=ATTRS[mode_name] + (("kdr", "kdg", "kdb") if K > len(ATTRS[mode_name]) else ()))
+                 attrs=_attrs(mode_name, K))
 
 
 def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwargs) -> Trace:
@@ -382,7 +391,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
         ka=np.array([mat.ka]), ks=np.array([mat.ks]), ns=np.array([mat.ns]),
         Ia=np.array(rgb(Ia_DEFAULT if ambient is None else ambient, "ambient Ia")), eye=np.array([0.0, 0.0, 1.0]),
         Vd=np.array([0.0, 0.0, 1.0]), blinn=SPECULAR.index(specular) == 1, infinite=True, two_sided=bool(two_sided),
-        fmat=np.zeros(1, np.int64), fkd=kd, vmat=np.zeros(3, np.int64), vkd=np.repeat(kd, 3, axis=0))
+        fmat=np.zeros(1, np.int64), fkd=kd, vmat=np.zeros(3, np.int64), vkd=np.repeat(kd, 3, axis=0),
+        tex=np.ones(3), tinfo=np.array([[0, 1, 1]], np.int64))
     P = np.column_stack([P2[:, 0], -P2[:, 1], np.zeros(3)])  # eye frame (y up); the distant viewer ignores it
     if normals is not None:
         N = _array(normals, (3, 3), "normals: three vectors x,y,z")
