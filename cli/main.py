@@ -89,7 +89,8 @@ Examples:
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Output file: .png (8- or 16-bit RGB, RGBA with --transparent), .jpg, .webp, or .npy "
+              help="Output file: .png (8- or 16-bit RGB, RGBA with --transparent), .jpg, .webp, .exr (float, "
+                   "pip install 'shade[exr]'), or .npy "
                    "(float32 linear image + <stem>_mask.npy). [default: <mesh stem>_<mode>.png]")
 @click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True,
               help="Anti-aliasing: N x N samples per pixel (at the centres of N x N sub-pixels, the same "

@@ -4,7 +4,8 @@ Resolve: clamp to [0, 1], optionally sRGB-encode (IEC 61966-2-1:
     C = 12.92 I for I <= 0.0031308, else 1.055 I^(1/2.4) - 0.055),
 then quantise, floor(255 C + 0.5) for 8 bits or floor(65535 C + 0.5) for 16. `.png` holds 8- or
 16-bit RGB (RGBA with transparent=True: straight alpha = coverage, the fraction of covered
-samples when supersampled); `.jpg` and `.webp` hold 8-bit RGB (WebP also RGBA); `.npy` holds the
+samples when supersampled); `.jpg` and `.webp` hold 8-bit RGB (WebP also RGBA); `.exr` (the exr
+extra) float32 linear RGB or premultiplied RGBA; `.npy` holds the
 float32 H x W x 3 linear image, with the bool coverage mask beside it as <stem>_mask.npy. Files
 are written to a temporary file in the target folder and renamed, so a failed write never leaves
 a partial file.
@@ -21,7 +22,7 @@ import numpy as np
 
 from .errors import ShadeError
 
-FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp")
+FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp", ".exr")
 GAMMA = ("linear", "srgb")
 BIT_DEPTHS = (8, 16)
 JPEG_QUALITY = 95
@@ -117,6 +118,9 @@ class Image:
         folder = os.path.dirname(os.path.abspath(path))
         if not os.path.isdir(folder):
             raise ShadeError(f"output folder does not exist: {folder}")
+        if ext == ".exr":
+            _write_exr(path, self, transparent)
+            return [path]
         if ext == ".npy":
             mask_path = os.path.splitext(path)[0] + "_mask.npy"
             _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
@@ -184,10 +188,39 @@ def check_output(path: str, ext: str, bit_depth: int, gamma: str, transparent: b
     if ext == ".npy" and (bit_depth != 8 or gamma != "linear" or transparent):
         raise ShadeError(f"{path}: .npy holds the float32 linear image and its mask; bit depth, gamma and "
                          "transparency apply to .png, .jpg and .webp")
+    if ext == ".exr" and (bit_depth != 8 or gamma != "linear"):
+        raise ShadeError(f"{path}: EXR holds float32 linear light; bit depth and gamma apply to .png, .jpg, .webp")
     if bit_depth == 16 and ext != ".png":
         raise ShadeError(f"{path}: 16 bits per channel need .png")
     if transparent and ext in (".jpg", ".jpeg"):
         raise ShadeError(f"{path}: JPEG has no alpha channel; use .png or .webp for a transparent image")
+
+
+def _write_exr(path: str, image: "Image", transparent: bool) -> None:
+    """float32 linear RGB (RGBA with transparent: colour premultiplied by alpha, the EXR convention),
+    through OpenEXR (pip install 'shade[exr]'), to a temporary file renamed when complete."""
+    try:
+        import OpenEXR
+    except ImportError:
+        raise ShadeError("writing .exr needs OpenEXR: pip install 'shade[exr]' (or write .npy)") from None
+    if transparent:  # premultiplied: the straight colour times alpha is the colour minus the background's share
+        a = image.alpha.astype(np.float64)[..., None]
+        rgb = np.where(a > 0, image.color - (1.0 - a) * np.asarray(image.background), 0.0)
+        pixels = {"RGBA": np.ascontiguousarray(np.concatenate([rgb, a], axis=-1), dtype=np.float32)}
+    else:
+        pixels = {"RGB": np.ascontiguousarray(image.color, dtype=np.float32)}
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".exr", dir=folder)
+    os.close(fd)
+    try:
+        with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, pixels) as f:
+            f.write(tmp)
+        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None = None) -> None:

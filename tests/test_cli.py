@@ -107,7 +107,7 @@ def test_verbose_reports_counts_on_stderr(tmp_path):
     (["render", TORUS, "--size", "640"], 2, "'640' is not WIDTHxHEIGHT"),
     (["render", TORUS, "--size", "0x10"], 2, "width and height must be positive"),
     (["render", TORUS, "--kd", "-1"], 2, "values must not be negative"),
-    (["render", TORUS, "-o", "x.tif"], 2, "'x.tif' must end in .png, .npy, .jpg, .jpeg, .webp"),
+    (["render", TORUS, "-o", "x.tif"], 2, "'x.tif' must end in .png, .npy, .jpg, .jpeg, .webp, .exr"),
     (["render", TORUS, "-o", "no/such/dir/x.png"], 1, "Error: output folder does not exist"),
     (["render", TORUS, "--fov", "0"], 2, "Error: Invalid value for '--fov': 0 is not in (0, 180)"),
     (["render", TORUS, "--fov", "nan"], 2, "'nan' is not a finite number"),

@@ -166,6 +166,7 @@ def test_cli_writes_every_output(tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["-o", "x.jpg", "--transparent"], "x.jpg: JPEG has no alpha channel; use .png or .webp for a transparent image"),
     (["-o", "x.webp", "--bit-depth", "16"], "x.webp: 16 bits per channel need .png"),
+    (["-o", "x.exr", "--gamma", "srgb"], "x.exr: EXR holds float32 linear light; bit depth and gamma apply to .png"),
     (["-o", "x.npy", "--gamma", "srgb"], "x.npy: .npy holds the float32 linear image and its mask; bit depth, gamma "
                                          "and transparency apply to .png, .jpg and .webp"),
     (["--depth", "d.tif"], "Invalid value for '--depth': 'd.tif' must end in .npy or .png"),
@@ -177,3 +178,33 @@ def test_cli_refuses_impossible_outputs(tmp_path, monkeypatch, args, message):
     r = CliRunner().invoke(cli, ["render", "sphere:1", "--size", "8x6", *args])
     assert r.exit_code == 2 and r.stderr.startswith(f"Error: {message}")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_exr_holds_float_linear_light_and_premultiplied_alpha(tmp_path):
+    OpenEXR = pytest.importorskip("OpenEXR")
+    img = shade.render("sphere:2", size=(40, 30), camera=CAM, ssaa=2, background=(0.2, 0.4, 0.6))
+    img.save(tmp_path / "a.exr")
+    with OpenEXR.File(str(tmp_path / "a.exr")) as f:
+        assert np.array_equal(f.channels()["RGB"].pixels, img.color)
+    img.save(tmp_path / "t.exr", transparent=True)
+    with OpenEXR.File(str(tmp_path / "t.exr")) as f:
+        rgba = f.channels()["RGBA"].pixels
+    a = img.coverage[..., None]
+    assert np.array_equal(rgba[..., 3], img.coverage)
+    # premultiplied: the colour over the background is rgb + (1 - a) background
+    assert np.allclose(rgba[..., :3] + (1 - a) * np.array([0.2, 0.4, 0.6]), img.color, atol=1e-6)
+    with pytest.raises(shade.ShadeError, match="EXR holds float32 linear light"):
+        img.save(tmp_path / "s.exr", gamma="srgb")
+
+
+def test_exr_without_the_extra_says_how_to_get_it(tmp_path, monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+    monkeypatch.setattr(builtins, "__import__", lambda name, *a, **k: (_ for _ in ()).throw(ImportError(name))
+                        if name == "OpenEXR" else real(name, *a, **k))
+    img = shade.render("sphere:1", size=(8, 6))
+    with pytest.raises(shade.ShadeError, match=r"^writing \.exr needs OpenEXR: pip install 'shade\[exr\]'"):
+        img.save(tmp_path / "a.exr")
+    assert list(tmp_path.iterdir()) == []
+
