@@ -37,7 +37,7 @@ def changed(meta: dict) -> list:
     out = []
     for name, value in sorted(meta["options"].items()):
         param = next((p for p in render.params if p.name == name), None)
-        if param is None or value in (None, False, [], ()) or _same(value, defaults.get(name)):
+        if param is None or value is None or value is False or value == [] or _same(value, defaults.get(name)):
             continue
         out.append((max(param.opts, key=len), param, value))
     return out

@@ -95,7 +95,7 @@ Examples:
 @click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True,
               help="Anti-aliasing: N x N samples per pixel (at the centres of N x N sub-pixels, the same "
                    "for every mode), averaged with a box filter.")
-@click.option("--transparent", is_flag=True,
+@click.option("--transparent/--no-transparent", default=False,
               help="RGBA with alpha = coverage (the fraction of covered samples with --ssaa) and straight, "
                    "not premultiplied, colour; the background does not show. .png or .webp.")
 @click.option("--bit-depth", type=click.Choice(("8", "16")), default="8", show_default=True,
@@ -131,8 +131,11 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     from shade.mesh import stem
 
     ctx = click.get_current_context()
-    if mesh is not None and scene is not None and ctx.get_parameter_source("mesh") == click.core.ParameterSource.COMMANDLINE:
-        raise click.UsageError("give MESH or --scene, not both")
+    typed = click.core.ParameterSource.COMMANDLINE
+    if mesh is not None and scene is not None and ctx.get_parameter_source("mesh") == typed:
+        if ctx.get_parameter_source("scene") == typed:
+            raise click.UsageError("give MESH or --scene, not both")
+        scene = None  # a MESH typed here replaces the scene a --from PNG names
     if scene is not None:
         mesh = None
     elif mesh is None:
@@ -155,6 +158,15 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     check_output(mesh or scene, output)
     if depth_out is not None:
         check_output(mesh or scene, depth_out)
+    if from_png is not None and os.path.abspath(output) == os.path.abspath(from_png):
+        raise ShadeError(f"output {output} is the --from image; choose another -o")
+    base = os.path.splitext(output)[0]
+    others = ([depth_out] if depth_out else []) + [base + "_normals" + (".npy" if ext == ".npy" else ".png")] * (
+        "normals" in aux) + [base + "_faceid.npy"] * ("faceid" in aux) + [base + "_mask.npy"] * (ext == ".npy")
+    if len({os.path.abspath(p) for p in [output] + others}) < 1 + len(others):
+        raise click.UsageError(f"--depth {depth_out} would overwrite another output; choose another name")
+    if ctx.get_parameter_source("eye") == typed and ctx.get_parameter_source("fit") == click.core.ParameterSource.DEFAULT_MAP:
+        opts["fit"] = None  # an eye typed here replaces the stored auto-framing
     args = pop_render_args(opts)
     normals = args.pop("normals")
     loaded = ctx.meta["scene"].mesh(normals) if scene is not None else shade.load_mesh(mesh, normals=normals)
@@ -255,7 +267,7 @@ def warmup():
 
     t = time.perf_counter()
     times = shade.warmup()
-    parts = ", ".join(f"{k} {times[k]:.1f} s" for k in ("flat", "gouraud", "phong", "resolve"))
+    parts = ", ".join(f"{k} {times[k]:.1f} s" for k in ("flat", "gouraud", "phong", "resolve", "normal map"))
     click.echo(f"kernels ready in {time.perf_counter() - t:.1f} s ({parts}); cache: {times['cache']}", err=True)
 
 

@@ -34,7 +34,7 @@ camera_options = _stack(
     click.option("--fit", type=Number(0, 1, high_open=True),
                  help="Auto-framing tight on the vertices, centred, leaving this fraction of the half-frame "
                       "free (0.05: 5% margins). [default: the bounding sphere with 10% to spare]"),
-    click.option("--ortho", is_flag=True,
+    click.option("--ortho/--no-ortho", default=False,
                  help="Orthographic projection (glOrtho): half-height |target - eye| tan(fov/2), or fitted "
                       "with --fit."),
 )
@@ -58,7 +58,7 @@ lighting_options = _stack(
                  help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
     click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
                  help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
-    click.option("--two-sided", is_flag=True, help="Flip N toward the viewer where N.V < 0."),
+    click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
 )
 
 surface_options = _stack(

@@ -158,6 +158,10 @@ def pack_lights(lights) -> np.ndarray:
     """Lights as a (n, LIGHT_WIDTH) float64 table; see shade.kernels.lighting for the columns."""
     table = np.zeros((len(lights), LIGHT_WIDTH))
     for row, light in zip(table, lights):
+        if isinstance(light, Headlight):
+            raise ShadeError("a headlight needs a camera to follow (lighting.attach); a screen triangle has none")
+        if not isinstance(light, (DirectionalLight, PointLight, SpotLight)):
+            raise ShadeError(f"not a light: {light!r}")
         row[7:10] = rgb(light.Il, "light colour Il")
         if isinstance(light, DirectionalLight):
             row[0] = DIRECTIONAL

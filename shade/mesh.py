@@ -43,6 +43,8 @@ class Mesh:
     face_material: np.ndarray | None = None  # (m,) int64 index into materials
     vertex_kd: np.ndarray | None = None      # (n, 3) vertex (or face) colours, used as kd
     uv: np.ndarray | None = None             # (n, 2) texture coordinates, when a material has a texture
+    position_id: np.ndarray | None = None    # (n,) vertices split only by material, colour or uv share an id:
+                                             # normals, creases and diagnostics go by it, so no seams
 
     def __post_init__(self):
         used = np.zeros(len(self.vertices), dtype=bool)
@@ -63,6 +65,8 @@ class Mesh:
         duplicate faces, boundary and non-manifold edges, and edges whose two faces disagree
         on the winding (one of them is lit from behind)."""
         F, n = self.faces, len(self.vertices)
+        if self.position_id is not None:  # the surface's topology, not the splits for materials or uv
+            F, n = self.position_id[F], int(self.position_id.max()) + 1
         zero = int((~np.any(self.face_normals != 0.0, axis=1)).sum())
         dup = len(F) - len(_distinct_rows(np.sort(F, axis=1)))
         # each face once, rotated to start at its lowest index (the winding kept); no repeated index
@@ -84,8 +88,8 @@ class Mesh:
         """The same mesh with its vertex normals recomputed by another method."""
         if method == "file":
             raise ShadeError("normals 'file' need the mesh file: pass its path, not a prepared Mesh")
-        return dataclasses.replace(self, vertex_normals=vertex_normals(self.vertices, self.faces, method),
-                                   normals=method)
+        return dataclasses.replace(self, vertex_normals=vertex_normals(self.vertices, self.faces, method,
+                                                                       ids=self.position_id), normals=method)
 
 
     def with_crease(self, degrees: float) -> "Mesh":
@@ -97,7 +101,7 @@ class Mesh:
             raise ShadeError("--crease recomputes the vertex normals; it does not apply to --normals file")
         if not (isinstance(degrees, (int, float)) and 0.0 <= degrees <= 180.0):
             raise ShadeError(f"crease angle must be from 0 to 180 degrees, got {degrees!r}")
-        N = crease_normals(self.vertices, self.faces, degrees, self.normals)  # (m, 3, 3) per corner
+        N = crease_normals(self.vertices, self.faces, degrees, self.normals, ids=self.position_id)  # per corner
         key = np.ascontiguousarray(np.hstack([self.faces.reshape(-1, 1).astype(np.float64), N.reshape(-1, 3)])) + 0.0
         rows = key.view(np.dtype((np.void, key.dtype.itemsize * 4))).ravel()
         _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
@@ -110,7 +114,8 @@ class Mesh:
         return dataclasses.replace(self, vertices=self.vertices[old], faces=faces,
                                    vertex_normals=np.ascontiguousarray(N.reshape(-1, 3)[keep]),
                                    vertex_kd=None if self.vertex_kd is None else self.vertex_kd[old],
-                                   uv=None if self.uv is None else self.uv[old])
+                                   uv=None if self.uv is None else self.uv[old],
+                                   position_id=old if self.position_id is None else self.position_id[old])
 
 
 def combine(parts, name: str = "scene") -> "Mesh":
@@ -135,6 +140,11 @@ def combine(parts, name: str = "scene") -> "Mesh":
                 vm[m.faces.ravel()] = np.repeat(fm, 3)
                 kd = np.array([over.over(x).over(DEFAULT_MATERIAL).kd for x in own])
                 colours.append(kd[vm])
+    ids, base = [], 0
+    for m in meshes:
+        own = np.arange(len(m.vertices)) if m.position_id is None else m.position_id
+        ids.append(own + base)
+        base += int(own.max()) + 1 if len(own) else 0
     uv = None
     if any(m.uv is not None for m in meshes):
         uv = np.concatenate([m.uv if m.uv is not None else np.zeros((len(m.vertices), 2)) for m in meshes])
@@ -143,10 +153,11 @@ def combine(parts, name: str = "scene") -> "Mesh":
                 np.concatenate([m.face_normals for m in meshes]), np.concatenate([m.vertex_normals for m in meshes]),
                 name=name, normals=meshes[0].normals, notes=sum((m.notes for m in meshes), ()),
                 materials=tuple(materials), face_material=np.concatenate(face_material),
-                vertex_kd=np.concatenate(colours) if any_colours else None, uv=uv)
+                vertex_kd=np.concatenate(colours) if any_colours else None, uv=uv, position_id=np.concatenate(ids))
 
 
-def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk: int = 4_000_000) -> np.ndarray:
+def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk: int = 4_000_000,
+                   ids=None) -> np.ndarray:
     """(m, 3, 3) unit normal at each face corner: N = normalize(sum of w_g over the faces g at the
     corner's vertex with Nf_g . Nf_f >= cos(degrees)), w_g the method's weight (mean: Nf_g, area:
     the cross product, angle: Nf_g times g's angle at the vertex); a zero sum gives Nf_f."""
@@ -154,10 +165,10 @@ def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk:
     weight = {"mean": np.repeat(unit[:, None, :], 3, axis=1), "area": np.repeat(cross[:, None, :], 3, axis=1),
               "angle": unit[:, None, :] * _corner_angles(vertices, faces)[:, :, None]}[method].reshape(-1, 3)
     cos = math.cos(math.radians(degrees))
-    cv = faces.ravel()
+    cv = faces.ravel() if ids is None else ids[faces.ravel()]  # corners at one position meet, whatever their uv
     cf = np.repeat(np.arange(len(faces)), 3)
     cs = np.argsort(cv, kind="stable")  # corners grouped by vertex
-    d = np.bincount(cv, minlength=len(vertices))
+    d = np.bincount(cv, minlength=len(vertices) if ids is None else int(ids.max()) + 1)
     start = np.cumsum(d) - d
     reps = d[cv[cs]]  # each corner pairs with every corner at its vertex
     out = np.zeros((len(cv), 3))
@@ -218,10 +229,16 @@ def _corner_angles(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return angles
 
 
-def vertex_normals(vertices, faces, method="mean", file_normals=None) -> np.ndarray:
-    """Unit vertex normals by `method` (see module docstring); zero sums fall back to a face normal."""
+def vertex_normals(vertices, faces, method="mean", file_normals=None, ids=None) -> np.ndarray:
+    """Unit vertex normals by `method` (see module docstring); zero sums fall back to a face normal.
+    With ids (Mesh.position_id), the sums run over every vertex of the same id, so vertices split
+    for materials, colours or uv keep one smooth normal."""
     if method not in NORMALS:
         raise ShadeError(f"unknown normals method {method!r}; choose one of {', '.join(NORMALS)}")
+    if ids is not None and method != "file":
+        first = np.empty(int(ids.max()) + 1, np.int64)
+        first[ids[::-1]] = np.arange(len(ids))[::-1]  # one vertex of each id stands for its position
+        return vertex_normals(vertices[first], ids[faces], method)[ids]
     unit, cross = face_normals(vertices, faces)
     n = len(vertices)
     if method == "file":
@@ -397,9 +414,10 @@ def _surface(g):
     """(Material or None, kd per vertex or per face or None, uv or None) of a trimesh geometry.
 
     OBJ/MTL: Ka, Kd, Ks, Ns as the file gives them; illum 0 and 1 (no highlight) give ks = 0.
-    glTF PBR (metallic-roughness), approximated: kd = base (1 - metallic), ka = kd,
-    ks = 0.04 (1 - metallic) + base metallic, ns = 2 / roughness^4 - 2 (the Blinn-Phong exponent of
-    the same highlight width, alpha = roughness^2), at most 1024. Colours (PLY, OBJ, glTF) are
+    glTF PBR (metallic-roughness; both 1 when absent, as glTF says), approximated:
+    kd = base (1 - metallic / 2), ka = kd, ks = 0.04 (1 - metallic) + base metallic,
+    ns = 2 / roughness^4 - 2 (the Blinn-Phong exponent of the same highlight width, alpha =
+    roughness^2), from 1 to 1024. Colours (PLY, OBJ, glTF) are
     taken as stored, c / 255, with no sRGB decoding; so are textures (map_Kd, the glTF base-colour
     texture), which come with the geometry's uv."""
     from .lighting import Material
@@ -425,11 +443,11 @@ def _surface(g):
         base = base[:3] / (255.0 if base.max() > 1.0 or base.dtype.kind in "ui" else 1.0)
         metal = float(1.0 if m.metallicFactor is None else m.metallicFactor)
         rough = float(1.0 if m.roughnessFactor is None else m.roughnessFactor)
-        kd = base * (1.0 - metal)
-        ks = 0.04 * (1.0 - metal) + base * metal
-        ns = min(1024.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0)
+        kd = base * (1.0 - 0.5 * metal)  # a metal keeps half its base colour as diffuse: Phong has no
+        ks = 0.04 * (1.0 - metal) + base * metal  # environment to reflect, so kd = 0 would draw it black
+        ns = min(1024.0, max(1.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0))
         return Material(ka=tuple(map(float, kd)), kd=tuple(map(float, kd)), ks=tuple(map(float, ks)),
-                        ns=max(ns, 0.0), texture=texture), None, uv
+                        ns=ns, texture=texture), None, uv
     kw = getattr(m, "kwargs", None) or {}
 
     def triple(key):
@@ -520,11 +538,14 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
     if normals == "file" and stored is None:
         raise ShadeError(f"{path} stores no vertex normals; use --normals mean, area or angle")
+    ids = None
+    if vmat is not None or uv is not None:  # split for materials, colours or uv: normals go by position
+        ids = _weld(vertices, np.arange(len(vertices)), stored)[1]
     Nf, _ = face_normals(vertices, faces)
-    Nv = vertex_normals(vertices, faces, normals, stored)
+    Nv = vertex_normals(vertices, faces, normals, stored, ids=ids)
     return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals, notes=tuple(notes), materials=materials,
                 face_material=face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
-                uv=None if uv is None else np.ascontiguousarray(uv))
+                uv=None if uv is None else np.ascontiguousarray(uv), position_id=ids)
 
 
 def _materials(parts):

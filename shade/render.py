@@ -200,7 +200,7 @@ def warmup() -> dict:
     """Compile (or load from Numba's cache) every kernel a render uses; return seconds per step.
 
     A tetrahedron whose apex lies behind the camera exercises the triangle and the clipped
-    polygon paths in each mode, and the 8-bit resolve.
+    polygon paths in each mode, the 8-bit resolve and the normal map (--aux normals).
     """
     import time
 
@@ -220,5 +220,8 @@ def warmup() -> dict:
     t = time.perf_counter()
     image.to_uint8()
     times["resolve"] = time.perf_counter() - t
+    t = time.perf_counter()
+    render(mesh, mode="phong", size=(16, 12), camera=camera, aux=("normals",))
+    times["normal map"] = time.perf_counter() - t
     times["cache"] = DRAW[0].stats.cache_path
     return times

@@ -107,6 +107,25 @@ def transform(scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0)) -> n
 def load_scene(path) -> Scene:
     """Parse a scene file (see the module docstring); raise ShadeError naming what is wrong."""
     try:
+        return _load(path)
+    except ShadeError:
+        raise
+    except (TypeError, ValueError, AttributeError, KeyError) as exc:  # a value of the wrong kind somewhere
+        raise ShadeError(f"scene {os.fspath(path)}: {exc}; see meshes/scene.toml for every key") from None
+
+
+def _table(data, key, path, many=False):
+    """data[key] as a table (or, with many, a list of tables), or a ShadeError naming it."""
+    value = data.get(key, [] if many else {})
+    ok = isinstance(value, list) and all(isinstance(v, dict) for v in value) if many else isinstance(value, dict)
+    if not ok:
+        raise ShadeError(f"{path}: {key} must be {'[[' + key + ']] tables' if many else 'a [' + key + '] table'}, "
+                         f"got {value!r}")
+    return value
+
+
+def _load(path) -> Scene:
+    try:
         import tomllib
     except ImportError:  # Python 3.10
         import tomli as tomllib
@@ -122,15 +141,15 @@ def load_scene(path) -> Scene:
         raise ShadeError(f"cannot read scene {path}: {exc}") from exc
     _unknown(data, OPTION_KEYS + ("camera", "material", "lights", "meshes"), path)
     options = {k: v for k, v in data.items() if k in OPTION_KEYS}
-    camera = data.get("camera", {})
+    camera = _table(data, "camera", path)
     _unknown(camera, CAMERA_KEYS, f"{path} [camera]")
     options.update(camera)
-    material = data.get("material", {})
+    material = _table(data, "material", path)
     _unknown(material, MATERIAL_KEYS, f"{path} [material]")
     base = Material(**material).checked()  # under each mesh's own [[meshes]] material, over the files'
 
     lights = []
-    for k, light in enumerate(data.get("lights", [])):
+    for k, light in enumerate(_table(data, "lights", path, many=True)):
         where = f"{path} [[lights]] {k + 1}"
         _unknown(light, LIGHT_KEYS, where)
         kind = light.get("kind")
@@ -150,14 +169,21 @@ def load_scene(path) -> Scene:
     if lights:
         options["lights"] = lights
     meshes = []
-    for k, m in enumerate(data.get("meshes", [])):
+    for k, m in enumerate(_table(data, "meshes", path, many=True)):
         where = f"{path} [[meshes]] {k + 1}"
         _unknown(m, MESH_KEYS, where)
         if ("file" in m) == ("shape" in m):
             raise ShadeError(f"{where}: give a file or a shape (one of the two)")
         file = None if "file" not in m else os.path.join(os.path.dirname(os.path.abspath(path)), m["file"])
-        mat = m.get("material", {})
+        mat = _table(m, "material", where)
         _unknown(mat, MATERIAL_KEYS, f"{where} material")
+        if "shape" in m:
+            from . import shapes
+
+            if not shapes.is_shape(m["shape"]):
+                raise ShadeError(f"{where}: shape must be one of {', '.join(shapes.SHAPES)} (e.g. \"sphere:3\"), "
+                                 f"got {m['shape']!r}")
+            shapes.make(m["shape"])  # checks its parameters
         meshes.append(dict(file=file, shape=m.get("shape"), material=Material(**mat).checked().over(base),
                            transform=transform(_vec(m.get("scale", 1.0), f"{where} scale"),
                                                _vec(m.get("rotate", [0, 0, 0]), f"{where} rotate"),

@@ -48,6 +48,18 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
     if not (isinstance(n, int) and 1 <= n <= 10_000):
         raise ShadeError(f"frames must be a whole number from 1 to 10000, got {n!r}")
     mesh = load_mesh(mesh, normals=render_kwargs.pop("normals", None) or "mean")
+    crease = render_kwargs.pop("crease", None)
+    if crease is not None:  # once, not per frame
+        mesh = mesh.with_crease(crease)
+    camera = camera or Camera()
+    up = np.asarray(camera.up, np.float64) / np.linalg.norm(camera.up)
+    if camera.eye is None and not np.allclose(np.abs(up), (0.0, 1.0, 0.0)):
+        # auto-framing turns about +Y; to turn about another up, frame once and turn that eye
+        from .camera import resolve
+
+        v = resolve(camera, mesh.bounds, *size)
+        camera = dataclasses.replace(camera, eye=tuple(map(float, v.eye)), target=tuple(map(float, v.target)),
+                                     near=v.near, far=v.far)
     gap = np.zeros((size[1], GAP, 3), np.uint8)
     for k, cam in enumerate(orbit(camera, n, mesh.bounds.mean(axis=0))):
         row = []

@@ -13,7 +13,7 @@ from shade_cli.main import cli
 
 ARGS = ["sphere:2", "--size", "40x30", "--mode", "gouraud", "--eye", "0.123456789,1.1,4", "--target", "0,0,0",
         "--light", "point:2,2,2:1,0.5,0.5", "--light", "headlight:0.25", "--ks", "0.3", "--ssaa", "2", "--two-sided",
-        "--overlay", "edges"]
+        "--overlay", "edges", "--ns", "0", "--crease", "0", "--elevation", "0"]  # zeros must survive too
 
 
 def run(*args):
@@ -33,9 +33,7 @@ def test_the_png_carries_the_parameters_and_from_renders_it_again(tmp_path, bits
     assert "output" not in o and "verbose" not in o
     r = run("render", "--from", first, "-o", again)
     assert r.exit_code == 0, r.output
-    pixels = iio.imread(first) if bits == "8" else None
-    if pixels is not None:
-        assert np.array_equal(iio.imread(again), pixels)
+    assert first.read_bytes() == again.read_bytes()  # the same pixels and the same parameters, 8 or 16 bits
     assert read_metadata(again) == meta
     r = run("render", "--from", first, "--mode", "phong", "-o", tmp_path / "c.png")  # options given here win
     assert r.exit_code == 0 and read_metadata(tmp_path / "c.png")["options"]["mode"] == "phong"
@@ -50,6 +48,7 @@ def test_info_prints_the_options_and_a_command_that_makes_the_same_image(tmp_pat
     lines = r.stdout.splitlines()
     assert lines[0] == f"{first}: shade {shade.__version__} render of sphere:2"
     assert "    --eye 0.123456789,1.1,4" in lines and "    --two-sided on" in lines
+    assert "    --ns 0" in lines and "    --crease 0" in lines  # a value of 0 is not a default
     assert "    --light point:2,2,2:1,0.5,0.5  headlight:0.25,0.25,0.25" in lines
     assert not any("--fov" in line for line in lines)  # options at their defaults are not listed
     command = next(line for line in lines if line.startswith("to render it again: ")).split(": ", 1)[1]
@@ -69,3 +68,27 @@ def test_a_png_without_parameters(tmp_path):
     r = run("render", "--from", tmp_path / "x.png")
     assert r.exit_code == 2 and "Invalid value for '--from'" in r.stderr
     assert run("render").stderr.startswith("Error: Missing argument 'MESH'")
+
+
+def test_from_never_overwrites_its_source_and_typed_options_win(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run("render", "sphere:1", "--size", "16x12", "--fit", "0.1", "--ortho").exit_code == 0
+    src = tmp_path / "sphere-1_phong.png"
+    before = src.read_bytes()
+    r = run("render", "--from", src)  # the default name is the source itself
+    assert r.exit_code == 1 and r.stderr == "Error: output sphere-1_phong.png is the --from image; choose another -o\n"
+    assert src.read_bytes() == before
+    r = run("render", "--from", src, "--eye", "0,0,4", "--no-ortho", "-o", "b.png")  # a typed eye drops the fit
+    assert r.exit_code == 0, r.output
+    o = read_metadata(tmp_path / "b.png")["options"]
+    assert o["ortho"] is False and o["eye"] == [0.0, 0.0, 4.0]
+    r = run("render", "--from", src, "cube", "-o", "c.png")  # a typed MESH replaces the stored one
+    assert r.exit_code == 0 and read_metadata(tmp_path / "c.png")["mesh"] == "cube"
+
+
+def test_outputs_that_would_overwrite_each_other_are_refused(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run("render", "sphere:1", "--size", "8x6", "-o", "a.png", "--depth", "a.png")
+    assert r.exit_code == 2 and "--depth a.png would overwrite another output" in r.stderr
+    r = run("render", "sphere:1", "--size", "8x6", "-o", "a.png", "--depth", "a_normals.png", "--aux", "normals")
+    assert r.exit_code == 2 and list(tmp_path.iterdir()) == []

@@ -119,9 +119,13 @@ def test_gltf_pbr_is_mapped_to_phong_as_documented():
     m, colours, uv = _surface(tm)
     base = np.array([0.8, 0.4, 0.2])
     assert colours is None and uv is None and m.texture is None
-    assert np.allclose(m.kd, base * 0.75) and np.allclose(m.ka, m.kd)
+    assert np.allclose(m.kd, base * (1 - 0.25 / 2)) and np.allclose(m.ka, m.kd)
     assert np.allclose(m.ks, 0.04 * 0.75 + base * 0.25)
     assert m.ns == pytest.approx(2 / 0.5 ** 4 - 2)
+    tm.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
+        baseColorFactor=[0.8, 0.4, 0.2, 1.0]))  # glTF's defaults: metallic = roughness = 1
+    m, _, _ = _surface(tm)
+    assert np.allclose(m.kd, base / 2) and np.allclose(m.ks, base) and m.ns == 1.0
 
 
 def test_negative_obj_indices_in_several_objects(tmp_path):
@@ -156,3 +160,32 @@ def test_the_sample_room_has_its_mtl_colours():
                        lights=[shade.PointLight((0, 0.8, 0.6))], material=shade.Material(ka=0))
     left, right = img.color[30, 8], img.color[30, 72]
     assert left[0] > 4 * left[1] and right[1] > 3 * right[0]  # red on the left, green on the right
+
+
+def test_a_material_boundary_on_a_curved_surface_leaves_no_seam(tmp_path):
+    """Vertices are split where materials meet, but normals (and creases, and the diagnostics) go by
+    position: two identical materials on the halves of a sphere render as one."""
+    s = trimesh.creation.icosphere(3)
+    left = s.triangles_center[:, 0] < 0
+    (tmp_path / "two.mtl").write_text("newmtl a\nKd 0.8 0.8 0.8\nnewmtl b\nKd 0.8 0.8 0.8\n")
+    lines = ["mtllib two.mtl"] + [f"v {x!r} {y!r} {z!r}" for x, y, z in s.vertices.tolist()]
+    for name, sel in (("a", left), ("b", ~left)):
+        lines += [f"usemtl {name}"] + [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in s.faces[sel]]
+    (tmp_path / "two.obj").write_text("\n".join(lines) + "\n")
+    two = shade.load_mesh(tmp_path / "two.obj")
+    one = shade.load_mesh(trimesh.Trimesh(s.vertices, s.faces, process=False))
+    assert len(two.vertices) > len(one.vertices)  # split along the boundary
+    assert two.diagnostics["boundary_edges"] == 0  # but still one closed surface
+    kw = dict(size=(80, 60), material=shade.Material(ka=0.8, kd=0.8, ks=0.5, ns=32))
+    for mode in ("gouraud", "phong"):
+        assert np.array_equal(shade.render(two, mode=mode, **kw).color, shade.render(one, mode=mode, **kw).color)
+    def by_position(m):  # every copy of a position carries the same normal
+        table = {}
+        for p, n in zip(m.vertices.tolist(), m.vertex_normals.tolist()):
+            assert np.allclose(table.setdefault(tuple(p), n), n, atol=1e-15)
+        return table
+
+    for a, b in [(two.with_normals(k), one.with_normals(k)) for k in ("area", "angle")] + [
+            (two.with_crease(20), one.with_crease(20))]:
+        ta, tb = by_position(a), by_position(b)
+        assert ta.keys() == tb.keys() and all(np.allclose(ta[k], tb[k], atol=1e-15) for k in ta)

@@ -114,6 +114,11 @@ def test_the_cli_renders_the_scene_and_its_options_override_the_file(scene_file,
     ("[[meshes]]\nshape='cube'\nscale=[1, 2]\n", "[[meshes]] 1 scale must be one number or 3 numbers, got [1, 2]"),
     ("mode = 'phong'\n", "has no [[meshes]]; add one with file = \"...\" or shape = \"sphere:3\""),
     ("mode = \n", "cannot read scene"),
+    ("lights = 3\n[[meshes]]\nshape='cube'\n", "lights must be [[lights]] tables, got 3"),
+    ("[[meshes]]\nshape='blob:3'\n", "[[meshes]] 1: shape must be one of sphere, torus, cube"),
+    ("[[lights]]\nkind='spot'\nposition=[0,0,1]\ndirection=[0,0,-1]\ncutoff='wide'\n[[meshes]]\nshape='cube'\n",
+     "could not convert string to float: 'wide'"),
+    ("[[meshes]]\nshape='cube'\nmaterial={kd='red'}\n", "could not convert string to float: 'red'"),
 ])
 def test_scene_errors_name_the_file_and_what_is_wrong(tmp_path, text, message):
     (tmp_path / "bad.toml").write_text(text)

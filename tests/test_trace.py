@@ -234,3 +234,8 @@ def test_cli_usage_errors(args, message):
     r = CliRunner().invoke(cli, args)
     assert r.exit_code == 2
     assert r.stderr.startswith(message)
+
+
+def test_a_screen_triangle_has_no_camera_for_a_headlight():
+    with pytest.raises(shade.ShadeError, match="^a headlight needs a camera to follow"):
+        trace_triangle(XY, normals=((0, 0, 1),) * 3, lights=[shade.Headlight()])

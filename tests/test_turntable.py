@@ -83,3 +83,17 @@ def test_mp4_without_the_extra_says_how_to_get_it(tmp_path, monkeypatch):
 def test_an_eye_orbits_the_box_centre_when_no_target_is_given():
     cams = tt.orbit(shade.Camera(eye=(5.0, 0.0, 2.0)), 2, centre=(5.0, 0.0, 0.0))
     assert np.allclose(cams[1].eye, (5.0, 0.0, -2.0)) and cams[1].target == (5.0, 0.0, 0.0)
+
+
+def test_the_orbit_turns_about_another_up_axis():
+    """With up = +z the camera circles in a plane of constant z about the target."""
+    got = list(tt.frames("cube", 4, ("flat",), (24, 18), shade.Camera(up=(0.0, 0.0, 1.0))))
+    first = tt.orbit(None, 1)[0]
+    assert first.eye is None and len(got) == 4
+    from shade.camera import resolve
+
+    mesh = shade.load_mesh("cube")
+    v = resolve(shade.Camera(up=(0.0, 0.0, 1.0)), mesh.bounds, 24, 18)
+    cams = tt.orbit(shade.Camera(eye=tuple(v.eye), target=tuple(v.target), up=(0.0, 0.0, 1.0)), 4)
+    assert np.allclose([c.eye[2] for c in cams], v.eye[2])
+    assert np.allclose([np.hypot(*(np.array(c.eye) - v.target)[:2]) for c in cams], np.hypot(*(v.eye - v.target)[:2]))
