@@ -150,7 +150,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     if ssaa == 1:
         return image
     small = dataclasses.replace(f.view, width=W0, height=H0)  # the same matrices: only the viewport differs
-    return resolve_ssaa(image, ssaa, small)
+    return resolve_ssaa(image, ssaa, small, f.threads)
 
 
 def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
@@ -174,26 +174,25 @@ def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
     return out
 
 
-def resolve_ssaa(big: Image, N: int, view) -> Image:
-    """The N x N box filter: colour = the mean of the block's samples (background included),
-    coverage = the fraction covered, mask = any covered, fragments summed; depth and face id are
-    those of the block's nearest sample (the first in row order on a tie)."""
+def resolve_ssaa(big: Image, N: int, view, threads: int = 1) -> Image:
+    """The N x N box filter (kernels/resolve.py downsample): colour = the mean of the block's
+    samples (background included), coverage = the fraction covered, mask = any covered, fragments
+    summed; depth and face id are those of the block's nearest sample (the first in row order on
+    a tie)."""
+    from .kernels import launch
+    from .kernels.resolve import downsample
+
     H, W = big.depth.shape[0] // N, big.depth.shape[1] // N
-
-    def blocks(a):
-        return a.reshape(H, N, W, N, *a.shape[2:]).swapaxes(1, 2).reshape(H, W, N * N, *a.shape[2:])
-
-    color = blocks(big.color).astype(np.float64).mean(axis=2).astype(np.float32)
-    covered = blocks(big.mask)
-    nearest = np.argmin(blocks(big.depth), axis=2)[..., None]
-    depth = np.take_along_axis(blocks(big.depth), nearest, axis=2)[..., 0]
-    face = np.take_along_axis(blocks(big.face), nearest, axis=2)[..., 0]
-    stats = dict(big.stats, pixels=int(covered.any(axis=2).sum()), samples=N * N)
-    normal = None if big.normal is None else np.take_along_axis(blocks(big.normal), nearest[..., None], axis=2)[:, :, 0]
-    return Image(color=color, depth=depth, mask=covered.any(axis=2), face=np.where(covered.any(axis=2), face, -1),
-                 fragments=blocks(big.fragments).sum(axis=2, dtype=np.int32), stats=stats, view=view,
-                 coverage=covered.mean(axis=2, dtype=np.float64).astype(np.float32), background=big.background,
-                 normal=normal)
+    color, depth = np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32)
+    face, frags = np.empty((H, W), np.int32), np.empty((H, W), np.int32)
+    mask, coverage = np.empty((H, W), np.bool_), np.empty((H, W), np.float32)
+    normal = None if big.normal is None else np.empty((H, W, 3), np.float32)
+    launch(downsample, threads, N, big.color, big.depth, big.face, big.fragments, big.mask,
+           np.empty((0, 0, 3), np.float32) if big.normal is None else big.normal, color, depth, face, frags, mask,
+           coverage, np.empty((0, 0, 3), np.float32) if normal is None else normal)
+    stats = dict(big.stats, pixels=int(mask.sum()), samples=N * N)
+    return Image(color=color, depth=depth, mask=mask, face=face, fragments=frags, stats=stats, view=view,
+                 coverage=coverage, background=big.background, normal=normal)
 
 
 def warmup() -> dict:

@@ -61,8 +61,12 @@ def test_supersampling_is_the_box_filter_of_the_big_render():
     N = 3
     small = shade.render("sphere:2", size=(40, 30), camera=CAM, ssaa=N)
     big = shade.render("sphere:2", size=(40 * N, 30 * N), camera=CAM)
-    blocks = big.color.astype(np.float64).reshape(30, N, 40, N, 3).mean(axis=(1, 3))
-    assert np.array_equal(small.color, blocks.astype(np.float32))
+    samples = big.color.astype(np.float64).reshape(30, N, 40, N, 3).swapaxes(1, 2).reshape(30, 40, N * N, 3)
+    total = np.zeros((30, 40, 3))
+    for k in range(N * N):  # summed in row order, as the kernel does, then divided
+        total += samples[:, :, k]
+    assert np.array_equal(small.color, (total * (1.0 / (N * N))).astype(np.float32))
+    assert np.allclose(small.color, samples.mean(axis=2), atol=1e-7)
     cover = big.mask.reshape(30, N, 40, N).mean(axis=(1, 3))
     assert np.array_equal(small.coverage, cover.astype(np.float32))
     assert np.array_equal(small.mask, cover > 0)

@@ -12,3 +12,37 @@ def quantize(w, workers, color, out):
             for c in range(C):
                 v = min(max(np.float64(color[y, x, c]), 0.0), 1.0)
                 out[y, x, c] = np.uint8(np.floor(255.0 * v + 0.5))
+
+
+@jit(nogil=True, _nrt=False)
+def downsample(w, workers, N, color, depth, face, frags, mask, normal, c_out, d_out, f_out, n_out, m_out, cov_out,
+               nrm_out):
+    """The N x N box filter over chunk w of the output rows: colour = the sum of the block's samples
+    in row order / N^2 (float64, then float32); coverage = covered / N^2; fragments summed; depth,
+    face id (and normal, when normal has rows) of the nearest sample, the first in row order on a tie."""
+    H, W = d_out.shape
+    inv = 1.0 / (N * N)
+    for y in range(w * H // workers, (w + 1) * H // workers):
+        for x in range(W):
+            r = g = b = 0.0
+            covered = 0
+            count = 0
+            best = np.inf
+            by, bx = y * N, x * N
+            for j in range(y * N, y * N + N):
+                for i in range(x * N, x * N + N):
+                    r += np.float64(color[j, i, 0])
+                    g += np.float64(color[j, i, 1])
+                    b += np.float64(color[j, i, 2])
+                    covered += mask[j, i]
+                    count += frags[j, i]
+                    if depth[j, i] < best:
+                        best, by, bx = depth[j, i], j, i
+            c_out[y, x, 0], c_out[y, x, 1], c_out[y, x, 2] = r * inv, g * inv, b * inv
+            cov_out[y, x] = covered * inv
+            n_out[y, x] = count
+            m_out[y, x] = covered > 0
+            d_out[y, x] = depth[by, bx]
+            f_out[y, x] = face[by, bx] if covered > 0 else -1
+            if normal.shape[0] > 0:
+                nrm_out[y, x, 0], nrm_out[y, x, 1], nrm_out[y, x, 2] = normal[by, bx, 0], normal[by, bx, 1], normal[by, bx, 2]
