@@ -65,6 +65,14 @@ def material_tables(mesh, material: Material | None):
     varies within faces (vertex colours), so that Phong interpolates it; and the textures packed
     (pack_textures)."""
     top = (material or Material()).checked()
+    cache = mesh.__dict__.setdefault("_material_tables", {})  # a turntable or a benchmark asks again and again
+    if top not in cache:
+        cache.clear()
+        cache[top] = _tables(mesh, top)
+    return cache[top]
+
+
+def _tables(mesh, top):
     mats = [top.over(m).over(DEFAULT_MATERIAL) for m in (mesh.materials or (Material(),))]
     ka, kd, ks = (np.array([getattr(m, k) for m in mats], np.float64) for k in ("ka", "kd", "ks"))
     ns = np.array([m.ns for m in mats], np.float64)
