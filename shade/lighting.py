@@ -190,7 +190,7 @@ def pack_lights(lights) -> np.ndarray:
             row[0] = SPOT
             row[4:7] = _unit(light.direction, "spot direction")
             row[13] = math.cos(math.radians(light.cutoff))
-            row[14] = light.exponent
+            row[14] = 0.0 if light.cutoff == 180.0 else light.exponent  # OpenGL: cutoff 180 is no spot, spot = 1
         elif isinstance(light, PointLight):
             row[0] = POINT
         else:

@@ -95,6 +95,9 @@ def test_spot_light_cone_and_exponent():
     assert I((1, 0, 0), (0, 0, 1), [spot]) == pytest.approx([expect] * 3)
     narrow = shade.SpotLight(position=(0, 0, 4), direction=(0, 0, -1), cutoff=10.0)  # 14 deg off axis
     assert I((1, 0, 0), (0, 0, 1), [narrow]) == pytest.approx([0.02] * 3)
+    # cutoff 180 is OpenGL's "no spot": spot = 1 whatever the exponent, so a point light
+    bare = shade.SpotLight(position=(0, 0, 4), direction=(0, 0, -1), cutoff=180.0, exponent=3.0)
+    assert I((1, 0, 0), (0, 0, 1), [bare]) == pytest.approx(I((1, 0, 0), (0, 0, 1), [shade.PointLight((0, 0, 4))]))
 
 
 def test_lights_add_and_the_result_is_clamped():
