@@ -60,21 +60,29 @@ class Image:
     coverage: np.ndarray | None = None
     background: tuple = (0.0, 0.0, 0.0)
     normal: np.ndarray | None = None  # float32 H x W x 3 unit normals (render(aux=("normals",)))
+    opacity: np.ndarray | None = None  # float32 H x W alpha with the materials' d, when a d is below 1
+
+    @property
+    def covered(self) -> np.ndarray:
+        """float32 H x W: the fraction of the pixel's samples covered (0 or 1 unless supersampled)."""
+        return self.mask.astype(np.float32) if self.coverage is None else self.coverage
 
     @property
     def alpha(self) -> np.ndarray:
-        """float32 H x W: the coverage, 0 or 1 per pixel unless supersampled."""
-        return self.mask.astype(np.float32) if self.coverage is None else self.coverage
+        """float32 H x W: the alpha of a transparent output, the covered fraction of the samples
+        weighted by the opacity (MTL d) of the surface each one shows."""
+        return self.covered if self.opacity is None else self.opacity
 
     def encoded(self, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
         """float64 H x W x 3 (x 4 when transparent) in [0, 1]: clamped, sRGB-encoded if asked.
         Transparent: straight (not premultiplied) colour, (I - (1 - a) background) / a, and alpha a."""
         _choice(gamma, GAMMA, "gamma")
         I = self.color.astype(np.float64)
-        if transparent:
+        if transparent:  # un-mix the background by the covered fraction; alpha may also carry opacity
+            c = self.covered.astype(np.float64)[..., None]
             a = self.alpha.astype(np.float64)[..., None]
             with np.errstate(divide="ignore", invalid="ignore"):
-                I = np.where(a > 0, (I - (1.0 - a) * np.asarray(self.background)) / a, 0.0)
+                I = np.where(c > 0, (I - (1.0 - c) * np.asarray(self.background)) / c, 0.0)
         I = np.clip(I, 0.0, 1.0)
         if gamma == "srgb":
             I = srgb(I)
@@ -204,8 +212,10 @@ def _write_exr(path: str, image: "Image", transparent: bool) -> None:
     except ImportError:
         raise ShadeError("writing .exr needs OpenEXR: pip install 'shade[exr]' (or write .npy)") from None
     if transparent:  # premultiplied: the straight colour times alpha is the colour minus the background's share
+        c = image.covered.astype(np.float64)[..., None]
         a = image.alpha.astype(np.float64)[..., None]
-        rgb = np.where(a > 0, image.color - (1.0 - a) * np.asarray(image.background), 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rgb = np.where(c > 0, (image.color - (1.0 - c) * np.asarray(image.background)) * (a / c), 0.0)
         pixels = {"RGBA": np.ascontiguousarray(np.concatenate([rgb, a], axis=-1), dtype=np.float32)}
     else:
         pixels = {"RGB": np.ascontiguousarray(image.color, dtype=np.float32)}

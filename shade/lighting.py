@@ -41,18 +41,20 @@ class Material:
     ks: tuple | None = None
     ns: float | None = None
     texture: object = field(default=None, compare=False, repr=False)  # float H x W x 3 modulating kd (map_Kd)
+    d: float | None = None   # opacity (MTL dissolve): the alpha of a transparent output; drawn opaque
 
     def checked(self) -> "Material":
         ns = None if self.ns is None else float(self.ns)
         if ns is not None and not (math.isfinite(ns) and ns >= 0.0):
             raise ShadeError(f"ns must be a number >= 0, got {self.ns}")
         return Material(*(None if v is None else rgb(v, n) for v, n in ((self.ka, "ka"), (self.kd, "kd"),
-                                                                      (self.ks, "ks"))), ns, self.texture)
+                                                                      (self.ks, "ks"))), ns, self.texture, self.d)
 
     def over(self, base: "Material") -> "Material":
         """This material where it says something, `base` elsewhere."""
-        return Material(*(b if v is None else v for v, b in zip((self.ka, self.kd, self.ks, self.ns, self.texture),
-                                                                (base.ka, base.kd, base.ks, base.ns, base.texture))))
+        return Material(*(b if v is None else v for v, b in zip(
+            (self.ka, self.kd, self.ks, self.ns, self.texture, self.d),
+            (base.ka, base.kd, base.ks, base.ns, base.texture, base.d))))
 
 
 DEFAULT_MATERIAL = Material(ka=(0.8, 0.8, 0.8), kd=(0.8, 0.8, 0.8), ks=(0.5, 0.5, 0.5), ns=32.0)

@@ -459,8 +459,10 @@ def _surface(g):
     if illum is not None and str(np.asarray(illum).reshape(-1)[0]).strip() in ("0", "1"):
         ks = (0.0, 0.0, 0.0)
     ns = kw.get("ns")
+    d = kw.get("d")  # Tr is not read: exporters disagree on it (MeshLab writes Tr 1 for opaque)
+    d = None if d is None else min(1.0, max(0.0, float(np.asarray(d).reshape(-1)[0])))
     return Material(ka=triple("ka"), kd=triple("kd"), ks=ks, ns=None if ns is None else float(ns),
-                    texture=texture), None, uv
+                    texture=texture, d=d), None, uv
 
 
 def _weld(V, F, *attrs):

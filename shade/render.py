@@ -145,6 +145,9 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
                  faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels)
     image = Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view,
                   background=f.background)
+    d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])
+    if (d < 1.0).any():  # alpha = coverage x the opacity of the visible surface (no blending behind it)
+        image.opacity = np.where(mask, d[f.lighting.fmat[np.maximum(face, 0)]], 0.0).astype(np.float32)
     if "normals" in aux:
         image.normal = _normal_map(f, interp, face, mask)
     if ssaa == 1:
@@ -191,8 +194,11 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1) -> Image:
            np.empty((0, 0, 3), np.float32) if big.normal is None else big.normal, color, depth, face, frags, mask,
            coverage, np.empty((0, 0, 3), np.float32) if normal is None else normal)
     stats = dict(big.stats, pixels=int(mask.sum()), samples=N * N)
+    opacity = None
+    if big.opacity is not None:  # the mean of the samples' opacities (0 where not covered)
+        opacity = big.opacity.astype(np.float64).reshape(H, N, W, N).mean(axis=(1, 3)).astype(np.float32)
     return Image(color=color, depth=depth, mask=mask, face=face, fragments=frags, stats=stats, view=view,
-                 coverage=coverage, background=big.background, normal=normal)
+                 coverage=coverage, background=big.background, normal=normal, opacity=opacity)
 
 
 def warmup() -> dict:

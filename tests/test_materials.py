@@ -1,4 +1,5 @@
 """Materials from the file (OBJ/MTL, glTF PBR), vertex and face colours as kd, and CLI overrides."""
+import imageio.v3 as iio
 import numpy as np
 import pytest
 import trimesh
@@ -189,3 +190,21 @@ def test_a_material_boundary_on_a_curved_surface_leaves_no_seam(tmp_path):
             (two.with_crease(20), one.with_crease(20))]:
         ta, tb = by_position(a), by_position(b)
         assert ta.keys() == tb.keys() and all(np.allclose(ta[k], tb[k], atol=1e-15) for k in ta)
+
+
+def test_mtl_dissolve_is_the_alpha_of_a_transparent_image(two, tmp_path):
+    (two.parent / "two.mtl").write_text(MTL.replace("illum 2\n", "illum 2\nd 0.25\n").replace(
+        "illum 1\n", "illum 1\nTr 1\n"))  # a: a quarter opaque; b: Tr is not read (exporters disagree)
+    mesh = shade.load_mesh(two)
+    left = mesh.vertices[mesh.faces].mean(axis=1)[:, 0] < 0
+    assert mesh.materials[mesh.face_material[left][0]].d == 0.25 and mesh.materials[mesh.face_material[~left][0]].d is None
+    img = shade.render(mesh, mode="phong", **HEAD_ON)
+    opaque = shade.render(two.parent / "two.obj", mode="phong", **dict(HEAD_ON, background=(0, 0, 0)))
+    assert np.array_equal(img.color, opaque.color)  # drawn opaque: nothing shows through
+    rgba = img.encoded(transparent=True)
+    assert np.allclose(rgba[10, 10, 3], 0.25) and rgba[10, 30, 3] == 1.0
+    assert np.allclose(rgba[10, 10, :3], img.color[10, 10])  # the straight colour is the surface's
+    img.save(tmp_path / "t.png", transparent=True)
+    assert tuple(iio.imread(tmp_path / "t.png")[10, [10, 30], 3]) == (64, 255)
+    big = shade.render(mesh, mode="phong", **dict(HEAD_ON, ssaa=2))
+    assert np.allclose(big.alpha[10, 10], 0.25) and np.allclose(big.alpha[big.mask & ~(big.coverage < 1)].max(), 1.0)
