@@ -149,6 +149,10 @@ class LightSpec(click.ParamType):
                 d = _numbers(parts[1], "spot direction", (3,))
                 (cutoff,) = _numbers(parts[2], "spot cutoff", (1,))
                 (exponent,) = _numbers(parts[3], "spot exponent", (1,)) if len(parts) > 3 else (0.0,)
+                if not (0.0 < cutoff <= 90.0 or cutoff == 180.0):
+                    raise ValueError(f"spot cutoff must be in (0, 90] degrees or 180, got {cutoff:g}")
+                if exponent < 0 or not any(d):
+                    raise ValueError("spot exponent must be >= 0 and its direction not 0,0,0")
                 Il = _numbers(parts[4], "light colour", (1, 3)) if len(parts) == 5 else (1.0,)
                 return ("spot", pos, _grey(Il), d, cutoff, exponent)
         except ValueError as exc:

@@ -104,6 +104,7 @@ def test_verbose_reports_counts_on_stderr(tmp_path):
     (["render", TORUS, "--eye", "1,x,2"], 2, "vector: part 2 ('x') of '1,x,2' is not a number"),
     (["render", TORUS, "--light", "point:1,2"], 2, "point light position needs 3 comma-separated numbers"),
     (["render", TORUS, "--light", "lamp:1,2,3"], 2, "'lamp:1,2,3' is not a light; use point:x,y,z"),
+    (["render", TORUS, "--light", "spot:0,0,3:0,0,-1:120"], 2, "spot cutoff must be in (0, 90] degrees or 180, got 120"),
     (["render", TORUS, "--size", "640"], 2, "'640' is not WIDTHxHEIGHT"),
     (["render", TORUS, "--size", "0x10"], 2, "width and height must be positive"),
     (["render", TORUS, "--kd", "-1"], 2, "values must not be negative"),
