@@ -256,7 +256,7 @@ def _report(path, mesh, s, two_sided, verbose):
 
 @cli.command()
 def warmup():
-    """Compile every kernel now (about 20 s, once), so that no render waits for the compiler.
+    """Compile every kernel now (about 40 s, once), so that no render waits for the compiler.
 
     The compiled kernels are kept in a per-user cache folder named by a hash of the kernel
     sources (~/.cache/shade, or NUMBA_CACHE_DIR when set). Reports the time on stderr.
