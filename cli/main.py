@@ -286,6 +286,9 @@ cli.add_command(info)
 from .turntable import turntable  # noqa: E402
 
 cli.add_command(turntable)
+from .batch import batch  # noqa: E402
+
+cli.add_command(batch)
 
 
 def main():

@@ -1,0 +1,103 @@
+"""`shade batch`: many meshes, each in one or more modes, on a local process pool; resumable."""
+from __future__ import annotations
+
+import click
+
+from .options import MODES, camera_options, lighting_options, pop_render_args, surface_options
+from .params import Size
+
+
+@click.command(short_help="Render many meshes (files, folders, @lists) to OUTDIR, resumable, on all cores.",
+               epilog="""\b
+Examples:
+  shade batch meshes/ -o previews                       # every mesh in meshes/, Phong, 320x240
+  shade batch @models.txt -o out --mode flat --mode phong --name "{parent}_{stem}_{mode}.png"
+  shade batch scans/ -o out --workers 2 --size 512x512   # a rerun skips what is done; --force redoes
+""")
+@click.argument("inputs", nargs=-1, required=True, metavar="INPUTS...")
+@click.option("-o", "--outdir", type=click.Path(file_okay=False), required=True,
+              help="Folder for the images and manifest.jsonl (created if missing).")
+@click.option("--mode", "modes", type=click.Choice(MODES), multiple=True,
+              help="Mode(s) to render, repeatable. [default: phong]")
+@click.option("--name", "template", default="{stem}_{mode}.png", show_default=True,
+              help="Output file name: {stem}, {mode}, {parent} (the mesh's folder).")
+@click.option("--size", type=Size(), default="320x240", show_default=True, help="Image size in pixels.")
+@click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True, help="N x N samples per pixel.")
+@click.option("--workers", type=click.IntRange(0, 256), default=None,
+              help="Worker processes, one render thread each. [default: all cores; 0: in this process]")
+@click.option("--force", is_flag=True, help="Render every input again, even those done before.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress on stderr (the summary still prints).")
+@surface_options
+@camera_options
+@lighting_options
+def batch(inputs, outdir, modes, template, size, ssaa, workers, force, quiet, **opts):
+    """Render every mesh of INPUTS (files, folders searched recursively for OBJ, PLY, STL, OFF,
+    GLB/glTF, or @list.txt files of paths) into OUTDIR, each auto-framed unless a camera is given.
+
+    One line per mesh goes to OUTDIR/manifest.jsonl (status, outputs, triangles, seconds, the error
+    line). A rerun skips meshes whose images are newer than the mesh and were made with the same
+    options. A broken mesh never stops the batch; exit 1 when any failed.
+    """
+    import json
+    import os
+    import sys
+    import time
+
+    from shade import batch as b
+    from shade.framebuffer import _atomic_write
+    from shade.kernels import cores
+
+    from .main import _version
+
+    modes = modes or ("phong",)
+    args = pop_render_args(opts)
+    args.update(size=size, ssaa=ssaa)
+    paths = b.collect(inputs)
+    os.makedirs(outdir, exist_ok=True)
+    recorded = {k: v for k, v in click.get_current_context().params.items()
+                if k not in ("inputs", "outdir", "template", "workers", "force", "quiet", "modes")}
+    tasks, skipped = b.plan(paths, outdir, modes, template, args, force)
+    for t in tasks:
+        t.metadata = dict(shade=_version(), command="render", options=recorded)
+    counts = dict(ok=0, failed=0, skipped=len(skipped))
+    manifest = open(os.path.join(outdir, b.MANIFEST), "a", encoding="utf-8")
+    tty = sys.stderr.isatty()
+    start = time.perf_counter()
+
+    def on_result(task, r):
+        record = dict(input=os.path.abspath(task.path), status=r["status"], key=task.key,
+                      seconds=round(r.get("seconds", 0.0), 3))
+        if r["status"] == "ok":
+            for (m, out), data in zip(task.outputs, r["images"]):
+                _atomic_write(out, lambda f, data=data: f.write(data))
+            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"])
+        else:
+            record["error"] = r["error"]
+        manifest.write(json.dumps(record) + "\n")
+        manifest.flush()
+        counts[r["status"]] += 1
+        done = counts["ok"] + counts["failed"]
+        if not quiet:
+            rate = done / max(time.perf_counter() - start, 1e-9)
+            eta = (len(tasks) - done) / rate if rate else 0.0
+            line = (f"[{done}/{len(tasks)}] {record['status']} {task.path}"
+                    + (f": {record['error']}" if r["status"] != "ok" else "")
+                    + f"  ({rate:.1f} meshes/s, ETA {eta:.0f} s)")
+            click.echo(("\r\033[K" + line) if tty and r["status"] == "ok" else line, err=True, nl=not tty or
+                       r["status"] != "ok")
+
+    try:
+        b.run(tasks, cores() if workers is None else workers, on_result=on_result)
+    except KeyboardInterrupt:
+        manifest.close()
+        click.echo(f"\ninterrupted: {counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped; "
+                   "the manifest holds every finished mesh, rerun to go on", err=True)
+        raise
+    manifest.close()
+    if tty and not quiet:
+        click.echo("", err=True)
+    click.echo(f"{counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped "
+               f"({len(paths)} meshes) in {time.perf_counter() - start:.1f} s; manifest: "
+               f"{os.path.join(outdir, b.MANIFEST)}")
+    if counts["failed"]:
+        raise SystemExit(1)

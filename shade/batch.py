@@ -1,0 +1,185 @@
+"""Batch rendering: many meshes, each in one or more modes, on a local process pool.
+
+A task is one mesh: a worker process loads it, renders every mode with one render thread (the
+pool has one worker per core, so the machine is not oversubscribed) and returns the encoded
+PNGs; the parent writes them atomically and appends one JSON line per mesh to OUTDIR's
+manifest (status, outputs, triangles, seconds, the error line). A rerun skips every mesh whose
+outputs exist, are newer than the mesh, and were made with the same options (--force redoes
+them). One broken mesh never stops the batch; when a worker dies, the tasks that were in flight
+with it run again one by one in fresh processes, and the one that dies again is recorded as failed.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from dataclasses import dataclass, field
+
+from .errors import ShadeError
+
+EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")  # the mesh formats trimesh reads
+MANIFEST = "manifest.jsonl"
+
+
+def collect(inputs) -> list[str]:
+    """Mesh files from paths: files as given, folders searched recursively (sorted, by
+    EXTENSIONS), and @list.txt files naming one input per line (# comments, blank lines skipped)."""
+    out = []
+    for item in inputs:
+        item = os.fspath(item)
+        if item.startswith("@"):
+            try:
+                lines = open(item[1:], encoding="utf-8").read().splitlines()
+            except OSError as exc:
+                raise ShadeError(f"cannot read the input list {item[1:]}: {exc.strerror}") from None
+            base = os.path.dirname(os.path.abspath(item[1:]))
+            out += collect([os.path.join(base, s.strip()) for s in lines if s.strip() and not s.lstrip().startswith("#")])
+        elif os.path.isdir(item):
+            for root, dirs, files in os.walk(item):
+                dirs.sort()
+                out += [os.path.join(root, f) for f in sorted(files) if f.lower().endswith(EXTENSIONS)]
+        elif os.path.exists(item):
+            out.append(item)
+        else:
+            raise ShadeError(f"input not found: {item}")
+    seen, unique = set(), []
+    for p in out:
+        if os.path.abspath(p) not in seen:
+            seen.add(os.path.abspath(p))
+            unique.append(p)
+    return unique
+
+
+def output_name(template: str, path: str, mode: str) -> str:
+    """The output file name for one mesh and mode: {stem}, {mode} and {parent} (the folder's name)."""
+    stem = os.path.splitext(os.path.basename(path))[0]
+    try:
+        name = template.format(stem=stem, mode=mode, parent=os.path.basename(os.path.dirname(os.path.abspath(path))))
+    except (KeyError, IndexError, ValueError) as exc:
+        raise ShadeError(f"bad --name {template!r}: use {{stem}}, {{mode}} and {{parent}} ({exc})") from None
+    if not name.lower().endswith(".png"):
+        raise ShadeError(f"--name must make .png files, got {name!r}")
+    return name
+
+
+@dataclass
+class Task:
+    path: str
+    outputs: list          # [(mode, output path)]
+    kwargs: dict           # shade.render keyword arguments (no mode)
+    key: str = ""          # a hash of the options: a rerun with other options redoes the mesh
+    metadata: dict = field(default_factory=dict)
+
+
+def options_key(modes, kwargs) -> str:
+    return hashlib.sha256(json.dumps([list(modes), repr(sorted(kwargs.items()))]).encode()).hexdigest()[:16]
+
+
+def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = False):
+    """(tasks to run, manifest records of the meshes skipped as done)."""
+    key = options_key(modes, kwargs)
+    done = {}
+    manifest = os.path.join(outdir, MANIFEST)
+    if os.path.exists(manifest) and not force:
+        for line in open(manifest, encoding="utf-8"):
+            try:
+                r = json.loads(line)
+            except ValueError:
+                continue  # a line cut short by a crash: that mesh is simply redone
+            done[r.get("input")] = r
+    tasks, skipped, names = [], [], {}
+    for p in paths:
+        outputs = [(m, os.path.join(outdir, output_name(template, p, m))) for m in modes]
+        for _, o in outputs:
+            if o in names:
+                raise ShadeError(f"--name {template!r} gives {o} for both {names[o]} and {p}; add {{parent}} or "
+                                 "{mode} to it")
+            names[o] = p
+        r = done.get(os.path.abspath(p))
+        fresh = r is not None and r.get("status") == "ok" and r.get("key") == key and all(
+            os.path.exists(o) and os.path.getmtime(o) >= os.path.getmtime(p) for _, o in outputs)
+        if fresh:
+            skipped.append(r)
+        else:
+            tasks.append(Task(p, outputs, kwargs, key))
+    return tasks, skipped
+
+
+def encode_png(rgb8, metadata: dict | None = None) -> bytes:
+    """PNG bytes (zlib level 1, as shade render writes), with the render parameters as its 'shade' text."""
+    import imageio.v3 as iio
+    from PIL.PngImagePlugin import PngInfo
+
+    from .framebuffer import METADATA_KEY, PNG_COMPRESSION
+
+    info = PngInfo()
+    if metadata is not None:
+        info.add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
+    return iio.imwrite("<bytes>", rgb8, extension=".png", compress_level=PNG_COMPRESSION, pnginfo=info)
+
+
+def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None) -> dict:
+    """In a worker: load, render every mode with one thread, encode; never raise for a bad mesh."""
+    from . import load_mesh, render
+
+    t = time.perf_counter()
+    try:
+        mesh = load_mesh(path, normals=kwargs.get("normals") or "mean")
+        images = []
+        for m in modes:
+            image = render(mesh, mode=m, **{**kwargs, "threads": 1, "normals": None})
+            meta = None if metadata is None else dict(metadata, mesh=path, mesh_path=os.path.abspath(path),
+                                                      options=dict(metadata["options"], mode=m))
+            images.append(encode_png(image.to_uint8(threads=1), meta))
+        return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images)
+    except ShadeError as exc:
+        return dict(status="failed", error=str(exc), seconds=time.perf_counter() - t)
+    except Exception as exc:  # a bug or a library's surprise: recorded, the batch goes on
+        return dict(status="failed", error=f"{type(exc).__name__}: {exc}", seconds=time.perf_counter() - t)
+
+
+def _init_worker():
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+
+def run(tasks, workers: int, on_result) -> None:
+    """Run the tasks on `workers` processes (0: in this process), at most 2 per worker in flight,
+    calling on_result(task, result) in completion order. When a worker dies, every task that was
+    in flight with it is run again alone in a fresh process: the one that dies again is reported
+    failed, the others succeed."""
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    def submit(pool, task):
+        return pool.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata)
+
+    if workers == 0:
+        for task in tasks:
+            on_result(task, run_task(task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata))
+        return
+    queue, suspects = list(tasks), []
+    while queue:
+        with ProcessPoolExecutor(workers, initializer=_init_worker) as pool:
+            flight = {}
+            while queue or flight:
+                while queue and len(flight) < 2 * workers:
+                    task = queue.pop(0)
+                    flight[submit(pool, task)] = task
+                finished, _ = wait(flight, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    task = flight.pop(fut)
+                    try:
+                        on_result(task, fut.result())
+                    except BrokenProcessPool:
+                        suspects.append(task)
+                if any(isinstance(f.exception(), BrokenProcessPool) for f in finished if f.done()):
+                    suspects += list(flight.values())  # the pool is gone: these died with it
+                    break
+    for task in suspects:  # alone, so a task that kills its worker harms no other
+        with ProcessPoolExecutor(1, initializer=_init_worker) as pool:
+            try:
+                result = submit(pool, task).result()
+            except BrokenProcessPool:
+                result = dict(status="failed", error="the worker process died (twice)", seconds=0.0)
+        on_result(task, result)

@@ -1,0 +1,116 @@
+"""shade batch: inputs, outputs identical to render, the manifest, resuming."""
+import json
+import os
+import shutil
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import shade
+from shade.batch import collect, output_name
+from shade_cli.main import cli
+from conftest import MESHES
+
+
+@pytest.fixture
+def tree(tmp_path):
+    src = tmp_path / "in"
+    (src / "sub").mkdir(parents=True)
+    shutil.copy(MESHES / "cube.obj", src / "cube.obj")
+    shutil.copy(MESHES / "sphere_coarse.obj", src / "sub" / "ball.obj")
+    (src / "bad.obj").write_text("not a mesh\n")
+    (src / "notes.txt").write_text("ignored\n")
+    return src
+
+
+def run(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def manifest(out):
+    return [json.loads(line) for line in open(out / "manifest.jsonl")]
+
+
+def test_inputs_are_files_folders_and_lists(tree, tmp_path):
+    assert collect([tree]) == [str(tree / "bad.obj"), str(tree / "cube.obj"), str(tree / "sub" / "ball.obj")]
+    (tmp_path / "list.txt").write_text("# two meshes\nin/cube.obj\n\nin/sub\n")
+    assert collect([f"@{tmp_path / 'list.txt'}", tree / "cube.obj"]) == [str(tree / "cube.obj"),
+                                                                         str(tree / "sub" / "ball.obj")]
+    with pytest.raises(shade.ShadeError, match="^input not found: nope.obj$"):
+        collect(["nope.obj"])
+    assert output_name("{parent}_{stem}_{mode}.png", "a/b/c.obj", "flat") == "b_c_flat.png"
+    with pytest.raises(shade.ShadeError, match=r"^bad --name '\{size\}.png'"):
+        output_name("{size}.png", "c.obj", "flat")
+
+
+@pytest.mark.parametrize("workers", ["2", "0"])
+def test_images_equal_render_and_the_manifest_tells_what_happened(tree, tmp_path, workers):
+    out = tmp_path / "out"
+    r = run("batch", tree, "-o", out, "--mode", "flat", "--mode", "phong", "--size", "48x36", "--workers", workers, "-q")
+    assert r.exit_code == 1  # bad.obj failed
+    assert r.stdout.startswith("2 ok, 1 failed, 0 skipped (3 meshes) in ")
+    records = {os.path.basename(m["input"]): m for m in manifest(out)}
+    assert records["bad.obj"]["status"] == "failed" and "no triangle faces" in records["bad.obj"]["error"]
+    assert records["ball.obj"]["status"] == "ok" and records["ball.obj"]["triangles"] == 80
+    for name, mesh in (("cube", tree / "cube.obj"), ("ball", tree / "sub" / "ball.obj")):
+        for mode in ("flat", "phong"):
+            want = shade.render(mesh, mode=mode, size=(48, 36)).to_uint8()
+            assert np.array_equal(iio.imread(out / f"{name}_{mode}.png"), want)
+    meta = shade.framebuffer.read_metadata(out / "ball_phong.png")
+    assert meta["mesh"] == str(tree / "sub" / "ball.obj") and meta["options"]["mode"] == "phong"
+
+
+def test_a_rerun_skips_exactly_the_finished_meshes(tree, tmp_path):
+    out = tmp_path / "out"
+    args = ["batch", tree, "-o", out, "--size", "24x18", "--workers", "0", "-q"]
+    assert run(*args).exit_code == 1
+    r = run(*args)
+    assert r.stdout.startswith("0 ok, 1 failed, 2 skipped")  # only the broken one is tried again
+    old = os.path.getmtime(tree / "cube.obj") - 10
+    os.utime(out / "cube_phong.png", (old, old))  # the image is older than its mesh now
+    assert run(*args).stdout.startswith("1 ok, 1 failed, 1 skipped")
+    other = ["batch", tree, "-o", out, "--size", "32x24", "--workers", "0", "-q"]  # other options: all again
+    assert run(*other).stdout.startswith("2 ok, 1 failed, 0 skipped")
+    assert run(*args, "--force").stdout.startswith("2 ok, 1 failed, 0 skipped")
+    (tree / "bad.obj").unlink()
+    r = run(*args)
+    assert r.exit_code == 0 and r.stdout.startswith("0 ok, 0 failed, 2 skipped")
+
+
+def test_names_that_collide_are_refused(tree, tmp_path):
+    shutil.copy(tree / "cube.obj", tree / "sub" / "cube.obj")
+    r = run("batch", tree, "-o", tmp_path / "out", "--workers", "0")
+    assert r.exit_code == 1 and "--name '{stem}_{mode}.png' gives" in r.stderr and "add {parent}" in r.stderr
+    r = run("batch", tree, "-o", tmp_path / "out", "--workers", "0", "--name", "{parent}_{stem}.png", "-q")
+    assert r.stdout.startswith("3 ok, 1 failed")
+
+
+def dying_task(path, modes, kwargs, metadata=None):
+    """A run_task that kills its worker: always for cube.obj, the first time for ball.obj."""
+    import shade.batch as b
+
+    marker = os.environ["SHADE_TEST_MARKER"]
+    if path.endswith("cube.obj"):
+        os._exit(3)
+    if path.endswith("ball.obj") and not os.path.exists(marker):
+        open(marker, "w").close()
+        os._exit(3)
+    return b.real_run_task(path, modes, kwargs, metadata)
+
+
+def test_a_worker_that_dies_is_retried_once_then_recorded(tree, tmp_path, monkeypatch):
+    """The pool's workers are forked, so they run dying_task: one that kills its process."""
+    import shade.batch as b
+
+    monkeypatch.setattr(b, "real_run_task", b.run_task, raising=False)
+    monkeypatch.setattr(b, "run_task", dying_task)
+    monkeypatch.setenv("SHADE_TEST_MARKER", str(tmp_path / "died-once"))
+    out = tmp_path / "out"
+    r = run("batch", tree, "-o", out, "--size", "24x18", "--workers", "2", "-q")
+    records = {os.path.basename(m["input"]): m for m in manifest(out)}
+    assert set(records) == {"bad.obj", "cube.obj", "ball.obj"}  # nothing lost
+    assert records["cube.obj"] == dict(records["cube.obj"], status="failed", error="the worker process died (twice)")
+    assert records["ball.obj"]["status"] == "ok" and (out / "ball_phong.png").exists()
+    assert r.exit_code == 1 and r.stdout.startswith("1 ok, 2 failed")
