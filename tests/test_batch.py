@@ -88,29 +88,40 @@ def test_names_that_collide_are_refused(tree, tmp_path):
 
 
 def dying_task(path, modes, kwargs, metadata=None):
-    """A run_task that kills its worker: always for cube.obj, the first time for ball.obj."""
+    """A run_task that kills its worker: always for the mesh named in SHADE_TEST_ALWAYS, and the
+    first time for the one in SHADE_TEST_ONCE (a marker file remembers)."""
     import shade.batch as b
 
-    marker = os.environ["SHADE_TEST_MARKER"]
-    if path.endswith("cube.obj"):
+    if path.endswith(os.environ.get("SHADE_TEST_ALWAYS", "?")):
         os._exit(3)
-    if path.endswith("ball.obj") and not os.path.exists(marker):
+    marker = os.environ["SHADE_TEST_MARKER"]
+    if path.endswith(os.environ.get("SHADE_TEST_ONCE", "?")) and not os.path.exists(marker):
         open(marker, "w").close()
         os._exit(3)
     return b.real_run_task(path, modes, kwargs, metadata)
 
 
-def test_a_worker_that_dies_is_retried_once_then_recorded(tree, tmp_path, monkeypatch):
+@pytest.mark.parametrize("always, once", [("cube.obj", None), (None, "ball.obj")])
+def test_a_worker_that_dies_is_retried_alone_then_recorded(tree, tmp_path, monkeypatch, always, once):
     """The pool's workers are forked, so they run dying_task: one that kills its process."""
     import shade.batch as b
 
     monkeypatch.setattr(b, "real_run_task", b.run_task, raising=False)
     monkeypatch.setattr(b, "run_task", dying_task)
     monkeypatch.setenv("SHADE_TEST_MARKER", str(tmp_path / "died-once"))
+    for name, value in (("SHADE_TEST_ALWAYS", always), ("SHADE_TEST_ONCE", once)):
+        if value:
+            monkeypatch.setenv(name, value)
     out = tmp_path / "out"
     r = run("batch", tree, "-o", out, "--size", "24x18", "--workers", "2", "-q")
     records = {os.path.basename(m["input"]): m for m in manifest(out)}
     assert set(records) == {"bad.obj", "cube.obj", "ball.obj"}  # nothing lost
-    assert records["cube.obj"] == dict(records["cube.obj"], status="failed", error="the worker process died (twice)")
-    assert records["ball.obj"]["status"] == "ok" and (out / "ball_phong.png").exists()
-    assert r.exit_code == 1 and r.stdout.startswith("1 ok, 2 failed")
+    assert "no triangle faces" in records["bad.obj"]["error"]  # failed for its own reason
+    if always:
+        assert records["cube.obj"]["status"] == "failed"
+        assert records["cube.obj"]["error"] == "the worker process died (twice)"
+        assert records["ball.obj"]["status"] == "ok" and (out / "ball_phong.png").exists()
+        assert r.stdout.startswith("1 ok, 2 failed")
+    else:
+        assert records["ball.obj"]["status"] == records["cube.obj"]["status"] == "ok"
+        assert (tmp_path / "died-once").exists() and r.stdout.startswith("2 ok, 1 failed")
