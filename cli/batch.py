@@ -25,12 +25,15 @@ Examples:
 @click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True, help="N x N samples per pixel.")
 @click.option("--workers", type=click.IntRange(0, 256), default=None,
               help="Worker processes, one render thread each. [default: all cores; 0: in this process]")
+@click.option("--scheduler", default=None, metavar="ADDRESS|local",
+              help="Run on a Dask cluster: its scheduler's address (tcp://host:8786), or 'local' for a "
+                   "LocalCluster of --workers processes (pip install 'shade[dask]').")
 @click.option("--force", is_flag=True, help="Render every input again, even those done before.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress on stderr (the summary still prints).")
 @surface_options
 @camera_options
 @lighting_options
-def batch(inputs, outdir, modes, template, size, ssaa, workers, force, quiet, **opts):
+def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force, quiet, **opts):
     """Render every mesh of INPUTS (files, folders searched recursively for OBJ, PLY, STL, OFF,
     GLB/glTF, or @list.txt files of paths) into OUTDIR, each auto-framed unless a camera is given.
 
@@ -55,7 +58,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, force, quiet, **
     paths = b.collect(inputs)
     os.makedirs(outdir, exist_ok=True)
     recorded = {k: v for k, v in click.get_current_context().params.items()
-                if k not in ("inputs", "outdir", "template", "workers", "force", "quiet", "modes")}
+                if k not in ("inputs", "outdir", "template", "workers", "scheduler", "force", "quiet", "modes")}
     tasks, skipped = b.plan(paths, outdir, modes, template, args, force)
     for t in tasks:
         t.metadata = dict(shade=_version(), command="render", options=recorded)
@@ -87,7 +90,10 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, force, quiet, **
                        r["status"] != "ok")
 
     try:
-        b.run(tasks, cores() if workers is None else workers, on_result=on_result)
+        if scheduler:
+            b.run_dask(tasks, scheduler, on_result, workers)
+        else:
+            b.run(tasks, cores() if workers is None else workers, on_result=on_result)
     except KeyboardInterrupt:
         manifest.close()
         click.echo(f"\ninterrupted: {counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped; "

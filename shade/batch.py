@@ -183,3 +183,59 @@ def run(tasks, workers: int, on_result) -> None:
             except BrokenProcessPool:
                 result = dict(status="failed", error="the worker process died (twice)", seconds=0.0)
         on_result(task, result)
+
+
+def run_dask(tasks, scheduler: str, on_result, workers: int | None = None) -> None:
+    """Run the tasks on a Dask cluster: `scheduler` is an address (tcp://host:8786) or 'local'
+    (a LocalCluster of `workers` one-thread processes). The client submits at most 2 tasks per
+    worker thread at a time, so memory stays flat on huge inputs; workers return the encoded
+    images and this process writes them, so the workers need no shared filesystem (but shade
+    installed). Dask reruns a task whose worker died; one that keeps killing workers is
+    reported failed."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+        from distributed.scheduler import KilledWorker
+    except ImportError:
+        raise ShadeError("--scheduler needs Dask: pip install 'shade[dask]'") from None
+    from .kernels import cores
+
+    cluster = None
+    try:
+        if scheduler == "local":
+            cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout=10)
+            except (OSError, TimeoutError) as exc:
+                raise ShadeError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+        with client:
+            slots = 2 * max(1, sum(client.nthreads().values()))
+            queue = list(tasks)
+            pending = as_completed()
+            owner = {}
+
+            def submit(task):
+                fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata,
+                                    pure=False)
+                owner[fut.key] = task
+                pending.add(fut)
+
+            for _ in range(min(slots, len(queue))):
+                submit(queue.pop(0))
+            for fut in pending:
+                task = owner.pop(fut.key)
+                try:
+                    result = fut.result()
+                except KilledWorker:
+                    result = dict(status="failed", error="the task killed its Dask workers", seconds=0.0)
+                except Exception as exc:
+                    result = dict(status="failed", error=f"{type(exc).__name__}: {exc}", seconds=0.0)
+                on_result(task, result)
+                fut.release()
+                if queue:
+                    submit(queue.pop(0))
+    finally:
+        if cluster is not None:
+            cluster.close()

@@ -125,3 +125,18 @@ def test_a_worker_that_dies_is_retried_alone_then_recorded(tree, tmp_path, monke
     else:
         assert records["ball.obj"]["status"] == records["cube.obj"]["status"] == "ok"
         assert (tmp_path / "died-once").exists() and r.stdout.startswith("2 ok, 1 failed")
+
+
+def test_a_local_dask_cluster_gives_the_same_images(tree, tmp_path):
+    pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    r = run("batch", tree, "-o", out, "--mode", "gouraud", "--size", "32x24", "--scheduler", "local", "--workers", "2",
+            "-q")
+    assert r.exit_code == 1 and r.stdout.startswith("2 ok, 1 failed, 0 skipped"), r.output
+    for name, mesh in (("cube", tree / "cube.obj"), ("ball", tree / "sub" / "ball.obj")):
+        want = shade.render(mesh, mode="gouraud", size=(32, 24)).to_uint8()
+        assert np.array_equal(iio.imread(out / f"{name}_gouraud.png"), want)
+    records = {os.path.basename(m["input"]): m for m in manifest(out)}
+    assert "no triangle faces" in records["bad.obj"]["error"]
+    r = run("batch", tree, "-o", out, "--mode", "gouraud", "--size", "32x24", "--scheduler", "local", "-q")
+    assert r.stdout.startswith("0 ok, 1 failed, 2 skipped")  # resuming works the same way
