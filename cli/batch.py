@@ -29,11 +29,13 @@ Examples:
               help="Run on a Dask cluster: its scheduler's address (tcp://host:8786), or 'local' for a "
                    "LocalCluster of --workers processes (pip install 'shade[dask]').")
 @click.option("--force", is_flag=True, help="Render every input again, even those done before.")
+@click.option("--sheet", type=click.Path(dir_okay=False),
+              help="Also write a labelled contact sheet (.png) of every input: a row per mesh, a column per mode.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress on stderr (the summary still prints).")
 @surface_options
 @camera_options
 @lighting_options
-def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force, quiet, **opts):
+def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force, sheet, quiet, **opts):
     """Render every mesh of INPUTS (files, folders searched recursively for OBJ, PLY, STL, OFF,
     GLB/glTF, or @list.txt files of paths) into OUTDIR, each auto-framed unless a camera is given.
 
@@ -57,8 +59,13 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
     args.update(size=size, ssaa=ssaa)
     paths = b.collect(inputs)
     os.makedirs(outdir, exist_ok=True)
+    if sheet is not None:
+        from .options import check_picture
+
+        check_picture(sheet, "--sheet")
     recorded = {k: v for k, v in click.get_current_context().params.items()
-                if k not in ("inputs", "outdir", "template", "workers", "scheduler", "force", "quiet", "modes")}
+                if k not in ("inputs", "outdir", "template", "workers", "scheduler", "force", "sheet", "quiet",
+                             "modes")}
     tasks, skipped = b.plan(paths, outdir, modes, template, args, force)
     for t in tasks:
         t.metadata = dict(shade=_version(), command="render", options=recorded)
@@ -102,6 +109,25 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
     manifest.close()
     if tty and not quiet:
         click.echo("", err=True)
+    if sheet is not None:
+        from shade.framebuffer import write_picture
+
+        latest = {}
+        for line in open(os.path.join(outdir, b.MANIFEST), encoding="utf-8"):
+            try:
+                r = json.loads(line)
+            except ValueError:
+                continue
+            latest[r["input"]] = r
+        rows = []
+        for p in paths:
+            r = latest.get(os.path.abspath(p), {})
+            images = dict(zip(modes, r.get("outputs", []))) if r.get("status") == "ok" else None
+            rows.append((p, images, r.get("error")))
+        w, h = size
+        scale = min(1.0, 160 / w)
+        click.echo(write_picture(sheet, b.contact_sheet(rows, modes, (max(1, int(w * scale)), max(1, int(h * scale)))),
+                                 "the contact sheet"))
     click.echo(f"{counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped "
                f"({len(paths)} meshes) in {time.perf_counter() - start:.1f} s; manifest: "
                f"{os.path.join(outdir, b.MANIFEST)}")

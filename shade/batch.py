@@ -239,3 +239,37 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None) -> No
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def contact_sheet(rows, modes, cell=(160, 120), font_size: int = 11):
+    """A labelled grid (uint8): one row per mesh, one column per mode; each cell the image scaled
+    to fit `cell` (or a dark cell saying why it failed), labelled '<stem> · <mode>' beneath.
+    rows: [(input path, {mode: image path} or None, error or None)]."""
+    from PIL import Image as PILImage, ImageDraw, ImageFont
+
+    W, H = cell
+    label, gap = font_size + 6, 4
+    sheet = PILImage.new("RGB", (gap + len(modes) * (W + gap), gap + len(rows) * (H + label + gap)), (48, 48, 48))
+    pen = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default(size=font_size)
+    for r, (path, images, error) in enumerate(rows):
+        stem = os.path.splitext(os.path.basename(path))[0]
+        for c, mode in enumerate(modes):
+            x, y = gap + c * (W + gap), gap + r * (H + label + gap)
+            if images and mode in images:
+                with PILImage.open(images[mode]) as im:
+                    im = im.convert("RGB")
+                    im.thumbnail((W, H))
+                    sheet.paste(im, (x + (W - im.width) // 2, y + (H - im.height) // 2))
+                text = f"{stem} · {mode}"
+            else:
+                pen.rectangle([x, y, x + W - 1, y + H - 1], fill=(20, 20, 20))
+                text = f"{stem}: failed"
+                why = (error or "").replace(os.path.abspath(path), "").replace(path, "").lstrip(" :")
+                for k in range(0, min(len(why), 4 * (W // 6)), W // 6):  # a few lines of the reason
+                    pen.text((x + 4, y + 4 + k // (W // 6) * (font_size + 2)), why[k:k + W // 6], fill=(230, 90, 80),
+                             font=font)
+            pen.text((x + 2, y + H + 2), text, fill=(255, 255, 255), font=font)
+    import numpy as np
+
+    return np.asarray(sheet)

@@ -140,3 +140,53 @@ def test_a_local_dask_cluster_gives_the_same_images(tree, tmp_path):
     assert "no triangle faces" in records["bad.obj"]["error"]
     r = run("batch", tree, "-o", out, "--mode", "gouraud", "--size", "32x24", "--scheduler", "local", "-q")
     assert r.stdout.startswith("0 ok, 1 failed, 2 skipped")  # resuming works the same way
+
+
+def test_the_contact_sheet_holds_every_image_and_says_what_failed(tree, tmp_path):
+    out = tmp_path / "out"
+    r = run("batch", tree, "-o", out, "--mode", "flat", "--mode", "phong", "--size", "80x60", "--workers", "0", "-q",
+            "--sheet", out / "sheet.png")
+    assert r.exit_code == 1 and str(out / "sheet.png") in r.stdout.split("\n")
+    sheet = iio.imread(out / "sheet.png")
+    label, gap = 11 + 6, 4
+    assert sheet.shape == (gap + 3 * (60 + label + gap), gap + 2 * (80 + gap), 3)  # 3 meshes x 2 modes
+    # the rows follow the inputs: bad.obj, cube.obj, ball.obj; each cell is the image itself (80x60 fits)
+    for row, name in ((1, "cube"), (2, "ball")):
+        for col, mode in enumerate(("flat", "phong")):
+            x, y = gap + col * (80 + gap), gap + row * (60 + label + gap)
+            assert np.array_equal(sheet[y:y + 60, x:x + 80], iio.imread(out / f"{name}_{mode}.png"))
+    failed = sheet[gap:gap + 60, gap:gap + 80]
+    assert (failed == 20).all(axis=-1).mean() > 0.6 and (failed[..., 0] > 150).any()  # dark, with the red reason
+
+
+def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
+    """An interrupt mid-batch: every manifest line is whole, every image it names is complete."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for k in range(30):
+        shutil.copy(MESHES / "knot.obj", tree / f"k{k:02d}.obj")
+    out = tmp_path / "out"
+    shade_exe = os.path.join(os.path.dirname(sys.executable), "shade")
+    p = subprocess.Popen([shade_exe, "batch", str(tree), "-o", str(out), "--size", "400x300", "--workers", "0"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not (out / "manifest.jsonl").exists():
+        time.sleep(0.05)
+    while time.time() < deadline and len((out / "manifest.jsonl").read_text().splitlines()) < 3:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    stdout, stderr = p.communicate(timeout=60)
+    assert p.returncode == 130 and "interrupted:" in stderr and "rerun to go on" in stderr
+    lines = (out / "manifest.jsonl").read_text().splitlines()
+    assert 3 <= len(lines) < 33
+    for line in lines:
+        r = json.loads(line)  # whole lines only
+        for path in r.get("outputs", []):
+            assert iio.imread(path).shape == (300, 400, 3)  # complete images
+    assert not [f for f in os.listdir(out) if f.endswith(".part")]  # no temporary file left
+    r = run("batch", tree, "-o", out, "--size", "400x300", "--workers", "0", "-q")
+    done = sum(json.loads(line)["status"] == "ok" for line in lines)
+    assert f"{32 - done} ok, 1 failed, {done} skipped" in r.stdout  # the rerun goes on where it stopped
