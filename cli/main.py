@@ -127,7 +127,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     """
     import shade
     from shade.errors import ShadeError
-    from shade.framebuffer import FORMATS, check_output as check_format
+    from shade.framebuffer import FORMATS, check_output as check_format, companions
     from shade.mesh import stem
 
     ctx = click.get_current_context()
@@ -160,9 +160,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         check_output(mesh or scene, depth_out)
     if from_png is not None and os.path.abspath(output) == os.path.abspath(from_png):
         raise ShadeError(f"output {output} is the --from image; choose another -o")
-    base = os.path.splitext(output)[0]
-    others = ([depth_out] if depth_out else []) + [base + "_normals" + (".npy" if ext == ".npy" else ".png")] * (
-        "normals" in aux) + [base + "_faceid.npy"] * ("faceid" in aux) + [base + "_mask.npy"] * (ext == ".npy")
+    others = ([depth_out] if depth_out else []) + list(companions(output, aux).values())
     if len({os.path.abspath(p) for p in [output] + others}) < 1 + len(others):
         raise click.UsageError(f"--depth {depth_out} would overwrite another output; choose another name")
     if ctx.get_parameter_source("eye") == typed and ctx.get_parameter_source("fit") == click.core.ParameterSource.DEFAULT_MAP:

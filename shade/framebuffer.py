@@ -130,7 +130,7 @@ class Image:
             _write_exr(path, self, transparent)
             return [path]
         if ext == ".npy":
-            mask_path = os.path.splitext(path)[0] + "_mask.npy"
+            mask_path = companions(path)["mask"]
             _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
             _atomic_write(mask_path, lambda f: np.save(f, self.mask))
             return [path, mask_path]
@@ -171,24 +171,33 @@ class Image:
         return path
 
     def save_aux(self, path, kinds) -> list[str]:
-        """Write auxiliary buffers beside `path`: 'normals' as <stem>_normals.png ((N + 1)/2, 8-bit,
-        black where empty) or .npy (float32) when `path` is .npy; 'faceid' as <stem>_faceid.npy."""
-        stem, ext = os.path.splitext(os.fspath(path))
-        out = []
+        """Write auxiliary buffers beside `path` (names from companions): 'normals' as (N + 1)/2,
+        8-bit, black where empty (.npy float32 when `path` is .npy); 'faceid' as int32 .npy."""
+        names = companions(path, kinds)
         if "normals" in kinds:
             if self.normal is None:
                 raise ShadeError("no normal map: render with aux=('normals',)")
-            if ext.lower() == ".npy":
-                out.append(stem + "_normals.npy")
-                _atomic_write(out[-1], lambda f: np.save(f, self.normal.astype(np.float32)))
+            if names["normals"].endswith(".npy"):
+                _atomic_write(names["normals"], lambda f: np.save(f, self.normal.astype(np.float32)))
             else:
-                out.append(write_picture(stem + "_normals.png",
-                                         np.where(self.mask[..., None], np.floor(127.5 * (self.normal + 1.0) + 0.5),
-                                                  0).astype(np.uint8)))
+                write_picture(names["normals"], np.where(self.mask[..., None], np.floor(127.5 * (self.normal + 1.0) + 0.5),
+                                                         0).astype(np.uint8))
         if "faceid" in kinds:
-            out.append(stem + "_faceid.npy")
-            _atomic_write(out[-1], lambda f: np.save(f, self.face.astype(np.int32)))
-        return out
+            _atomic_write(names["faceid"], lambda f: np.save(f, self.face.astype(np.int32)))
+        return [names[k] for k in ("normals", "faceid") if k in kinds]
+
+
+def companions(path, kinds=()) -> dict:
+    """The files written beside an image `path`: its mask (with .npy) and the aux buffers `kinds`
+    ('normals': <stem>_normals.png, or .npy beside a .npy; 'faceid': <stem>_faceid.npy)."""
+    stem, ext = os.path.splitext(os.fspath(path))
+    npy = ext.lower() == ".npy"
+    out = {"mask": stem + "_mask.npy"} if npy else {}
+    if "normals" in kinds:
+        out["normals"] = stem + ("_normals.npy" if npy else "_normals.png")
+    if "faceid" in kinds:
+        out["faceid"] = stem + "_faceid.npy"
+    return out
 
 
 def check_output(path: str, ext: str, bit_depth: int, gamma: str, transparent: bool) -> None:
@@ -219,18 +228,12 @@ def _write_exr(path: str, image: "Image", transparent: bool) -> None:
         pixels = {"RGBA": np.ascontiguousarray(np.concatenate([rgb, a], axis=-1), dtype=np.float32)}
     else:
         pixels = {"RGB": np.ascontiguousarray(image.color, dtype=np.float32)}
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".exr", dir=folder)
-    os.close(fd)
-    try:
+
+    def write(tmp):
         with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, pixels) as f:
             f.write(tmp)
-        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+
+    _atomic_write(path, write, to_path=True)
 
 
 def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None = None) -> None:
@@ -283,15 +286,23 @@ def _umask() -> int:
     return mask
 
 
-def _atomic_write(path: str, write) -> None:
+def _atomic_write(path: str, write, to_path: bool = False) -> None:
+    """write(f) into a temporary file beside `path`, then rename it over `path`; a failure leaves
+    no temporary file and any old `path` intact. to_path: write(name) gets the temporary file's
+    name instead, for writers that open it themselves (it keeps the extension of `path`)."""
     folder = os.path.dirname(os.path.abspath(path))
     try:
-        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".part", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".",
+                                   suffix=os.path.splitext(path)[1] if to_path else ".part", dir=folder)
     except OSError as exc:
         raise ShadeError(f"cannot write into {folder}: {exc.strerror}") from exc
     try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
+        if to_path:
+            os.close(fd)
+            write(tmp)
+        else:
+            with os.fdopen(fd, "wb") as f:
+                write(f)
         os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException as exc:

@@ -9,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import tempfile
 
 import numpy as np
 
@@ -75,6 +74,8 @@ def save(path, frame_iter, fps: float = 24.0) -> str:
     pip install 'shade[video]'), through a temporary file renamed when complete."""
     import imageio.v3 as iio
 
+    from .framebuffer import _atomic_write
+
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower()
     if ext not in FORMATS:
@@ -88,22 +89,15 @@ def save(path, frame_iter, fps: float = 24.0) -> str:
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
     stack = np.stack(list(frame_iter))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=ext, dir=folder)
-    os.close(fd)
-    try:
-        if ext == ".gif":
-            # GIF delays are whole hundredths of a second: the nearest one to 1/fps
-            iio.imwrite(tmp, stack, extension=".gif", duration=10.0 * max(1, round(100.0 / fps)), loop=0)
-        else:  # H.264 in yuv420p needs even sizes: pad with the edge rows/columns instead of resizing
-            H, W = stack.shape[1:3]
-            stack = np.pad(stack, ((0, 0), (0, H % 2), (0, W % 2), (0, 0)), mode="edge")
-            iio.imwrite(tmp, stack, extension=".mp4", fps=fps, macro_block_size=2)
-        from .framebuffer import _umask
+    if ext == ".mp4":  # H.264 in yuv420p needs even sizes: pad with the edge rows/columns instead of resizing
+        H, W = stack.shape[1:3]
+        stack = np.pad(stack, ((0, 0), (0, H % 2), (0, W % 2), (0, 0)), mode="edge")
 
-        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    def write(tmp):
+        if ext == ".gif":  # GIF delays are whole hundredths of a second: the nearest one to 1/fps
+            iio.imwrite(tmp, stack, extension=".gif", duration=10.0 * max(1, round(100.0 / fps)), loop=0)
+        else:
+            iio.imwrite(tmp, stack, extension=".mp4", fps=fps, macro_block_size=2)
+
+    _atomic_write(path, write, to_path=True)
     return path

@@ -151,10 +151,7 @@ def level_mesh(source, mesh: Mesh, factor: float) -> tuple[Mesh, str]:
 def _font(size: int):
     from PIL import ImageFont
 
-    try:
-        return ImageFont.load_default(size=size)  # Pillow >= 10.1 with FreeType: scalable, no system fonts
-    except (TypeError, ImportError, OSError):
-        return ImageFont.load_default()
+    return ImageFont.load_default(size=size)  # Pillow >= 10.1: scalable, no system fonts
 
 
 def _layout(labels, width: int, height: int):
