@@ -253,16 +253,12 @@ def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None =
     png.write_chunks(f, chunks[:1] + [(b"tEXt", text)] + chunks[1:])
 
 
-def read_metadata(path) -> dict | None:
-    """The render parameters a shade PNG carries (the 'shade' text chunk), or None."""
-    from PIL import Image as PILImage
+def read_metadata(path):
+    """The parsed 'shade' text chunk of a PNG (the render parameters), or None; read safely, without
+    decoding the image (see shade.metadata, which also checks what it holds)."""
+    from .metadata import read
 
-    try:
-        with PILImage.open(path) as im:
-            text = im.text.get(METADATA_KEY) if hasattr(im, "text") else None
-    except (OSError, ValueError) as exc:
-        raise ShadeError(f"cannot read {path}: {exc}") from exc
-    return None if text is None else json.loads(text)
+    return read(path)
 
 
 def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:
