@@ -1,4 +1,9 @@
-"""`shade info`: the render parameters a shade PNG carries, and the command that re-renders it."""
+"""`shade info`: the render parameters a shade PNG carries, and the command that re-renders it.
+
+A PNG is untrusted input: its options are checked by render's own option types (`typed`, which
+`shade render --from` uses too), and everything printed from it has its control characters
+escaped (`shown`) or is quoted for the shell (`quote`).
+"""
 from __future__ import annotations
 
 import shlex
@@ -8,45 +13,134 @@ import click
 
 def _num(x) -> str:
     """The shortest text that reads back as the same float (so the re-render is the same)."""
-    text = repr(float(x))
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ValueError(f"{x!r} is not a number")
+    try:
+        text = repr(float(x))
+    except OverflowError:
+        raise ValueError(f"{x!r} is not a finite number") from None
     return text[:-2] if text.endswith(".0") else text
 
 
+def _whole(x) -> str:
+    if isinstance(x, bool) or not isinstance(x, int):
+        raise ValueError(f"{x!r} is not a whole number")
+    return str(x)
+
+
+def _vec(v) -> str:
+    if not isinstance(v, (list, tuple)):
+        raise ValueError(f"{v!r} is not a list of numbers")
+    return ",".join(_num(x) for x in v)
+
+
 def _cli_value(name: str, value) -> str:
-    """A recorded option value as it is typed on the command line."""
+    """A recorded option value (as stored in JSON, or converted) as it is typed on the command line;
+    ValueError if it does not have the shape shade records."""
+    if isinstance(value, str):
+        return value
     if name == "size":
-        return f"{value[0]}x{value[1]}"
-    c = lambda v: ",".join(_num(x) for x in v)  # noqa: E731
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            raise ValueError(f"{value!r} is not [width, height]")
+        return f"{_whole(value[0])}x{_whole(value[1])}"
     if name == "lights":  # one spec; see params.LightSpec
+        kinds = {"headlight": 3, "point": 3, "dir": 3, "spot": 6}
+        if not isinstance(value, (list, tuple)) or not value or not isinstance(value[0], str) or \
+                kinds.get(value[0]) != len(value):
+            raise ValueError(f"{value!r} is not a light as shade records one")
         kind, vec, Il = value[0], value[1], value[2]
         if kind == "headlight":
-            return f"headlight:{c(Il)}"
+            if vec is not None:
+                raise ValueError(f"{value!r} is not a light as shade records one")
+            return f"headlight:{_vec(Il)}"
         if kind == "spot":
-            return f"spot:{c(vec)}:{c(value[3])}:{_num(value[4])}:{_num(value[5])}:{c(Il)}"
-        return f"{kind}:{c(vec)}:{c(Il)}"
+            return f"spot:{_vec(vec)}:{_vec(value[3])}:{_num(value[4])}:{_num(value[5])}:{_vec(Il)}"
+        return f"{kind}:{_vec(vec)}:{_vec(Il)}"
     if isinstance(value, (list, tuple)):
-        return c(value)
-    return _num(value) if isinstance(value, float) else str(value)
+        return _vec(value)
+    return _num(value)
 
 
-def changed(meta: dict) -> list:
-    """(flag, option, value) of every recorded option that differs from its default."""
+def typed(options: dict, where: str) -> dict:
+    """The recorded `options` (JSON values, PARAMETERS only) converted by render's option types
+    exactly as if typed on the command line; None values are left out (the default holds). A
+    value of the wrong type, shape or range is a ShadeError naming `where` and the option."""
+    from shade.errors import ShadeError
+
+    from .main import render
+
+    ctx = click.Context(render)
+    params = {p.name: p for p in render.params}
+    out = {}
+    for name, value in options.items():
+        param = params[name]
+        if value is None:
+            continue
+        flag = max(param.opts, key=len)
+        try:
+            if param.is_flag:
+                if not isinstance(value, bool):
+                    raise ValueError(f"{value!r} is not true or false")
+                raw = value
+            elif param.multiple:
+                if not isinstance(value, list):
+                    raise ValueError(f"{value!r} is not a list")
+                raw = [_cli_value(name, v) for v in value]
+            else:
+                if isinstance(value, bool):
+                    raise ValueError(f"{value!r} is not a value of {flag}")
+                raw = _cli_value(name, value)
+            out[name] = param.type_cast_value(ctx, raw)
+        except ValueError as exc:
+            raise ShadeError(shown(f"{where}: recorded {flag}: {str(exc)[:200]}")) from None
+        except click.BadParameter as exc:
+            raise ShadeError(shown(f"{where}: recorded {flag}: {exc.message[:200]}")) from None
+    return out
+
+
+def shown(text) -> str:
+    """`text` with every character that is not printable (newlines, ESC and the other C0 and C1
+    controls, DEL, bidirectional overrides) written as a Python escape such as \\n or \\x1b."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
+def quote(word: str) -> str:
+    """`word` as one shell word: shlex.quote, or $'...' (ANSI-C quoting: bash, zsh, ksh, POSIX
+    2024 sh) with \\xHH escapes when it holds characters that are not printable."""
+    if word.isprintable():
+        return shlex.quote(word)
+    out = []
+    for c in word:
+        if c.isprintable():
+            out.append("\\" + c if c in "\\'" else c)
+            continue
+        try:
+            data = c.encode("utf-8", "surrogateescape")  # as os.fsencode names the file
+        except UnicodeEncodeError:
+            data = c.encode("utf-8", "surrogatepass")
+        out.append("".join(f"\\x{b:02x}" for b in data))
+    return "$'" + "".join(out) + "'"
+
+
+def changed(options: dict) -> list:
+    """(flag, param, value) of every option (converted by `typed`) that differs from its default."""
     from .main import render
 
     defaults = render.make_context("render", ["mesh"]).params  # every option at its default, converted
     out = []
-    for name, value in sorted(meta["options"].items()):
-        param = next((p for p in render.params if p.name == name), None)
-        if param is None or value is None or value is False or value == [] or _same(value, defaults.get(name)):
+    for name, value in sorted(options.items()):
+        param = next(p for p in render.params if p.name == name)
+        if value is None or value is False or (param.multiple and not value) or _same(value, defaults.get(name)):
             continue
         out.append((max(param.opts, key=len), param, value))
     return out
 
 
-def command_line(meta: dict) -> str:
-    """`shade render MESH --option value ...` with every recorded option that differs from its default."""
-    words = ["shade", "render"] + (["--scene", meta["scene"]] if meta.get("scene") else [meta["mesh"]])
-    for flag, param, value in changed(meta):
+def command_line(meta: dict, options: dict) -> str:
+    """`shade render MESH --option value ...` with every option that differs from its default, each
+    word quoted for the shell; a MESH starting with '-' goes last, after `--`."""
+    words = []
+    for flag, param, value in changed(options):
         if param.is_flag:
             words.append(flag)
         elif param.multiple:
@@ -54,7 +148,21 @@ def command_line(meta: dict) -> str:
                 words += [flag, _cli_value(param.name, v)]
         else:
             words += [flag, _cli_value(param.name, value)]
-    return shlex.join(words)
+    if meta.get("scene"):
+        words = [f"--scene={meta['scene']}"] + words
+    elif meta["mesh"].startswith("-"):
+        words += ["--", meta["mesh"]]
+    else:
+        words = [meta["mesh"]] + words
+    return " ".join(["shade", "render"] + [quote(w) for w in words])
+
+
+def warn_ignored(where: str, ignored: list) -> None:
+    """One warning line naming the recorded options that are not render parameters (never used)."""
+    if ignored:
+        names = ", ".join(shown(k)[:40] for k in ignored[:8]) + (f" and {len(ignored) - 8} more" if len(ignored) > 8
+                                                                  else "")
+        click.echo(f"warning: {where}: ignored recorded options that are not render parameters: {names}", err=True)
 
 
 def _same(a, b) -> bool:
@@ -71,26 +179,28 @@ def _flat(v):
 @click.option("--json", "as_json", is_flag=True, help="Print the stored parameters as JSON.")
 def info(png, as_json):
     """Print the mesh, options and shade version a PNG written by `shade render` carries (in its
-    'shade' text chunk), and the command that makes it again; `shade render --from PNG` does so."""
+    'shade' text chunk), and the command that makes it again; `shade render --from PNG` does so.
+    Only the render parameters are shown (never an output path or a limit), checked as
+    `--from` checks them, with control characters escaped."""
     import json
 
-    from shade.errors import ShadeError
-    from shade.framebuffer import read_metadata
+    from shade.metadata import recorded
 
-    meta = read_metadata(png)
-    if not meta or meta.get("command") != "render":
-        raise ShadeError(f"{png} carries no shade render parameters (was it written by shade render?)")
+    meta, ignored = recorded(png)
+    options = typed(meta["options"], png)
+    warn_ignored(png, ignored)
     if as_json:
         click.echo(json.dumps(meta, indent=1, sort_keys=True))
         return
-    click.echo(f"{png}: shade {meta.get('shade', '?')} render of {meta.get('mesh') or 'the scene ' + meta['scene']}")
+    source = shown(meta["mesh"]) if meta.get("mesh") else "the scene " + shown(meta["scene"])
+    click.echo(f"{shown(png)}: shade {shown(meta['shade'])} render of {source}")
     if meta.get("mesh_path") not in (None, meta.get("mesh")):
-        click.echo(f"  mesh file: {meta['mesh_path']}")
-    diff = changed(meta)
+        click.echo(f"  mesh file: {shown(meta['mesh_path'])}")
+    diff = changed(options)
     click.echo("  options that differ from the defaults:" if diff else "  every option at its default")
     for flag, param, value in diff:
-        shown = "on" if param.is_flag else "  ".join(_cli_value(param.name, v) for v in value) if param.multiple \
-            else _cli_value(param.name, value)
-        click.echo(f"    {flag} {shown}")
-    click.echo(f"to render it again: {command_line(meta)}")
-    click.echo(f"              or: shade render --from {shlex.quote(png)}")
+        shown_value = "on" if param.is_flag else "  ".join(_cli_value(param.name, v) for v in value) \
+            if param.multiple else _cli_value(param.name, value)
+        click.echo(f"    {flag} {shown(shown_value)}")
+    click.echo(f"to render it again: {command_line(meta, options)}")
+    click.echo(f"              or: shade render {quote('--from=' + png) if png.startswith('-') else '--from ' + quote(png)}")

@@ -129,6 +129,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     from shade.errors import ShadeError
     from shade.framebuffer import FORMATS, check_output as check_format, companions
     from shade.mesh import stem
+    from shade.render import check_size
 
     ctx = click.get_current_context()
     typed = click.core.ParameterSource.COMMANDLINE
@@ -155,14 +156,12 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         raise click.UsageError(str(exc)) from None
     if depth_out is not None and os.path.splitext(depth_out)[1].lower() not in (".npy", ".png"):
         raise click.BadParameter(f"{depth_out!r} must end in .npy or .png", param_hint="'--depth'")
-    check_output(mesh or scene, output)
-    if depth_out is not None:
-        check_output(mesh or scene, depth_out)
-    if from_png is not None and os.path.abspath(output) == os.path.abspath(from_png):
-        raise ShadeError(f"output {output} is the --from image; choose another -o")
-    others = ([depth_out] if depth_out else []) + list(companions(output, aux).values())
-    if len({os.path.abspath(p) for p in [output] + others}) < 1 + len(others):
-        raise click.UsageError(f"--depth {depth_out} would overwrite another output; choose another name")
+    inputs = [("the input mesh", mesh), ("the scene file", scene), ("the --from image", from_png)]
+    if scene is not None:
+        inputs += [("a mesh of the scene", m["file"]) for m in ctx.meta["scene"].meshes if m["file"]]
+    outputs = [("output", output, "-o")] + [(f"the {k} file", p, "-o") for k, p in companions(output, aux).items()]
+    check_outputs(inputs, outputs + ([("--depth", depth_out, "--depth")] if depth_out is not None else []))
+    check_size(size, opts["max_pixels"], ssaa)
     if ctx.get_parameter_source("eye") == typed and ctx.get_parameter_source("fit") == click.core.ParameterSource.DEFAULT_MAP:
         opts["fit"] = None  # an eye typed here replaces the stored auto-framing
     args = pop_render_args(opts)
@@ -184,22 +183,30 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         click.echo(path)
 
 
-NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose")  # outputs are not a render's parameters
+NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose",  # outputs: not parameters
+                "threads", "max_pixels")  # a machine's and a user's settings, never taken from a file
 
 
 def _from_png(ctx, path):
-    """--from: the mesh and options a shade PNG carries become this command's defaults."""
+    """--from: the mesh (or scene) and the render parameters a shade PNG carries become this
+    command's defaults, checked as if typed. Outputs, limits and threads never come from the file."""
     if path is None:
         return None
-    from shade.framebuffer import read_metadata
+    from shade.errors import ShadeError
+    from shade.metadata import recorded
 
-    meta = read_metadata(path)
-    if not meta or meta.get("command") != "render":
-        raise click.BadParameter(f"{path} carries no shade render parameters (was it written by shade render?)",
-                                 param_hint="'--from'")
-    source = {"scene": meta["scene"]} if meta.get("scene") else {
-        "mesh": meta["mesh_path"] if os.path.exists(meta.get("mesh_path") or "") else meta["mesh"]}
-    ctx.default_map = {**(ctx.default_map or {}), **meta["options"], **source}
+    from .info import typed, warn_ignored
+
+    where = f"--from {path}"
+    try:
+        meta, ignored = recorded(path)
+    except ShadeError as exc:
+        raise ShadeError(f"--from {exc}") from None
+    options = typed(meta["options"], where)
+    warn_ignored(where, ignored)
+    path_ok = meta["mesh_path"] is not None and os.path.isfile(meta["mesh_path"])
+    source = {"scene": meta["scene"]} if meta["scene"] else {"mesh": meta["mesh_path"] if path_ok else meta["mesh"]}
+    ctx.default_map = {**(ctx.default_map or {}), **options, **source}
     return path
 
 
@@ -217,13 +224,35 @@ def _scene(ctx, path):
 
 def check_output(mesh, output):
     """Refuse, before any work, an output that is the input or lies in a missing folder."""
+    check_outputs([("the input mesh", mesh)], [("output", output, "-o")])
+
+
+def check_outputs(inputs, outputs):
+    """Refuse, before any work, an output that is an input (exit 1) or another output (exit 2), as
+    resolved paths (symlinks, ./ and hard links count), or that lies in a missing folder.
+    inputs: (what, path or None) pairs; outputs: (label, path, flag) triples, in order."""
     from shade.errors import ShadeError
 
-    if os.path.exists(mesh) and os.path.exists(output) and os.path.samefile(mesh, output):
-        raise ShadeError(f"output {output} is the input mesh; choose another -o")
-    folder = os.path.dirname(os.path.abspath(output))
-    if not os.path.isdir(folder):
-        raise ShadeError(f"output folder does not exist: {folder}")
+    written = []
+    for label, path, flag in outputs:
+        for what, source in inputs:
+            if source is not None and _same_file(source, path):
+                raise ShadeError(f"{label} {path} is {what}; choose another {flag}")
+        if any(_same_file(path, other) for other in written):
+            raise click.UsageError(f"{label} {path} would overwrite another output; choose another name")
+        written.append(path)
+        folder = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(folder):
+            raise ShadeError(f"output folder does not exist: {folder}")
+
+
+def _same_file(a, b) -> bool:
+    if os.path.normcase(os.path.realpath(a)) == os.path.normcase(os.path.realpath(b)):
+        return True
+    try:
+        return os.path.samefile(a, b)  # hard links, and names that differ only in case where that is one file
+    except (OSError, ValueError):
+        return False
 
 
 def _report(path, mesh, s, two_sided, verbose):

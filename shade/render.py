@@ -44,6 +44,12 @@ def _size(size, max_pixels: int) -> tuple[int, int]:
     return W, H
 
 
+def check_size(size, max_pixels: int = MAX_PIXELS, ssaa: int = 1) -> None:
+    """Refuse, before any work, a size that render() would refuse: the cap counts every sample."""
+    W, H = _size(size, max_pixels)
+    _size((W * ssaa, H * ssaa), max_pixels)
+
+
 class Frame(NamedTuple):
     """One frame set up to the point of scan conversion: what render() draws and trace() traces."""
 

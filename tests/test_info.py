@@ -65,8 +65,10 @@ def test_a_png_without_parameters(tmp_path):
     assert r.exit_code == 1
     assert r.stderr == f"Error: {tmp_path / 'x.png'} carries no shade render parameters (was it written by shade " \
                        "render?)\n"
-    r = run("render", "--from", tmp_path / "x.png")
-    assert r.exit_code == 2 and "Invalid value for '--from'" in r.stderr
+    r = run("render", "--from", tmp_path / "x.png")  # a bad PNG is bad input (exit 1), as for info
+    assert r.exit_code == 1
+    assert r.stderr == f"Error: --from {tmp_path / 'x.png'} carries no shade render parameters (was it written by " \
+                       "shade render?)\n"
     assert run("render").stderr.startswith("Error: Missing argument 'MESH'")
 
 
