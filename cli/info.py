@@ -203,4 +203,5 @@ def info(png, as_json):
             if param.multiple else _cli_value(param.name, value)
         click.echo(f"    {flag} {shown(shown_value)}")
     click.echo(f"to render it again: {command_line(meta, options)}")
-    click.echo(f"              or: shade render {quote('--from=' + png) if png.startswith('-') else '--from ' + quote(png)}")
+    again = quote("--from=" + png) if png.startswith("-") else "--from " + quote(png)
+    click.echo(f"              or: shade render {again}")

@@ -79,8 +79,9 @@ Examples:
 @click.argument("mesh", metavar="MESH", required=False)
 @click.option("--from", "from_png", type=click.Path(exists=True, dir_okay=False), is_eager=True,
               callback=lambda ctx, param, value: _from_png(ctx, value),
-              help="Re-render a PNG shade made: its mesh and options (stored in the PNG) are the defaults; "
-                   "options given here override them. See 'shade info'.")
+              help="Re-render a PNG shade made: its mesh and render parameters (stored in the PNG) are the "
+                   "defaults; options given here override them. Outputs, --max-pixels and --threads come only "
+                   "from this command line. See 'shade info'.")
 @click.option("--scene", type=click.Path(dir_okay=False), is_eager=True,
               callback=lambda ctx, param, value: _scene(ctx, value),
               help="A scene file (TOML) instead of MESH: meshes with transforms and materials, camera, lights "

@@ -1,7 +1,6 @@
 """Issue 12: a PNG is untrusted input. `shade render --from` and `shade info` never write where the
 command line does not say, never raise a limit, never print file content raw, never hang, and
 report every malformed record as one `Error:` line (exit 1)."""
-import io
 import json
 import os
 import shlex
@@ -366,8 +365,8 @@ def test_a_fifo_is_refused_without_waiting(tmp_path):
     fifo = tmp_path / "pipe.png"
     os.mkfifo(fifo)
     for command, where in (["render", "--from"], "--from "), (["info"], ""):
-        p = subprocess.run([sys.executable, "-c", "from shade_cli.main import main; main()", *command, str(fifo)], capture_output=True,
-                           text=True, timeout=60, cwd=tmp_path)  # a reader that blocked would time out
+        p = subprocess.run([sys.executable, "-c", "from shade_cli.main import main; main()", *command, str(fifo)],
+                           capture_output=True, text=True, timeout=60, cwd=tmp_path)  # a blocked reader times out
         assert p.returncode == 1 and p.stderr == (f"Error: {where}{fifo} is not a regular file; shade reads a PNG only "
                                                   "from a regular file\n")
     assert os.listdir(tmp_path) == ["pipe.png"]
