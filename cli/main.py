@@ -35,6 +35,11 @@ class ShadeGroup(click.Group):
         except (click.Abort, KeyboardInterrupt):
             click.echo("Error: interrupted", err=True)
             code = 130
+        except MemoryError as exc:
+            why = f" ({exc})" if str(exc) else ""
+            click.echo(f"Error: out of memory{why}: try a smaller --size, fewer --ssaa samples or a smaller mesh",
+                       err=True)
+            code = 1
         except Exception as exc:
             from shade.errors import ShadeError
 
@@ -85,6 +90,9 @@ Examples:
               callback=lambda ctx, param, value: _scene(ctx, value),
               help="A scene file (TOML) instead of MESH: meshes with transforms and materials, camera, lights "
                    "and any of these options by name; options given here override the file's.")
+@click.option("--max-faces", type=click.IntRange(1), default=6_000_000, show_default=True,
+              help="Refuse a --scene whose meshes have more faces in all (a file counts once per [[meshes]] "
+                   "that lists it; about 280 bytes a face while rendering: the default is about 1.6 GB).")
 @click.option("--mode", type=click.Choice(MODES), default="phong", show_default=True,
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
@@ -167,7 +175,13 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         opts["fit"] = None  # an eye typed here replaces the stored auto-framing
     args = pop_render_args(opts)
     normals = args.pop("normals")
-    loaded = ctx.meta["scene"].mesh(normals) if scene is not None else shade.load_mesh(mesh, normals=normals)
+    max_faces = opts.pop("max_faces")
+    if ctx.get_parameter_source("max_faces") != typed:  # a budget a --from PNG names is not the user's
+        from shade.scene import MAX_FACES as max_faces
+    if scene is not None:
+        loaded = ctx.meta["scene"].mesh(normals, max_faces)
+    else:
+        loaded = shade.load_mesh(mesh, normals=normals)
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
     _report(mesh or scene, loaded, image.stats, args["two_sided"], verbose)
@@ -184,7 +198,8 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         click.echo(path)
 
 
-NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose")  # outputs are not a render's parameters
+NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose",  # outputs are not a render's parameters
+                "max_faces")  # nor is a budget: only the command line raises it, never a --from PNG
 
 
 def _from_png(ctx, path):

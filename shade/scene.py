@@ -19,11 +19,19 @@
 render_kwargs turns options (named as the render command's) into shade.render's keyword
 arguments; the command line uses the same function, and its options (--ka ... included) override
 everything in the file.
+
+A scene file is someone else's text, so it is bounded before it costs anything: a regular file
+of at most MAX_SCENE_BYTES (a FIFO or a device is refused, never waited on), at most MAX_MESHES
+[[meshes]], and Scene.mesh refuses more than max_faces faces in all (MAX_FACES unless the caller,
+or `shade render --max-faces`, says otherwise), counted from the shape specs and from each file,
+read once however often it is listed, before any mesh is made. The file cannot raise a limit:
+max_pixels and threads are the command line's (or the Python caller's), never the file's.
 """
 from __future__ import annotations
 
 import math
 import os
+import stat
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,8 +42,12 @@ CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevatio
 MATERIAL_KEYS = ("ka", "kd", "ks", "ns")
 LIGHT_KEYS = ("kind", "position", "direction", "Il", "cutoff", "exponent")
 MESH_KEYS = ("file", "shape", "scale", "rotate", "translate", "material")
-OPTION_KEYS = ("mode", "size", "interp", "normals", "crease", "cull", "background", "threads", "max_pixels", "ssaa",
+OPTION_KEYS = ("mode", "size", "interp", "normals", "crease", "cull", "background", "ssaa",
                "transparent", "bit_depth", "gamma", "overlay", "atten", "ambient", "specular", "viewer", "two_sided")
+COMMAND_LINE_ONLY = {"max_pixels": "--max-pixels", "threads": "--threads"}  # limits and the machine: not a file's
+MAX_SCENE_BYTES = 1 << 20  # a scene lists meshes, it does not hold them: 1 MiB is thousands of [[meshes]]
+MAX_MESHES = 10_000
+MAX_FACES = 6_000_000  # all the meshes of a scene: about 1.6 GB to render (280 bytes a face), like --max-pixels
 
 
 @dataclass(eq=False)
@@ -47,19 +59,22 @@ class Scene:
     meshes: list = field(default_factory=list)
     options: dict = field(default_factory=dict)
 
-    def mesh(self, normals: str = "mean"):
-        """Every mesh loaded, transformed, with its material over its own, as one shade.Mesh."""
+    def mesh(self, normals: str = "mean", max_faces: int = MAX_FACES):
+        """Every mesh loaded, transformed, with its material over its own, as one shade.Mesh.
+        Refuses, before making any shape or copy, more than max_faces faces in all: shapes
+        counted from their specs, each file read once and counted once per [[meshes]] listing it."""
         import trimesh
 
-        from .mesh import combine, load_mesh, _read
+        from .mesh import combine, load_mesh
         from . import shapes
 
+        files = self._read_files(max_faces)
         parts = []
         for m in self.meshes:
-            if m["shape"] is not None:
-                loaded = shapes.make(m["shape"])
-            else:
-                loaded, _ = _read(m["file"])
+            key = m["shape"] or m["file"]
+            if key not in files:  # a shape, made once however often it is listed
+                files[key] = shapes.make(key)
+            loaded = files[key]
             scene = trimesh.Scene()
             if isinstance(loaded, trimesh.Scene):
                 for node in loaded.graph.nodes_geometry:
@@ -72,6 +87,43 @@ class Scene:
 
     def render_kwargs(self) -> dict:
         return render_kwargs(self.options)
+
+    def _read_files(self, max_faces: int) -> dict:
+        """Each distinct file of the scene, read once ({path: loaded}), while the faces of every
+        [[meshes]] are counted against max_faces: the shapes' from their specs first, then each
+        file's as it is read, so a scene over the budget stops before the next file or any copy."""
+        from . import shapes
+        from .mesh import _read
+
+        if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
+            raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
+        total = sum(shapes.faces(m["shape"]) for m in self.meshes if m["shape"] is not None)
+        self._check_faces(total, max_faces)
+        files, faces = {}, {}
+        for m in self.meshes:
+            if m["file"] is None:
+                continue
+            if m["file"] not in files:
+                files[m["file"]], _ = _read(m["file"])
+                faces[m["file"]] = _count_faces(files[m["file"]])
+            total += faces[m["file"]]
+            self._check_faces(total, max_faces)
+        return files
+
+    def _check_faces(self, total: int, max_faces: int) -> None:
+        if total > max_faces:
+            raise ShadeError(f"scene {self.path}: its [[meshes]] have {total} faces or more, over the budget of "
+                             f"{max_faces}; raise it (--max-faces, or mesh(max_faces=)) to render it anyway")
+
+
+def _count_faces(loaded) -> int:
+    """The faces a loaded file draws: a trimesh.Scene's geometries once per node that places them."""
+    import trimesh
+
+    if isinstance(loaded, trimesh.Scene):
+        return sum(len(getattr(loaded.geometry.get(loaded.graph[node][1]), "faces", ()))
+                   for node in loaded.graph.nodes_geometry)
+    return len(getattr(loaded, "faces", ()))
 
 
 def _vec(value, where, n=3):
@@ -110,8 +162,30 @@ def load_scene(path) -> Scene:
         return _load(path)
     except ShadeError:
         raise
+    except RecursionError:  # tomllib (and repr) recurse into nested arrays and tables
+        raise ShadeError(f"scene {os.fspath(path)}: arrays or tables nested too deeply; "
+                         "see meshes/scene.toml for every key") from None
     except (TypeError, ValueError, AttributeError, KeyError) as exc:  # a value of the wrong kind somewhere
         raise ShadeError(f"scene {os.fspath(path)}: {exc}; see meshes/scene.toml for every key") from None
+
+
+def _read_bytes(path: str) -> bytes:
+    """The content of a regular file of at most MAX_SCENE_BYTES, opened without blocking, so that
+    a FIFO or a device is refused instead of waited on."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise ShadeError(f"scene file not found: {path}") from None
+    except OSError as exc:
+        raise ShadeError(f"cannot read scene {path}: {exc.strerror or exc}") from None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+            raise ShadeError(f"scene {path} is not a regular file (a folder, FIFO or device); give a .toml file")
+        data = f.read(MAX_SCENE_BYTES + 1)
+    if len(data) > MAX_SCENE_BYTES:
+        raise ShadeError(f"scene {path} is larger than {MAX_SCENE_BYTES >> 10} KiB; a scene lists its meshes "
+                         "(file = ...), it does not hold them")
+    return data
 
 
 def _table(data, key, path, many=False):
@@ -132,13 +206,15 @@ def _load(path) -> Scene:
     from .lighting import Material
 
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise ShadeError(f"scene file not found: {path}")
+    text = _read_bytes(path)
     try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
+        data = tomllib.loads(text.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ShadeError(f"cannot read scene {path}: {exc}") from exc
+    for key, option in COMMAND_LINE_ONLY.items():
+        if key in data:
+            raise ShadeError(f"{path}: {key} cannot come from a scene file; give {option} on the command line "
+                             f"(or {key}= to shade.render)")
     _unknown(data, OPTION_KEYS + ("camera", "material", "lights", "meshes"), path)
     options = {k: v for k, v in data.items() if k in OPTION_KEYS}
     camera = _table(data, "camera", path)
@@ -169,7 +245,11 @@ def _load(path) -> Scene:
     if lights:
         options["lights"] = lights
     meshes = []
-    for k, m in enumerate(_table(data, "meshes", path, many=True)):
+    tables = _table(data, "meshes", path, many=True)
+    if len(tables) > MAX_MESHES:
+        raise ShadeError(f"{path} has {len(tables)} [[meshes]], over the {MAX_MESHES} a scene may list; "
+                         "merge them into fewer files")
+    for k, m in enumerate(tables):
         where = f"{path} [[meshes]] {k + 1}"
         _unknown(m, MESH_KEYS, where)
         if ("file" in m) == ("shape" in m):
@@ -183,7 +263,7 @@ def _load(path) -> Scene:
             if not shapes.is_shape(m["shape"]):
                 raise ShadeError(f"{where}: shape must be one of {', '.join(shapes.SHAPES)} (e.g. \"sphere:3\"), "
                                  f"got {m['shape']!r}")
-            shapes.make(m["shape"])  # checks its parameters
+            shapes.faces(m["shape"])  # checks its parameters (and its size) without making it
         meshes.append(dict(file=file, shape=m.get("shape"), material=Material(**mat).checked().over(base),
                            transform=transform(_vec(m.get("scale", 1.0), f"{where} scale"),
                                                _vec(m.get("rotate", [0, 0, 0]), f"{where} rotate"),

@@ -4,6 +4,10 @@
   torus[:NU,NV]    torus R = 1, r = 0.4, NU sections around the axis, NV around the tube (2 NU NV faces), 32,16
   cube             unit cube, 8 shared vertices (12 faces)
 
+A shape has at most MAX_FACES faces (sphere:9's 5,242,880; about 1.5 GB to render, like the
+default --max-pixels image), so torus NU x NV is bounded too: faces(spec) counts them from the
+spec, before anything is made, and no option raises this ceiling.
+
 Spheres and tori carry their exact analytic vertex normals (`normals="file"`). `scaled(spec, f)`
 gives the same shape with about f times the faces, regenerated on the exact surface: how the
 comparison grid and the error view make their tessellation levels.
@@ -20,6 +24,7 @@ from .errors import ShadeError
 SHAPES = ("sphere", "torus", "cube")
 _SPEC = re.compile(r"^(sphere|torus|cube)(?::(.*))?$")
 MAX_SPHERE = 9  # 5.2M faces
+MAX_FACES = 20 * 4 ** MAX_SPHERE  # the ceiling of every shape: sphere:9's 5,242,880 faces
 
 
 def is_shape(spec) -> bool:
@@ -42,9 +47,20 @@ def _params(spec: str) -> tuple[str, tuple[int, ...]]:
         ok = ok and 0 <= values[0] <= MAX_SPHERE
     if name == "torus":
         ok = ok and min(values) >= 3
+        if ok and 2 * values[0] * values[1] > MAX_FACES:
+            raise ShadeError(f"built-in shape {spec!r} has {2 * values[0] * values[1]} faces (2 NU NV), over the "
+                             f"ceiling of {MAX_FACES} (sphere:9's) for a shape; choose a smaller NU and NV")
     if not ok:
         raise ShadeError(f"bad built-in shape {spec!r}; use {usage}")
     return name, values
+
+
+def faces(spec: str) -> int:
+    """The number of faces of a shape spec, from the spec alone (a ShadeError if it is malformed)."""
+    name, p = _params(spec)
+    if name == "sphere":
+        return 20 * 4 ** p[0]
+    return 2 * p[0] * p[1] if name == "torus" else 12
 
 
 def make(spec: str):
@@ -84,5 +100,5 @@ def scaled(spec: str, factor: float) -> str | None:
     if name == "torus":
         s = math.sqrt(factor)
         nu, nv = round(p[0] * s), round(p[1] * s)
-        return f"torus:{nu},{nv}" if min(nu, nv) >= 3 else None
+        return f"torus:{nu},{nv}" if min(nu, nv) >= 3 and 2 * nu * nv <= MAX_FACES else None
     return spec if factor == 1 else None
