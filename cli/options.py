@@ -79,9 +79,9 @@ surface_options = _stack(
                  help="Background colour in [0, 1]."),
     click.option("--threads", type=click.IntRange(1, 256), default=None,
                  help="Render threads. [default: all cores] The pixels are the same for any number."),
-    click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
+    click.option("--max-pixels", type=click.IntRange(1, 2 ** 42), default=64_000_000, show_default=True,
                  help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
-                      "about 1.5 GiB)."),
+                      "about 1.5 GiB; at most 2^42, 100 TiB, more than a 64-bit process can address)."),
 )
 
 overlay_option = click.option(

@@ -101,23 +101,32 @@ class Atten(Vec3):
         return v
 
 
+MAX_SIDE = 2 ** 31 - 1  # shade.render.MAX_SIDE (not imported here: `shade --help` loads no library)
+
+
 class Size(click.ParamType):
     """WxH in pixels."""
 
     name = "WxH"
 
     def convert(self, value, param, ctx):
-        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
-            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
-        parts = value.lower().split("x")
         try:
-            if len(parts) != 2:
-                raise ValueError
-            W, H = int(parts[0]), int(parts[1])
-        except ValueError:
+            if isinstance(value, (tuple, list)):  # already converted, or from a scene file or a PNG (--from)
+                if len(value) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
+                    raise ValueError
+                W, H = value
+            else:
+                parts = value.lower().split("x")
+                if len(parts) != 2:
+                    raise ValueError
+                W, H = int(parts[0]), int(parts[1])
+        except (ValueError, AttributeError):  # also a number of more digits than int() takes
             self.fail(f"{value!r} is not WIDTHxHEIGHT, e.g. 800x600", param, ctx)
         if W <= 0 or H <= 0:
             self.fail(f"width and height must be positive, got {value!r}", param, ctx)
+        if max(W, H) > MAX_SIDE:
+            self.fail(f"a side may be at most {MAX_SIDE} pixels (what PNG and Pillow can store), got {value!r}",
+                      param, ctx)
         return W, H
 
 

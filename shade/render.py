@@ -18,6 +18,11 @@ INTERP = ("perspective", "screen")
 CULL = ("none", "back", "front")
 BYTES_PER_PIXEL = 25  # colour 12, depth 4, face id 4, fragment count 4, mask 1
 MAX_PIXELS = 64_000_000  # the default cap: about 1.5 GiB of buffers (an 8000 x 8000 image)
+# The ceiling of any cap: 2^42 pixels x 25 bytes is 100 TiB, near the 128 TiB (2^47 bytes) a 64-bit
+# process can address at all, so a larger image could never be allocated; under it every buffer's
+# byte count stays far inside the int64 that numpy and the kernels index with.
+HARD_MAX_PIXELS = 2 ** 42
+MAX_SIDE = 2 ** 31 - 1  # PNG, Pillow and OpenEXR store a side as a signed 32-bit number
 MAX_THREADS = 256
 MAX_SSAA = 8
 AUX = ("normals",)
@@ -30,13 +35,21 @@ def _choice(value, choices, name):
 
 
 def _size(size, max_pixels: int) -> tuple[int, int]:
+    """(W, H) checked: whole, positive, each side at most MAX_SIDE, W H at most max_pixels (itself
+    at most HARD_MAX_PIXELS), so that no buffer is allocated for a size the kernels cannot index."""
+    if isinstance(max_pixels, bool) or not isinstance(max_pixels, (int, np.integer)) or \
+            not 1 <= max_pixels <= HARD_MAX_PIXELS:
+        raise ShadeError(f"max_pixels must be a whole number from 1 to {HARD_MAX_PIXELS} (2^42: 100 TiB of "
+                         f"buffers), got {max_pixels!r}")
     try:
         W, H = (int(s) for s in size)
         ok = (W, H) == tuple(size)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok or W <= 0 or H <= 0:
         raise ShadeError(f"size must be two positive whole numbers (W, H), got {size!r}")
+    if max(W, H) > MAX_SIDE:
+        raise ShadeError(f"size {W}x{H}: a side may be at most {MAX_SIDE} pixels (what PNG and Pillow can store)")
     if W * H > max_pixels:
         need = W * H * BYTES_PER_PIXEL / 2**30
         raise ShadeError(f"size {W}x{H} ({W * H} pixels) needs about {need:.1f} GiB of buffers, over the cap of "
