@@ -42,10 +42,11 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
            **render_kwargs):
     """Yield the n frames (uint8 H x W' x 3, the modes side by side) of the orbit."""
     from .mesh import load_mesh
-    from .render import render
+    from .render import MAX_PIXELS, _size, render
 
     if not (isinstance(n, int) and 1 <= n <= 10_000):
         raise ShadeError(f"frames must be a whole number from 1 to 10000, got {n!r}")
+    size = _size(size, render_kwargs.get("max_pixels", MAX_PIXELS))  # before the gap between modes is made
     mesh = load_mesh(mesh, normals=render_kwargs.pop("normals", None) or "mean")
     crease = render_kwargs.pop("crease", None)
     if crease is not None:  # once, not per frame
@@ -71,9 +72,9 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
 
 def save(path, frame_iter, fps: float = 24.0) -> str:
     """Write the frames as an animated .gif (looping) or an .mp4 (needs the imageio-ffmpeg extra:
-    pip install 'shade[video]'), through a temporary file renamed when complete."""
-    import imageio.v3 as iio
-
+    pip install 'shade[video]'), through a temporary file renamed when complete. The frames are
+    taken from frame_iter one at a time and written as they come: memory holds a frame or two,
+    whatever their number."""
     from .framebuffer import _atomic_write
 
     path = os.fspath(path)
@@ -88,16 +89,69 @@ def save(path, frame_iter, fps: float = 24.0) -> str:
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
-    stack = np.stack(list(frame_iter))
-    if ext == ".mp4":  # H.264 in yuv420p needs even sizes: pad with the edge rows/columns instead of resizing
-        H, W = stack.shape[1:3]
-        stack = np.pad(stack, ((0, 0), (0, H % 2), (0, W % 2), (0, 0)), mode="edge")
 
     def write(tmp):
         if ext == ".gif":  # GIF delays are whole hundredths of a second: the nearest one to 1/fps
-            iio.imwrite(tmp, stack, extension=".gif", duration=10.0 * max(1, round(100.0 / fps)), loop=0)
+            _write_gif(tmp, frame_iter, 10 * max(1, round(100.0 / fps)))
         else:
-            iio.imwrite(tmp, stack, extension=".mp4", fps=fps, macro_block_size=2)
+            _write_mp4(tmp, frame_iter, fps)
 
     _atomic_write(path, write, to_path=True)
     return path
+
+
+def palettised(frame: np.ndarray):
+    """A frame (H x W x 3 uint8) as a turntable GIF stores it: a Pillow "P" image, Pillow's adaptive
+    palette of at most 255 colours (the 256th index is the GIF's "unchanged" pixel). Its RGB is
+    exactly what a reader of the GIF shows for the frame."""
+    from PIL import Image
+
+    return Image.fromarray(np.ascontiguousarray(frame, np.uint8)).convert("P", palette=Image.Palette.ADAPTIVE,
+                                                                             colors=255)
+
+
+def _write_gif(path: str, frame_iter, delay_ms: int) -> None:
+    """A looping GIF written frame by frame with Pillow's GIF helpers (getheader, getdata): each
+    frame palettised with its own colour table, and after the first only the rectangle that
+    changed, its unchanged pixels transparent (what was there stays), as Pillow's own writer does
+    when it holds every frame at once. Memory holds two frames, whatever their number."""
+    from PIL import GifImagePlugin, Image
+
+    before = None  # the RGB shown by the frames so far
+    with open(path, "wb") as f:
+        for frame in frame_iter:
+            H, W = frame.shape[:2]
+            if max(W, H) > 65535:
+                raise ShadeError(f"a GIF frame is at most 65535 pixels a side, this one is {W}x{H}; "
+                                 "choose a smaller --size or fewer --modes")
+            p = palettised(frame)
+            shown = np.asarray(p.convert("RGB"))
+            if before is None:
+                header, _ = GifImagePlugin.getheader(p, info=dict(loop=0, duration=delay_ms))
+                f.write(b"".join(header) + b"".join(GifImagePlugin.getdata(p, duration=delay_ms)))
+                before = shown
+                continue
+            changed = (shown != before).any(axis=2)
+            ys, xs = np.flatnonzero(changed.any(axis=1)), np.flatnonzero(changed.any(axis=0))
+            y0, y1, x0, x1 = (ys[0], ys[-1] + 1, xs[0], xs[-1] + 1) if len(ys) else (0, 1, 0, 1)
+            palette = p.getpalette()
+            clear = len(palette) // 3  # the first free index: transparent, "unchanged"
+            index = np.where(changed[y0:y1, x0:x1], np.asarray(p)[y0:y1, x0:x1], clear).astype(np.uint8)
+            part = Image.frombytes("P", (int(x1 - x0), int(y1 - y0)), index.tobytes())
+            part.putpalette(palette + [0, 0, 0])
+            f.write(b"".join(GifImagePlugin.getdata(part, offset=(int(x0), int(y0)), duration=delay_ms,
+                                                    include_color_table=True, transparency=clear)))
+            before = shown
+        if before is None:
+            raise ShadeError("a turntable needs at least one frame")
+        f.write(b";")
+
+
+def _write_mp4(path: str, frame_iter, fps: float) -> None:
+    """H.264 through imageio's ffmpeg writer, a frame at a time."""
+    import imageio.v2 as imageio
+
+    with imageio.get_writer(path, format="FFMPEG", mode="I", fps=fps, macro_block_size=2) as writer:
+        for frame in frame_iter:  # yuv420p needs even sizes: pad with the edge row/column instead of resizing
+            H, W = frame.shape[:2]
+            writer.append_data(np.pad(frame, ((0, H % 2), (0, W % 2), (0, 0)), mode="edge"))
