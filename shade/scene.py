@@ -99,14 +99,16 @@ class Scene:
             raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
         total = sum(shapes.faces(m["shape"]) for m in self.meshes if m["shape"] is not None)
         self._check_faces(total, max_faces)
-        files, faces = {}, {}
+        files, read = {}, {}  # read: (loaded, faces) by the file's real path (./a.obj, a link to it: once)
         for m in self.meshes:
             if m["file"] is None:
                 continue
-            if m["file"] not in files:
-                files[m["file"]], _ = _read(m["file"])
-                faces[m["file"]] = _count_faces(files[m["file"]])
-            total += faces[m["file"]]
+            real = os.path.realpath(m["file"])
+            if real not in read:
+                loaded, _ = _read(m["file"])
+                read[real] = loaded, _count_faces(loaded)
+            files[m["file"]] = read[real][0]
+            total += read[real][1]
             self._check_faces(total, max_faces)
         return files
 

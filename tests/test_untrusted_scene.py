@@ -104,7 +104,9 @@ def test_a_file_listed_many_times_is_read_once_and_counted_each_time(tmp_path, m
     real = shade.mesh._read
     monkeypatch.setattr(shade.mesh, "_read", lambda p: reads.append(p) or real(p))
     moves = [f"translate = [{k}, 0, 0]" for k in range(3)]
-    same = load_scene(scene(tmp_path, *[f'file = "knot.obj"\n{t}' for t in moves]))
+    os.symlink(tmp_path / "knot.obj", tmp_path / "link.obj")
+    same = load_scene(scene(tmp_path, *[f'file = "{name}"\n{t}' for name, t in zip(("knot.obj", "./knot.obj",
+                                                                                      "link.obj"), moves)]))
     with pytest.raises(shade.ShadeError, match=f"have {3 * KNOT_FACES} faces or more, over the budget of "
                                                f"{3 * KNOT_FACES - 1};"):
         same.mesh(max_faces=3 * KNOT_FACES - 1)
