@@ -80,7 +80,10 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
         if r["status"] == "ok":
             for (m, out), data in zip(task.outputs, r["images"]):
                 _atomic_write(out, lambda f, data=data: f.write(data))
-            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"])
+            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
+                          warnings=r.get("warnings", []))
+            for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
+                click.echo(("\r\033[K" if tty else "") + f"warning: {task.path}: {w}", err=True)
         else:
             record["error"] = r["error"]
         manifest.write(json.dumps(record) + "\n")

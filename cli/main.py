@@ -170,7 +170,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     loaded = ctx.meta["scene"].mesh(normals) if scene is not None else shade.load_mesh(mesh, normals=normals)
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
-    _report(mesh or scene, loaded, image.stats, args["two_sided"], verbose)
+    _report(mesh or scene, loaded, image, args["two_sided"], verbose)
     if overlay:
         from shade.views.overlay import overlay as draw_overlay
 
@@ -226,9 +226,12 @@ def check_output(mesh, output):
         raise ShadeError(f"output folder does not exist: {folder}")
 
 
-def _report(path, mesh, s, two_sided, verbose):
-    """Counts on stderr with -v; warnings (an empty image, mixed winding) always."""
-    d = mesh.diagnostics
+def _report(path, mesh, image, two_sided, verbose):
+    """Counts on stderr with -v; warnings (shade.diagnose: an empty image, mixed or inward winding,
+    back faces) always."""
+    from shade.diagnose import warnings
+
+    d, s = mesh.diagnostics, image.stats
     if verbose:
         for note in mesh.notes:
             click.echo(f"note: {path}: {note} (rendered without it)", err=True)
@@ -238,18 +241,8 @@ def _report(path, mesh, s, two_sided, verbose):
         click.echo(f"{s['faces']} faces: {s['drawn']} drawn, {s['clipped']} clipped, {s['outside']} outside, "
                    f"{s['culled']} culled, {s['degenerate']} degenerate, {s['empty']} between pixel centres; "
                    f"{s['fragments']} fragments, {s['pixels']} pixels covered", err=True)
-    if d["inconsistent_edges"] and not two_sided:
-        click.echo(f"warning: {path}: {d['inconsistent_edges']} edges join faces of opposite winding, so some "
-                   "faces are lit from behind; --two-sided lights both sides", err=True)
-    if s["pixels"] == 0:
-        if d["zero_area_faces"] == s["faces"]:
-            why = "every face has zero area (all vertices on a line or a point?)"
-        elif s["outside"] + s["culled"] == s["faces"]:
-            why = (f"{s['outside']} faces lie outside the view and {s['culled']} were culled; "
-                   "check --eye, --target, --near and --far")
-        else:
-            why = "no face covers a pixel centre; try a larger --size or move the camera closer"
-        click.echo(f"warning: the image is empty: {why}", err=True)
+    for line in warnings(mesh, image, two_sided, source=path):
+        click.echo(f"warning: {line}", err=True)
 
 
 @cli.command()

@@ -122,17 +122,20 @@ def encode_png(rgb8, metadata: dict | None = None) -> bytes:
 def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None) -> dict:
     """In a worker: load, render every mode with one thread, encode; never raise for a bad mesh."""
     from . import load_mesh, render
+    from .diagnose import warnings
 
     t = time.perf_counter()
     try:
         mesh = load_mesh(path, normals=kwargs.get("normals") or "mean")
-        images = []
+        images, said = [], {}
         for m in modes:
             image = render(mesh, mode=m, **{**kwargs, "threads": 1, "normals": None})
+            said.update(dict.fromkeys(warnings(mesh, image, kwargs.get("two_sided", False))))  # once each
             meta = None if metadata is None else dict(metadata, mesh=path, mesh_path=os.path.abspath(path),
                                                       options=dict(metadata["options"], mode=m))
             images.append(encode_png(image.to_uint8(threads=1), meta))
-        return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images)
+        return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images,
+                    warnings=list(said))
     except ShadeError as exc:
         return dict(status="failed", error=str(exc), seconds=time.perf_counter() - t)
     except Exception as exc:  # a bug or a library's surprise: recorded, the batch goes on

@@ -62,6 +62,21 @@ class Image:
     normal: np.ndarray | None = None  # float32 H x W x 3 unit normals (render(aux=("normals",)))
     opacity: np.ndarray | None = None  # float32 H x W alpha with the materials' d, when a d is below 1
 
+    def __repr__(self) -> str:
+        """Image(W x H, mode, covered pixels, face counts): a summary, not the arrays."""
+        H, W = self.mask.shape
+        s = self.stats
+        parts = [f"{W}x{H}"] + ([s["mode"]] if "mode" in s else [])
+        if s.get("samples", 1) > 1:
+            parts.append(f"{s['samples']} samples per pixel")
+        parts.append(f"{int(self.mask.sum())} of {W * H} pixels covered")
+        if "faces" in s:
+            parts.append(f"{s['faces']} faces: {s.get('drawn', 0)} drawn, {s.get('culled', 0)} culled, "
+                         f"{s.get('outside', 0)} outside")
+        extra = [k for k in ("coverage", "normal", "opacity") if getattr(self, k) is not None]
+        parts += [f"also {', '.join(extra)}"] if extra else []
+        return f"Image({', '.join(parts)})"
+
     @property
     def covered(self) -> np.ndarray:
         """float32 H x W: the fraction of the pixel's samples covered (0 or 1 unless supersampled)."""

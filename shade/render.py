@@ -109,11 +109,51 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
            viewer: str = "local", two_sided: bool = False, cull: str = "none",
            background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS,
            ssaa: int = 1, aux=(), crease: float | None = None) -> Image:
-    """Render a mesh (path, built-in shape such as 'sphere:3', trimesh object or shade.Mesh) with
-    flat, Gouraud or Phong shading. ssaa = N draws N x N samples per pixel (a grid at the centres
-    of N x N sub-pixels, so every mode has the same edges) and box-filters them (resolve_ssaa).
-    crease=DEG keeps edges sharper than DEG hard (Mesh.with_crease). aux=("normals",) also fills Image.normal: the unit world-space normal of the visible surface
-    (flat: Nf; Gouraud and Phong: Nv interpolated like Phong's and renormalised)."""
+    """Render a mesh with flat, Gouraud or Phong shading and return the frame as an Image.
+
+    Args:
+        mesh: a mesh file path (OBJ, PLY, STL, OFF, GLB/glTF ... anything trimesh reads), a
+            built-in shape ('sphere:K', 'torus:NU,NV', 'cube'), a trimesh.Trimesh or a shade.Mesh.
+        mode: 'flat' (one intensity per triangle, lit at its centroid with the face normal),
+            'gouraud' (lit at the vertices, intensities interpolated) or 'phong' (normals
+            interpolated, renormalised and lit at every pixel). Default 'phong'.
+        size: (W, H) in pixels, positive whole numbers. Default (800, 600).
+        camera: a shade.Camera (eye, target, up, fov, near, far, azimuth, elevation, ortho, fit);
+            None (default) frames the mesh's bounding sphere from azimuth 30, elevation 20.
+        lights: a list of DirectionalLight, PointLight, SpotLight and Headlight; None (default)
+            is one white directional light from the camera's upper left (toward the light
+            normalize(-1, 1, 1) in eye space).
+        material: a shade.Material (ka, kd, ks, ns); a field left None comes from the mesh
+            file's material, else ka 0.8, kd 0.8, ks 0.5, ns 32. Default None.
+        ambient: the ambient intensity Ia, one number or (r, g, b). Default (0.2, 0.2, 0.2).
+        interp: 'perspective' (attribute/w and 1/w interpolated, OpenGL 'smooth'; default) or
+            'screen' (linear in screen space, the lecture's formulas).
+        normals: vertex normals 'mean' (of the unit face normals, the lecture's), 'area',
+            'angle' (weighted) or 'file' (stored in the file); None (default) keeps a
+            shade.Mesh's own, else 'mean'.
+        specular: 'phong', max(V.R, 0)^ns (default), or 'blinn', max(N.H, 0)^ns.
+        viewer: 'local', V = normalize(eye - P) (default), or 'infinite', one constant V.
+        two_sided: flip N toward the viewer where N.V < 0. Default False.
+        cull: 'none' (default), 'back' or 'front': skip triangles facing that way (CCW = front).
+        background: the colour the image is cleared to, (r, g, b) in [0, 1]. Default black.
+        threads: render threads, 1 to 256; None (default) is every core. The pixels are the same
+            for any number.
+        max_pixels: refuse W x H (times ssaa^2) above this. Default 64,000,000 (about 1.5 GiB).
+        ssaa: N = 1 to 8 draws N x N samples per pixel (a grid at the centres of N x N
+            sub-pixels, so every mode has the same edges) and box-filters them (resolve_ssaa).
+            Default 1.
+        aux: () (default) or ('normals',): also fill Image.normal with the unit world-space
+            normal of the visible surface (flat: Nf; Gouraud and Phong: Nv interpolated like
+            Phong's and renormalised).
+        crease: None (default, all smooth) or DEG from 0 to 180: keep edges sharper than DEG
+            degrees hard (Mesh.with_crease).
+
+    Returns:
+        An Image: color, depth, mask, face, fragments and stats (face and pixel counts).
+
+    Raises:
+        ShadeError: for a bad argument value or a mesh that cannot be rendered.
+    """
     from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
     from .raster import draw
 
@@ -142,7 +182,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
                  outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
                  degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
-                 faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels)
+                 faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels, mode=mode)
     image = Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view,
                   background=f.background)
     d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])

@@ -1,0 +1,136 @@
+"""Issue 12, first use: dark pictures say why (14), the cold-cache note (16), the library's
+surface (17), help and README that agree with the program (18)."""
+import inspect
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import trimesh
+from click.testing import CliRunner
+
+import shade
+from shade.diagnose import warnings
+from shade_cli.main import cli
+from conftest import MESHES, REPO
+
+SPHERE = trimesh.creation.icosphere(2)
+INSIDE_OUT = ("the mesh is closed but its faces wind inward (negative volume), so it is lit from inside: the file "
+              "is inside out; --two-sided lights it anyway")
+
+
+def run(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def write_obj(path, vertices, faces):
+    with open(path, "w") as f:
+        f.writelines("v %.17g %.17g %.17g\n" % tuple(v) for v in vertices)
+        f.writelines("f %d %d %d\n" % tuple(t) for t in np.asarray(faces) + 1)
+    return path
+
+
+def back_faces(percent):
+    return (f"warning: {percent}% of the covered pixels show the back of their faces, so they are lit from behind "
+            "and dark (a room seen from outside, a closed mesh from inside?); --two-sided lights them, or move the "
+            "camera (--eye) to the side the normals face\n")
+
+
+# 14: pictures that come out dark say why
+
+def test_inside_out_closed_mesh_warns_once(tmp_path):
+    write_obj(tmp_path / "inv.obj", SPHERE.vertices, SPHERE.faces[:, ::-1])
+    r = run("render", tmp_path / "inv.obj", "--size", "40x30", "-o", tmp_path / "o.png")
+    assert r.exit_code == 0 and r.stderr == f"warning: {tmp_path / 'inv.obj'}: {INSIDE_OUT}\n"
+    r = run("render", tmp_path / "inv.obj", "--size", "40x30", "-o", tmp_path / "o.png", "--two-sided")
+    assert r.exit_code == 0 and r.stderr == ""
+    # a built-in cube turned inside out, through the library
+    cube = shade.load_mesh("cube")
+    inv = shade.load_mesh(trimesh.Trimesh(cube.vertices, cube.faces[:, ::-1], process=False))
+    assert warnings(inv, shade.render(inv, size=(40, 30))) == [INSIDE_OUT]
+    assert warnings(cube, shade.render(cube, size=(40, 30))) == []
+
+
+def test_back_faces_warn_seen_from_inside_or_outside(tmp_path):
+    write_obj(tmp_path / "ball.obj", SPHERE.vertices, SPHERE.faces)
+    inside = ("--eye", "0,0,0.2", "--target", "0,0,-1", "--near", "0.01", "--size", "40x30")
+    r = run("render", tmp_path / "ball.obj", *inside, "-o", tmp_path / "o.png")
+    assert r.exit_code == 0 and r.stderr == back_faces(100)
+    r = run("render", tmp_path / "ball.obj", *inside, "-o", tmp_path / "o.png", "--two-sided")
+    assert r.exit_code == 0 and r.stderr == ""
+    # the room (faces wound to be seen from inside, open at +z) seen from behind
+    r = run("render", MESHES / "room.obj", "--azimuth", "200", "--size", "40x30", "-o", tmp_path / "o.png")
+    assert r.exit_code == 0 and r.stderr == back_faces(100)
+    # from the front, through its open side, the inside shows: no warning
+    r = run("render", MESHES / "room.obj", "--eye", "0,0,3.4", "--target", "0,0,0", "--size", "40x30",
+            "-o", tmp_path / "o.png")
+    assert r.exit_code == 0 and r.stderr == ""
+
+
+def test_normal_meshes_say_nothing(tmp_path):
+    write_obj(tmp_path / "ball.obj", SPHERE.vertices, SPHERE.faces)
+    for mesh in (tmp_path / "ball.obj", MESHES / "knot.obj", MESHES / "cube.obj", "torus:16,8"):
+        for extra in ((), ("--ortho",), ("--ssaa", "2")):
+            r = run("render", mesh, "--size", "40x30", "-o", tmp_path / "o.png", *extra)
+            assert r.exit_code == 0 and r.stderr == "", (mesh, extra, r.stderr)
+
+
+def test_batch_manifest_records_the_warnings(tmp_path):
+    src = tmp_path / "in"
+    src.mkdir()
+    write_obj(src / "ball.obj", SPHERE.vertices, SPHERE.faces)
+    write_obj(src / "inv.obj", SPHERE.vertices, SPHERE.faces[:, ::-1])
+    write_obj(src / "line.obj", [[0, 0, 0], [1, 1, 1], [2, 2, 2]], [[0, 1, 2]])
+    out = tmp_path / "out"
+    r = run("batch", src, "-o", out, "--workers", "0", "--size", "40x30", "-q", "--mode", "flat", "--mode", "phong")
+    assert r.exit_code == 0
+    records = {os.path.basename(rec["input"]): rec for rec in map(json.loads, open(out / "manifest.jsonl"))}
+    empty = "the image is empty: every face has zero area (all vertices on a line or a point?)"
+    assert records["ball.obj"]["status"] == "ok" and records["ball.obj"]["warnings"] == []
+    assert records["inv.obj"]["warnings"] == [INSIDE_OUT]  # once, though two modes were rendered
+    assert records["line.obj"]["status"] == "ok" and records["line.obj"]["warnings"] == [empty]
+    assert r.stderr.splitlines() == [f"warning: {src / 'inv.obj'}: {INSIDE_OUT}",
+                                     f"warning: {src / 'line.obj'}: {empty}"]
+
+
+# 17: the library's surface
+
+def test_submodules_are_reachable_from_import_shade(tmp_path):
+    (tmp_path / "s.toml").write_text("[[meshes]]\nshape = \"sphere:1\"\n")
+    code = ("import shade; s = shade.scene.load_scene(%r); print(type(s).__name__, shade.views.compare.compare.__name__,"
+            " shade.batch.run_task.__name__, shade.turntable.frames.__name__, shade.shapes.__name__)"
+            % str(tmp_path / "s.toml"))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split()[1:] == ["compare", "run_task", "frames", "shade.shapes"]
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        shade.nothing  # noqa: B018
+    assert "scene" in dir(shade)
+
+
+def test_image_repr_is_a_summary():
+    image = shade.render("sphere:1", size=(40, 30), mode="gouraud")
+    assert repr(image) == (f"Image(40x30, gouraud, {image.mask.sum()} of 1200 pixels covered, 80 faces: "
+                           f"{image.stats['drawn']} drawn, 0 culled, 0 outside)")
+    big = shade.render("sphere:1", size=(40, 30), ssaa=2, aux=("normals",))
+    assert repr(big).startswith("Image(40x30, phong, 4 samples per pixel, ") and repr(big).endswith(
+        "also coverage, normal)")
+    assert len(repr(big)) < 200
+
+
+def test_render_docstring_lists_every_argument():
+    doc = inspect.getdoc(shade.render)
+    lines = doc.splitlines()
+    assert max(map(len, lines)) <= 100
+    for name, p in inspect.signature(shade.render).parameters.items():
+        entry = [i for i, line in enumerate(lines) if line.startswith(f"    {name}: ")]
+        assert len(entry) == 1, name
+        if p.default is not inspect.Parameter.empty:  # each says its default
+            text = " ".join(lines[entry[0]:entry[0] + 6])
+            assert "efault" in text, name
+    for kept in ("box-filters", "N x N", "sub-pixels", "Mesh.with_crease", "max(V.R, 0)^ns", "Nv interpolated"):
+        assert kept in doc
+    for mode in ("'flat'", "'gouraud'", "'phong'", "'perspective'", "'screen'", "'blinn'", "'infinite'", "'back'"):
+        assert mode in doc
