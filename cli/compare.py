@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, check_picture, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import camera_options, check_picture, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
 from .params import Size
 
 
@@ -72,6 +72,7 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
     check_picture(output, "-o' / '--output")
     check_output(mesh, output)
     args = pop_render_args(opts)
+    compile_note(modes)
     grid = make_grid(mesh, modes=modes, levels=levels, size=size, overlay=overlay, normals=args.pop("normals"),
                      progress=lambda text: click.echo(text, err=True), **args)
     for path in grid.save(output):

@@ -6,7 +6,7 @@ import os
 
 import click
 
-from .options import MODES, camera_options, check_picture, lighting_options, pop_render_args, surface_options
+from .options import MODES, camera_options, check_picture, compile_note, lighting_options, pop_render_args, surface_options
 from .params import Number, Size
 
 MAX_LEVEL = 9  # shade.shapes.MAX_SPHERE (not imported here: `shade --help` loads no library)
@@ -111,6 +111,7 @@ def error(levels, modes, size, output, profile_row, profile_level, scale, as_jso
     if profile_level is not None and profile_row is None:
         raise click.UsageError("--profile-level needs --profile ROW")
 
+    compile_note(modes)
     maps = error_maps(levels, modes, size, **pop_render_args(opts))
     prof = None if profile_row is None else profile(maps, profile_row, profile_level)  # errors before any write
     picture = heatmap(maps, scale)

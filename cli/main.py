@@ -10,7 +10,7 @@ from importlib import metadata
 
 import click
 
-from .options import MODES, camera_options, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import MODES, camera_options, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
 from .params import AuxList, Size
 
 
@@ -168,6 +168,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     args = pop_render_args(opts)
     normals = args.pop("normals")
     loaded = ctx.meta["scene"].mesh(normals) if scene is not None else shade.load_mesh(mesh, normals=normals)
+    compile_note((mode,))
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
     _report(mesh or scene, loaded, image, args["two_sided"], verbose)

@@ -107,6 +107,22 @@ def check_picture(path, hint: str) -> None:
         raise ShadeError(f"output folder does not exist: {folder}")
 
 
+def compile_note(modes) -> None:
+    """One line on a terminal's stderr before a first render waits for the compiler: the kernels
+    of `modes` that Numba's cache lacks (about 10 s each, plus 10 s of shared kernels)."""
+    import sys
+
+    if not sys.stderr.isatty():
+        return
+    from shade.render import cold_kernels
+
+    cold = cold_kernels(modes)
+    if cold:
+        names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
+        click.echo(f"compiling the {names} kernels, once: about "
+                   f"{10 + 10 * len(cold)} s ('shade warmup' compiles them all)", err=True)
+
+
 def pop_render_args(opts: dict) -> dict:
     """Remove the camera, lighting and surface options from `opts` (a command's keyword
     arguments) and return them as shade.render keyword arguments (camera=, lights=, material=...)."""

@@ -241,6 +241,28 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1) -> Image:
                  coverage=coverage, background=big.background, normal=normal, opacity=opacity)
 
 
+def cold_kernels(modes=MODES) -> tuple[str, ...]:
+    """The modes whose scan-conversion kernel Numba's cache does not hold yet (each costs 10-20 s
+    to compile on first use). Reads only the kernel's cache index (.nbi): nothing is compiled.
+    A mode already compiled in this process is warm; when the index cannot be read the way this
+    Numba version keeps it, every mode counts as warm (say nothing rather than something false)."""
+    from .kernels.raster import DRAW
+
+    out = []
+    for m in modes:
+        kernel = DRAW[_choice(m, MODES, "mode")]
+        if kernel.overloads:
+            continue
+        try:
+            index = kernel._cache._cache_file._load_index()  # {} when missing or stale
+            want = kernel._cache._index_key(None, kernel.targetctx.codegen())[1:]  # machine, code and closure
+            if not any(tuple(key[1:]) == want for key in index):
+                out.append(m)
+        except Exception:  # another Numba's internals
+            continue
+    return tuple(out)
+
+
 def warmup() -> dict:
     """Compile (or load from Numba's cache) every kernel a render uses; return seconds per step.
 

@@ -134,3 +134,56 @@ def test_render_docstring_lists_every_argument():
         assert kept in doc
     for mode in ("'flat'", "'gouraud'", "'phong'", "'perspective'", "'screen'", "'blinn'", "'infinite'", "'back'"):
         assert mode in doc
+
+
+# 16: a first render says it is compiling
+
+def test_cold_kernels_reads_the_cache_index_only(tmp_path):
+    code = "from shade.render import cold_kernels; import shade.kernels.raster as r; print(cold_kernels()); " \
+           "print(sum(len(k.overloads) for k in r.DRAW.values()))"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split("\n")[:2] == ["('flat', 'gouraud', 'phong')", "0"]  # nothing compiled to find out
+    shade.warmup()  # fills the usual cache if it is cold
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split("\n")[:2] == ["()", "0"]
+
+
+def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, capsys):
+    import pty
+    import select
+    import time
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
+    exe = os.path.join(os.path.dirname(sys.executable), "shade")
+    master, slave = pty.openpty()
+    p = subprocess.Popen([exe, "render", "sphere:1", "--size", "8x6", "--mode", "gouraud", "-o", tmp_path / "o.png"],
+                         stdout=subprocess.DEVNULL, stderr=slave, env=env)
+    os.close(slave)
+    seen, deadline = b"", time.time() + 60
+    try:
+        while b"\n" not in seen and time.time() < deadline and p.poll() is None:
+            if select.select([master], [], [], 0.5)[0]:
+                seen += os.read(master, 1024)
+    finally:
+        p.kill()  # no need to pay for the compile
+        p.wait()
+        os.close(master)
+    assert seen.decode().splitlines()[0] == ("compiling the gouraud kernels, once: about 20 s ('shade warmup' "
+                                             "compiles them all)")
+    # not a terminal (CliRunner), or a warm cache: nothing
+    r = sys.modules["shade.render"]
+    monkeypatch.setattr(r, "cold_kernels", lambda modes: tuple(modes))
+    res = run("render", "sphere:1", "--size", "8x6", "-o", tmp_path / "o.png")
+    assert res.exit_code == 0 and res.stderr == ""
+    from shade_cli.options import compile_note
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    compile_note(("flat", "phong"))
+    assert capsys.readouterr().err == ("compiling the flat and phong kernels, once: about 30 s ('shade warmup' "
+                                       "compiles them all)\n")
+    monkeypatch.setattr(r, "cold_kernels", lambda modes: ())
+    compile_note(("flat", "phong"))
+    assert capsys.readouterr().err == ""
