@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import MODES, camera_options, lighting_options, pop_render_args, surface_options
+from .options import camera_options, modes_option, lighting_options, pop_render_args, surface_options
 from .params import Size
 
 
@@ -17,8 +17,7 @@ Examples:
 @click.argument("inputs", nargs=-1, required=True, metavar="INPUTS...")
 @click.option("-o", "--outdir", type=click.Path(file_okay=False), required=True,
               help="Folder for the images and manifest.jsonl (created if missing).")
-@click.option("--mode", "modes", type=click.Choice(MODES), multiple=True,
-              help="Mode(s) to render, repeatable. [default: phong]")
+@modes_option("--mode", "--modes", help="Mode(s) to render, one image each.")
 @click.option("--name", "template", default="{stem}_{mode}.png", show_default=True,
               help="Output file name: {stem}, {mode}, {parent} (the mesh's folder).")
 @click.option("--size", type=Size(), default="320x240", show_default=True, help="Image size in pixels.")
@@ -54,7 +53,6 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
 
     from .main import _version
 
-    modes = modes or ("phong",)
     args = pop_render_args(opts)
     args.update(size=size, ssaa=ssaa)
     paths = b.collect(inputs)

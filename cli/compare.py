@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, check_picture, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import camera_options, check_picture, compile_note, modes_option, lighting_options, overlay_option, pop_render_args, surface_options
 from .params import Size
 
 
@@ -34,8 +34,7 @@ Examples:
   shade compare bunny.ply --levels 1,0.1,0.01 --size 320x240 -o bunny_grid.png
 """)
 @click.argument("mesh", metavar="MESH")
-@click.option("--modes", type=_List("parse_modes", "MODE,..."), default="flat,gouraud,phong", show_default=True,
-              help="Columns: surface-rendering methods, comma-separated.")
+@modes_option("--modes", "--mode", default=("flat", "gouraud", "phong"), help="Columns: surface-rendering methods.")
 @click.option("--levels", type=_List("parse_levels", "F,..."), default="1,0.25", show_default=True,
               help="Rows: face-count factors relative to MESH as given (1 = as given, 0.25 = about a "
                    "quarter of the faces, 4 = about four times as many).")

@@ -6,7 +6,8 @@ import os
 
 import click
 
-from .options import MODES, camera_options, check_picture, compile_note, lighting_options, pop_render_args, surface_options
+from .options import (camera_options, check_picture, compile_note, modes_option, pop_render_args,
+                      sphere_lighting_options, sphere_surface_options)
 from .params import Number, Size
 
 MAX_LEVEL = 9  # shade.shapes.MAX_SPHERE (not imported here: `shade --help` loads no library)
@@ -32,23 +33,6 @@ class Levels(click.ParamType):
         return levels
 
 
-class Modes(click.ParamType):
-    """m1,m2,...: distinct modes of flat, gouraud, phong."""
-
-    name = "MODE,..."
-
-    def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
-        modes = tuple(p.strip() for p in value.split(","))
-        for m in modes:
-            if m not in MODES:
-                self.fail(f"{m!r} is not a mode; choose from {', '.join(MODES)}", param, ctx)
-            if modes.count(m) > 1:
-                self.fail(f"mode {m} is listed twice", param, ctx)
-        return modes
-
-
 @click.command("error", short_help="Each mode on icospheres against the exact sphere: heat maps, PSNR, profiles.",
                epilog="""\b
 Examples:
@@ -60,8 +44,7 @@ Examples:
 """)
 @click.option("--levels", type=Levels(), default="1,2,3,4", show_default=True,
               help="Sphere subdivision levels K: the icosphere sphere:K has 20 * 4^K faces.")
-@click.option("--modes", type=Modes(), default="flat,gouraud,phong", show_default=True,
-              help="Modes to compare, comma-separated.")
+@modes_option("--modes", "--mode", default=("flat", "gouraud", "phong"), help="Modes to compare.")
 @click.option("--size", type=Size(), default="200x150", show_default=True, help="Size of each cell in pixels.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default="error.png", show_default=True,
               help="The heat-map grid (.png).")
@@ -74,9 +57,9 @@ Examples:
               help="Error that maps to the top of the colour scale. [default: the largest error]")
 @click.option("--json", "as_json", is_flag=True,
               help="Print the table (and the files written) as one JSON object instead of text.")
-@surface_options
+@sphere_surface_options
 @camera_options
-@lighting_options
+@sphere_lighting_options
 def error(levels, modes, size, output, profile_row, profile_level, scale, as_json, **opts):
     """How far each surface-rendering method is from the truth: the icosphere sphere:K (vertices
     on the unit sphere) rendered flat, Gouraud and Phong against the analytic sphere, ray-cast
@@ -84,8 +67,9 @@ def error(levels, modes, size, output, profile_row, profile_level, scale, as_jso
 
     \b
     The grid (rows = levels, columns = modes) shows per pixel |I - I_exact| (max over RGB)
-    through the inferno colours on one shared scale; grey marks pixels inside one silhouette
-    only (the polyhedron is inscribed in the sphere), black lies outside both. Look for:
+    through the inferno colours on one shared scale, from black (no error) to pale yellow; grey
+    marks pixels inside one silhouette only (the polyhedron is inscribed in the sphere), white
+    lies outside both. Look for:
       flat     every facet, errors growing with the intensity's slope
       gouraud  the highlight, smeared or missed where it falls inside a triangle
       phong    what is left: small, and falling fastest with the level

@@ -64,6 +64,9 @@ def cli():
       gouraud  intensities lit at the vertices, interpolated along edges and spans
       phong    normals interpolated, renormalised and lit at every pixel
 
+    Without --light, every command lights the mesh with one white directional light from the
+    camera's upper left (toward the light: normalize(-1, 1, 1) in eye space).
+
     Start with: shade render MESH --mode phong
     """
 
@@ -85,7 +88,7 @@ Examples:
               callback=lambda ctx, param, value: _scene(ctx, value),
               help="A scene file (TOML) instead of MESH: meshes with transforms and materials, camera, lights "
                    "and any of these options by name; options given here override the file's.")
-@click.option("--mode", type=click.Choice(MODES), default="phong", show_default=True,
+@click.option("--mode", type=click.Choice(MODES, case_sensitive=False), default="phong", show_default=True,
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,

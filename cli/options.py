@@ -9,6 +9,44 @@ from .params import Atten, Color, LightSpec, Number, Vec3
 MODES = ("flat", "gouraud", "phong")
 
 
+class ModeList(click.ParamType):
+    """Modes, comma-separated (flat,phong), in any case: each one of MODES, none twice; the
+    lower-case names go on (shade.views.compare.parse_modes checks them)."""
+
+    name = "modes"
+
+    def get_metavar(self, param, ctx=None):
+        return f"[{'|'.join(MODES)}],..."
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (tuple, list)):  # already converted
+            return tuple(value)
+        from shade.errors import ShadeError
+        from shade.views.compare import parse_modes
+
+        try:
+            return parse_modes([p.strip().lower() for p in str(value).split(",")])
+        except ShadeError as exc:
+            raise click.BadParameter(str(exc), ctx, param, param_hint=param and f"'{param.opts[0]}'") from None
+
+
+def modes_option(*names, default=("phong",), help=""):
+    """The one way a command takes several modes: the option repeated (--mode flat --mode phong),
+    comma-separated (--modes flat,phong) or both, under either name; names[0] is the one
+    messages name."""
+    def flatten(ctx, param, value):
+        from shade.errors import ShadeError
+        from shade.views.compare import parse_modes
+
+        try:
+            return parse_modes([m for v in value for m in v]) if value else default
+        except ShadeError as exc:
+            raise click.BadParameter(str(exc), ctx, param, param_hint=f"'{param.opts[0]}'") from None
+
+    return click.option(*names, "modes", type=ModeList(), multiple=True, callback=flatten,
+                        help=f"{help} Comma-separated or repeated, in any case. [default: {','.join(default)}]")
+
+
 def _stack(*options):
     def apply(f):
         for option in reversed(options):
@@ -21,17 +59,17 @@ camera_options = _stack(
     click.option("--eye", type=Vec3(), help="Camera position. [default: framed from --azimuth/--elevation]"),
     click.option("--target", type=Vec3(), help="Point looked at. [default: bounding-box centre]"),
     click.option("--up", type=Vec3(), default="0,1,0", show_default=True, help="Up direction (gluLookAt)."),
-    click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True,
+    click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True, metavar="DEG",
                  help="Vertical field of view, degrees."),
-    click.option("--near", type=Number(0, low_open=True),
+    click.option("--near", type=Number(0, low_open=True), metavar="DIST",
                  help="Near clipping distance. [default: from the bounding box]"),
-    click.option("--far", type=Number(0, low_open=True),
+    click.option("--far", type=Number(0, low_open=True), metavar="DIST",
                  help="Far clipping distance. [default: from the bounding box]"),
-    click.option("--azimuth", type=Number(), default=30.0, show_default=True,
+    click.option("--azimuth", type=Number(), default=30.0, show_default=True, metavar="DEG",
                  help="Auto-framing: degrees about +Y, from +Z toward +X."),
-    click.option("--elevation", type=Number(), default=20.0, show_default=True,
+    click.option("--elevation", type=Number(), default=20.0, show_default=True, metavar="DEG",
                  help="Auto-framing: degrees above the horizontal."),
-    click.option("--fit", type=Number(0, 1, high_open=True),
+    click.option("--fit", type=Number(0, 1, high_open=True), metavar="FRACTION",
                  help="Auto-framing tight on the vertices, centred, leaving this fraction of the half-frame "
                       "free (0.05: 5% margins). [default: the bounding sphere with 10% to spare]"),
     click.option("--ortho/--no-ortho", default=False,
@@ -39,50 +77,67 @@ camera_options = _stack(
                       "with --fit."),
 )
 
-lighting_options = _stack(
-    click.option("--light", "lights", type=LightSpec(), multiple=True,
-                 help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
-                      "the light travels), spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or "
-                      "headlight[:r,g,b] (a directional light along the view, attached to the camera). "
-                      "[default: one white directional light from the camera's upper left]"),
-    click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
-                 help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2))."),
-    click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia."),
-    click.option("--ka", type=Color(), help="Ambient reflectance. [default: the file's material, else 0.8]"),
-    click.option("--kd", type=Color(),
-                 help="Diffuse reflectance; replaces the file's colours too. [default: the file's vertex colours "
-                      "or material, else 0.8]"),
-    click.option("--ks", type=Color(), help="Specular reflectance. [default: the file's material, else 0.5]"),
-    click.option("--ns", type=Number(0), help="Specular exponent. [default: the file's material, else 32]"),
-    click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
-                 help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
-    click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
-                 help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
-    click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
-)
+def _lighting(mesh: bool):
+    """The lighting options; mesh=False words the material defaults for built-in spheres (error)."""
+    def default(value, file_says="the file's material"):
+        return f"[default: {file_says}, else {value}]" if mesh else f"[default: {value}]"
 
-surface_options = _stack(
-    click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective",
-                 show_default=True,
-                 help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
-                      "screen: linear in screen space, the lecture's formulas."),
-    click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean",
-                 show_default=True,
-                 help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
-                      "angle-weighted, or those stored in the file."),
-    click.option("--crease", type=Number(0, 180), default=None,
-                 help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
-                      "whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"),
-    click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
-                 help="Skip back- or front-facing triangles (CCW = front)."),
-    click.option("--background", type=Color(high=1.0), default="0", show_default=True,
-                 help="Background colour in [0, 1]."),
-    click.option("--threads", type=click.IntRange(1, 256), default=None,
-                 help="Render threads. [default: all cores] The pixels are the same for any number."),
-    click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
-                 help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
-                      "about 1.5 GiB)."),
-)
+    return _stack(
+        click.option("--light", "lights", type=LightSpec(), multiple=True,
+                     help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
+                          "the light travels), spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or "
+                          "headlight[:r,g,b] (a directional light along the view, attached to the camera). "
+                          f"[default: {DEFAULT_LIGHT}]"),
+        click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
+                     help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2))."),
+        click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia."),
+        click.option("--ka", type=Color(), help=f"Ambient reflectance. {default(0.8)}"),
+        click.option("--kd", type=Color(),
+                     help="Diffuse reflectance; replaces the file's colours too. "
+                          + default(0.8, "the file's vertex colours or material") if mesh else
+                          f"Diffuse reflectance. {default(0.8)}"),
+        click.option("--ks", type=Color(), help=f"Specular reflectance. {default(0.5)}"),
+        click.option("--ns", type=Number(0), help=f"Specular exponent. {default(32)}"),
+        click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
+                     help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
+        click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
+                     help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
+        click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
+    )
+
+
+def _surface(mesh: bool):
+    """The surface options; mesh=False words normals and creases for the built-in icospheres (error)."""
+    return _stack(
+        click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective",
+                     show_default=True,
+                     help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
+                          "screen: linear in screen space, the lecture's formulas."),
+        click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean",
+                     show_default=True,
+                     help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
+                          + ("angle-weighted, or those stored in the file." if mesh else
+                             "angle-weighted, or file: the exact normals of the sphere (the unit vertex positions).")),
+        click.option("--crease", type=Number(0, 180), default=None, metavar="DEG",
+                     help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
+                          + ("whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"
+                             if mesh else "whose normals lie within DEG of each other; below an icosphere's "
+                             "dihedral angles Gouraud and Phong turn flat. [default: all smooth]")),
+        click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
+                     help="Skip back- or front-facing triangles (CCW = front)."),
+        click.option("--background", type=Color(high=1.0), default="0", show_default=True,
+                     help="Background colour in [0, 1]."),
+        click.option("--threads", type=click.IntRange(1, 256), default=None,
+                     help="Render threads. [default: all cores] The pixels are the same for any number."),
+        click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
+                     help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
+                          "about 1.5 GiB)."),
+    )
+
+
+DEFAULT_LIGHT = "one white directional light from the camera's upper left"
+lighting_options, sphere_lighting_options = _lighting(True), _lighting(False)
+surface_options, sphere_surface_options = _surface(True), _surface(False)
 
 overlay_option = click.option(
     "--overlay", type=click.Choice(("edges", "normals")), multiple=True,

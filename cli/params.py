@@ -106,6 +106,9 @@ class Size(click.ParamType):
 
     name = "WxH"
 
+    def get_metavar(self, param, ctx=None):
+        return "WxH"
+
     def convert(self, value, param, ctx):
         if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
             return tuple(tuple(v) if isinstance(v, list) else v for v in value)
@@ -171,6 +174,9 @@ class AuxList(click.ParamType):
     """normals,faceid (either or both)."""
 
     name = "normals,faceid"
+
+    def get_metavar(self, param, ctx=None):
+        return "[normals|faceid],..."
 
     def convert(self, value, param, ctx):
         if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)

@@ -43,7 +43,7 @@ Examples:
 @click.option("--N", "vertex_normals", type=Numbers(3, "normal"), multiple=True,
               help="With --xy, three times: vertex normals in the eye frame (x right, y up, z toward you); "
                    "Phong interpolates them, Gouraud lights them at the vertices.")
-@click.option("--mode", type=click.Choice(MODES), default=None,
+@click.option("--mode", type=click.Choice(MODES, case_sensitive=False), default=None,
               help="Surface-rendering method. [default: gouraud, or phong when normals are given]")
 @click.option("--size", type=Size(), default=None,
               help="Image size in pixels. [default: 800x600 with MESH, just enough for --xy]")

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, lighting_options, pop_render_args, surface_options
+from .options import camera_options, lighting_options, modes_option, pop_render_args, surface_options
 from .params import Number, Size
 
 
@@ -19,8 +19,7 @@ Examples:
 @click.option("--frames", type=click.IntRange(1, 10_000), default=72, show_default=True,
               help="Frames per turn (360/frames degrees apart).")
 @click.option("--fps", type=Number(0, 120, low_open=True), default=24.0, show_default=True, help="Frames per second.")
-@click.option("--modes", default="phong", show_default=True,
-              help="Modes side by side in each frame, comma-separated (flat, gouraud, phong).")
+@modes_option("--modes", "--mode", help="Modes side by side in each frame, each labelled when there are several.")
 @click.option("--size", type=Size(), default="320x240", show_default=True, help="Size of each mode's picture.")
 @click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True, help="N x N samples per pixel.")
 @surface_options
@@ -33,7 +32,6 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
 
     from shade import turntable as tt
     from shade.mesh import stem
-    from shade.views.compare import parse_modes
 
     from .main import check_output
 
@@ -42,10 +40,6 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
     if not output.lower().endswith(tt.FORMATS):
         raise click.BadParameter(f"{output!r} must end in .gif or .mp4", param_hint="'-o' / '--output'")
     check_output(mesh, output)
-    try:
-        modes = parse_modes(modes)
-    except Exception as exc:
-        raise click.BadParameter(str(exc), param_hint="'--modes'") from None
     args = pop_render_args(opts)
     camera = args.pop("camera")
     tt.orbit(camera, 1)  # refuse what cannot orbit before the progress bar starts

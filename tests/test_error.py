@@ -247,7 +247,7 @@ def test_cli_options_reach_the_library(tmp_path):
     (["--levels", "1,12"], 2,
      "Error: Invalid value for '--levels': level 12 is outside 0..9 (sphere:K has 20 * 4^K faces)"),
     (["--levels", "2,2"], 2, "Error: Invalid value for '--levels': level 2 is listed twice"),
-    (["--modes", "flat,toon"], 2, "Error: Invalid value for '--modes': 'toon' is not a mode; choose from flat, "
+    (["--modes", "flat,toon"], 2, "Error: Invalid value for '--modes': unknown mode 'toon'; choose from flat, "
                                   "gouraud, phong"),
     (["--size", "80x60", "--profile", "60"], 2,
      "Error: Invalid value for '--profile': row 60 is outside the 80x60 cells; choose a row from 0 to 59"),

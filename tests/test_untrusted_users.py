@@ -187,3 +187,75 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
     monkeypatch.setattr(r, "cold_kernels", lambda modes: ())
     compile_note(("flat", "phong"))
     assert capsys.readouterr().err == ""
+
+
+# 18: help and README agree with the program
+
+def help_text(*command):
+    r = run(*command, "--help")
+    assert r.exit_code == 0
+    return " ".join(r.stdout.split())  # unwrapped
+
+
+def test_error_help_names_the_colours_the_picture_has():
+    text = help_text("error")
+    assert "white lies outside both" in text and "black lies outside" not in text
+    from shade.views.error import cell_rgb, error_maps
+
+    maps = error_maps((1,), ("flat",), (40, 30))
+    cell = maps.cells[(1, "flat")]
+    rgb = cell_rgb(cell, float(cell.error.max()))
+    outside = ~cell.image.mask & ~maps.hit
+    assert outside.any() and (rgb[outside] == 1.0).all()  # white
+    assert cell.mismatch.any() and (rgb[cell.mismatch] == 0.5).all()  # grey
+
+
+def test_error_help_words_no_mesh_file():
+    text = help_text("error")
+    assert "the file's" not in text and "stored in the file" not in text and "CAD parts" not in text
+    assert "--ka R,G,B Ambient reflectance. [default: 0.8]" in text
+    assert "or file: the exact normals of the sphere" in text
+
+
+def test_default_light_in_both_helps():
+    for command in ((), ("render",)):
+        assert "white directional light from the camera's upper left" in help_text(*command), command
+
+
+def test_metavars_read_as_what_they_take():
+    text = help_text("render")
+    for want in ("--aux [normals|faceid],... ", "--crease DEG ", "--size WxH ", "--fov DEG ", "--near DIST ",
+                 "--azimuth DEG ", "--fit FRACTION ", "--mode [flat|gouraud|phong] "):
+        assert want in text, want
+    for command in ("batch", "compare", "turntable", "error"):
+        assert " [flat|gouraud|phong],... " in help_text(command), command
+
+
+@pytest.mark.parametrize("command, extra, default", [
+    ("batch", ["in", "-o", "out"], ("phong",)),
+    ("compare", ["sphere:1"], ("flat", "gouraud", "phong")),
+    ("turntable", ["sphere:1"], ("phong",)),
+    ("error", [], ("flat", "gouraud", "phong")),
+])
+def test_several_modes_repeated_or_comma_separated_in_any_case(command, extra, default):
+    def modes(*args):
+        return cli.commands[command].make_context(command, [*extra, *args]).params["modes"]
+
+    assert modes() == default
+    for args in (["--mode", "flat", "--mode", "PHONG"], ["--modes", "Flat,phong"], ["--mode", "flat,Phong"],
+                 ["--modes", "FLAT", "--mode", "phong"]):
+        assert modes(*args) == ("flat", "phong"), args
+    assert modes("--mode", "gouraud,flat", "--modes", "phong") == ("gouraud", "flat", "phong")
+    primary = "--mode" if command == "batch" else "--modes"
+    for args, why in ((["--modes", "flat,toon"], "unknown mode 'toon'; choose from flat, gouraud, phong"),
+                      (["--mode", "flat", "--modes", "FLAT"], "mode flat is listed twice")):
+        r = run(command, *extra, *args)
+        assert r.exit_code == 2 and r.stderr.startswith(f"Error: Invalid value for '{primary}': {why}"), r.stderr
+
+
+def test_render_and_trace_modes_are_case_insensitive(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run("render", "sphere:1", "--mode", "GouRaud", "--size", "8x6")
+    assert r.exit_code == 0 and r.stdout == "sphere-1_gouraud.png\n"  # the library got the lower-case name
+    assert shade.framebuffer.read_metadata(tmp_path / "sphere-1_gouraud.png")["options"]["mode"] == "gouraud"
+    assert cli.commands["trace"].make_context("trace", ["sphere:1", "--mode", "PHONG"]).params["mode"] == "phong"
