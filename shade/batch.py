@@ -244,14 +244,38 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None) -> No
             cluster.close()
 
 
+def fit_text(text: str, font, width: float, lines: int = 1) -> list[str]:
+    """`text` wrapped at spaces into at most `lines` lines each at most `width` pixels wide in
+    `font` (measured with font.getlength); what still does not fit ends in an ellipsis."""
+    def clip(line):
+        if font.getlength(line) <= width:
+            return line
+        while line and font.getlength(line.rstrip() + "\u2026") > width:
+            line = line[:-1]
+        return line.rstrip() + "\u2026" if line else ""
+
+    out, words = [], text.split()
+    while words and len(out) < lines:
+        line = words.pop(0)
+        while words and font.getlength(f"{line} {words[0]}") <= width:
+            line += " " + words.pop(0)
+        if words and len(out) == lines - 1:  # the last line: the rest, cut short
+            line = " ".join([line] + words)
+            words = []
+        out.append(clip(line))
+    return [line for line in out if line]
+
+
 def contact_sheet(rows, modes, cell=(160, 120), font_size: int = 11):
     """A labelled grid (uint8): one row per mesh, one column per mode; each cell the image scaled
-    to fit `cell` (or a dark cell saying why it failed), labelled '<stem> · <mode>' beneath.
+    to fit `cell` (or a dark cell saying why it failed), labelled '<stem> · <mode>' beneath in
+    up to two lines that fit the cell (fit_text: wrapped at spaces, an ellipsis for the rest).
     rows: [(input path, {mode: image path} or None, error or None)]."""
     from PIL import Image as PILImage, ImageDraw, ImageFont
 
     W, H = cell
-    label, gap = font_size + 6, 4
+    pitch, gap = font_size + 3, 4
+    label = 2 * pitch + 4
     sheet = PILImage.new("RGB", (gap + len(modes) * (W + gap), gap + len(rows) * (H + label + gap)), (48, 48, 48))
     pen = ImageDraw.Draw(sheet)
     font = ImageFont.load_default(size=font_size)
@@ -269,10 +293,13 @@ def contact_sheet(rows, modes, cell=(160, 120), font_size: int = 11):
                 pen.rectangle([x, y, x + W - 1, y + H - 1], fill=(20, 20, 20))
                 text = f"{stem}: failed"
                 why = (error or "").replace(os.path.abspath(path), "").replace(path, "").lstrip(" :")
-                for k in range(0, min(len(why), 4 * (W // 6)), W // 6):  # a few lines of the reason
-                    pen.text((x + 4, y + 4 + k // (W // 6) * (font_size + 2)), why[k:k + W // 6], fill=(230, 90, 80),
-                             font=font)
-            pen.text((x + 2, y + H + 2), text, fill=(255, 255, 255), font=font)
+                for k, line in enumerate(fit_text(why, font, W - 8, max(1, (H - 8) // pitch))):
+                    pen.text((x + 4, y + 4 + k * pitch), line, fill=(230, 90, 80), font=font)
+            lines = fit_text(text, font, W - 4, 2)
+            if images and mode in images and not (lines and lines[-1].endswith(mode)):  # keep the mode in view
+                lines = fit_text(stem, font, W - 4, 1) + fit_text(f"· {mode}", font, W - 4, 1)
+            for k, line in enumerate(lines):
+                pen.text((x + 2, y + H + 2 + k * pitch), line, fill=(255, 255, 255), font=font)
     import numpy as np
 
     return np.asarray(sheet)

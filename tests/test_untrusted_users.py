@@ -259,3 +259,35 @@ def test_render_and_trace_modes_are_case_insensitive(tmp_path, monkeypatch):
     assert r.exit_code == 0 and r.stdout == "sphere-1_gouraud.png\n"  # the library got the lower-case name
     assert shade.framebuffer.read_metadata(tmp_path / "sphere-1_gouraud.png")["options"]["mode"] == "gouraud"
     assert cli.commands["trace"].make_context("trace", ["sphere:1", "--mode", "PHONG"]).params["mode"] == "phong"
+
+
+@pytest.mark.parametrize("cell", [(160, 120), (60, 45)])
+def test_contact_sheet_labels_fit_their_cells_and_break_between_words(tmp_path, monkeypatch, cell):
+    from PIL import ImageDraw
+
+    from shade.batch import contact_sheet
+
+    image = tmp_path / "i.png"
+    import imageio.v3 as iio
+
+    iio.imwrite(image, np.zeros((12, 16, 3), np.uint8))
+    reason = "has no triangle faces (empty, truncated, or a point cloud?); shade renders triangle meshes"
+    rows = [("in/a_very_long_trefoil_knot_mesh_name.obj", {m: image for m in ("flat", "gouraud")}, None),
+            ("in/cube with spaces in its name.obj", {m: image for m in ("flat", "gouraud")}, None),
+            ("in/broken.obj", None, f"in/broken.obj: {reason}")]
+    drawn, text = [], ImageDraw.ImageDraw.text
+    monkeypatch.setattr(ImageDraw.ImageDraw, "text", lambda self, xy, s, **kw: (drawn.append((xy, s, kw["font"])),
+                                                                               text(self, xy, s, **kw)))
+    sheet = contact_sheet(rows, ("flat", "gouraud"), cell)
+    W, gap = cell[0], 4
+    assert len(drawn) >= 8
+    words = set(" ".join([reason, "a_very_long_trefoil_knot_mesh_name · flat gouraud", "cube with spaces in its name",
+                          "broken: failed"]).split())
+    for (x, y), s, font in drawn:
+        col = (x - gap) // (W + gap)
+        assert x + font.getlength(s) <= gap + col * (W + gap) + W, (s, cell)  # inside its own cell
+        assert x + font.getlength(s) <= sheet.shape[1]
+        for w in s.split():  # whole words, or one cut short with an ellipsis
+            assert w in words or (w.endswith("\u2026") and any(v.startswith(w[:-1]) for v in words)), (w, s)
+    labels = [s for _, s, _ in drawn]
+    assert "· gouraud" in labels or any(s.endswith("· gouraud") for s in labels)
