@@ -148,7 +148,7 @@ def test_the_contact_sheet_holds_every_image_and_says_what_failed(tree, tmp_path
             "--sheet", out / "sheet.png")
     assert r.exit_code == 1 and str(out / "sheet.png") in r.stdout.split("\n")
     sheet = iio.imread(out / "sheet.png")
-    label, gap = 11 + 6, 4
+    label, gap = 2 * (11 + 3) + 4, 4  # two lines of label
     assert sheet.shape == (gap + 3 * (60 + label + gap), gap + 2 * (80 + gap), 3)  # 3 meshes x 2 modes
     # the rows follow the inputs: bad.obj, cube.obj, ball.obj; each cell is the image itself (80x60 fits)
     for row, name in ((1, "cube"), (2, "ball")):
