@@ -40,7 +40,8 @@ def orbit(camera: Camera | None, frames: int, centre=(0.0, 0.0, 0.0)) -> list[Ca
 
 def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera | None = None, progress=None,
            **render_kwargs):
-    """Yield the n frames (uint8 H x W' x 3, the modes side by side) of the orbit."""
+    """Yield the n frames (uint8 H' x W' x 3, the modes side by side, each labelled beneath like
+    shade compare's cells when there are several) of the orbit."""
     from .mesh import load_mesh
     from .render import render
 
@@ -59,11 +60,17 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
         v = resolve(camera, mesh.bounds, *size)
         camera = dataclasses.replace(camera, eye=tuple(map(float, v.eye)), target=tuple(map(float, v.target)),
                                      near=v.near, far=v.far)
-    gap = np.zeros((size[1], GAP, 3), np.uint8)
+    strips = [None] * len(modes)
+    if len(modes) > 1:  # each mode labelled under its picture, as in shade compare
+        from .views.compare import label_strips
+
+        strips = label_strips([f"{m} · {len(mesh.faces)} tris" for m in modes], *size)
+    gap = np.zeros((size[1] + (0 if strips[0] is None else strips[0].shape[0]), GAP, 3), np.uint8)
     for k, cam in enumerate(orbit(camera, n, mesh.bounds.mean(axis=0))):
         row = []
-        for m in modes:
-            row += [render(mesh, mode=m, size=size, camera=cam, **render_kwargs).to_uint8(), gap]
+        for m, strip in zip(modes, strips):
+            picture = render(mesh, mode=m, size=size, camera=cam, **render_kwargs).to_uint8()
+            row += [picture if strip is None else np.vstack([picture, strip]), gap]
         if progress:
             progress(k)
         yield np.hstack(row[:-1])

@@ -20,14 +20,21 @@ def test_the_orbit_turns_the_camera_evenly_about_up():
 
 
 def test_each_frame_is_the_renders_side_by_side():
+    from shade.views.compare import label_strips
+
     got = list(tt.frames("sphere:1", 4, ("flat", "phong"), (40, 30), shade.Camera(azimuth=20)))
-    assert len(got) == 4 and got[0].shape == (30, 40 + tt.GAP + 40, 3)
+    strips = label_strips(["flat · 80 tris", "phong · 80 tris"], 40, 30)  # each mode labelled as compare does
+    S = strips[0].shape[0]
+    assert len(got) == 4 and got[0].shape == (30 + S, 40 + tt.GAP + 40, 3)
     for k, frame in enumerate(got):
+        assert np.array_equal(frame[30:, :40], strips[0]) and np.array_equal(frame[30:, 42:], strips[1])
+        frame = frame[:30]
         cam = shade.Camera(azimuth=20 + 90 * k)
         assert np.array_equal(frame[:, :40], shade.render("sphere:1", mode="flat", size=(40, 30), camera=cam).to_uint8())
         assert np.array_equal(frame[:, 42:], shade.render("sphere:1", mode="phong", size=(40, 30), camera=cam).to_uint8())
         assert (frame[:, 40:42] == 0).all()
     assert not np.array_equal(got[0], got[1])  # the facets turn
+    assert list(tt.frames("sphere:1", 1, ("phong",), (40, 30)))[0].shape == (30, 40, 3)  # one mode: no label
 
 
 def test_cli_writes_a_looping_gif_with_every_frame(tmp_path):
@@ -37,7 +44,9 @@ def test_cli_writes_a_looping_gif_with_every_frame(tmp_path):
     assert r.exit_code == 0, r.output
     assert r.stdout == f"{out}\n" and "rendering 6 frames" in r.stderr
     frames = iio.imread(out)
-    assert frames.shape == (6, 30, 82, 3)
+    from shade.views.compare import label_strips
+
+    assert frames.shape == (6, 30 + label_strips(["gouraud · 80 tris"], 40, 30)[0].shape[0], 82, 3)
     meta = iio.immeta(out)
     assert meta.get("loop") == 0 and meta.get("duration") == 40  # 1/24 s to the nearest hundredth
     assert list(tmp_path.iterdir()) == [out]  # no temporary file left

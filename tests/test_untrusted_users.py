@@ -291,3 +291,17 @@ def test_contact_sheet_labels_fit_their_cells_and_break_between_words(tmp_path, 
             assert w in words or (w.endswith("\u2026") and any(v.startswith(w[:-1]) for v in words)), (w, s)
     labels = [s for _, s, _ in drawn]
     assert "· gouraud" in labels or any(s.endswith("· gouraud") for s in labels)
+
+
+def test_turntable_modes_are_labelled_as_compare_labels_its_cells():
+    from shade import turntable as tt
+    from shade.views.compare import compare
+
+    grid = compare("sphere:1", modes=("flat", "phong"), levels=(1,), size=(40, 30))
+    frame = next(tt.frames("sphere:1", 1, ("flat", "phong"), (40, 30), grid.view.camera()))
+    S = frame.shape[0] - 30
+    assert S > 0
+    for k, cell in enumerate(grid.cells):
+        x, y, w, h = cell.rect
+        assert np.array_equal(frame[30:, k * (40 + tt.GAP):k * (40 + tt.GAP) + 40], grid.picture[y + h:y + h + S, x:x + w])
+        assert np.array_equal(frame[:30, k * (40 + tt.GAP):k * (40 + tt.GAP) + 40], cell.image)

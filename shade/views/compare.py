@@ -178,6 +178,13 @@ def _strip(text: str, width: int, font, pitch: int, lines: int) -> np.ndarray:
     return np.asarray(strip)
 
 
+def label_strips(labels, width: int, height: int) -> list[np.ndarray]:
+    """One label strip (uint8, `width` wide, all the same height) per label, for pictures of
+    width x height: the grid's cells here, a turntable's modes (shade.turntable)."""
+    font, pitch, lines = _layout(labels, width, height)
+    return [_strip(label, width, font, pitch, lines) for label in labels]
+
+
 def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), camera: Camera | None = None,
             normals: str | None = None, progress=None, **render_kwargs) -> Grid:
     """The grid of `modes` (columns) x tessellation `levels` (rows) of `mesh` (a path, built-in
@@ -207,8 +214,8 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
         made.append(how)
 
     labels = [f"{mode} · {len(m.faces)} tris" for m in meshes for mode in modes]
-    font, pitch, lines = _layout(labels, W, H)
-    strip_h = lines * pitch + 4
+    strips = label_strips(labels, W, H)
+    strip_h = strips[0].shape[0]
     cols, rows = len(modes), len(levels)
     picture = np.empty((GAP + rows * (H + strip_h + GAP), GAP + cols * (W + GAP), 3), np.uint8)
     picture[:] = GAP_RGB
@@ -223,6 +230,6 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
             rgb8 = image.to_uint8(render_kwargs.get("threads"))
             x, y = GAP + c * (W + GAP), GAP + r * (H + strip_h + GAP)
             picture[y:y + H, x:x + W] = rgb8
-            picture[y + H:y + H + strip_h, x:x + W] = _strip(label, W, font, pitch, lines)
+            picture[y + H:y + H + strip_h, x:x + W] = strips[r * cols + c]
             cells.append(Cell(mode, f, len(m.faces), label, how, (x, y, W, H), rgb8))
     return Grid(picture, cells, meshes, view)
