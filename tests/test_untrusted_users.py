@@ -305,3 +305,19 @@ def test_turntable_modes_are_labelled_as_compare_labels_its_cells():
         x, y, w, h = cell.rect
         assert np.array_equal(frame[30:, k * (40 + tt.GAP):k * (40 + tt.GAP) + 40], grid.picture[y + h:y + h + S, x:x + w])
         assert np.array_equal(frame[:30, k * (40 + tt.GAP):k * (40 + tt.GAP) + 40], cell.image)
+
+
+def test_readme_error_table_shows_what_the_cli_prints(tmp_path):
+    import re
+
+    readme = (REPO / "README.md").read_text()
+    table = readme[readme.index("| exit | when | example |"):]
+    table = table[:table.index("\n\n")]
+    rows = {line.split("|")[1].strip(): line for line in table.splitlines()}
+    assert "--fov" not in rows["1"]
+    (fov,) = [e for e in re.findall(r"`(Error: [^`]*)`", rows["2"]) if "'--fov'" in e]
+    r = run("render", "sphere:1", "--fov", "0", "-o", tmp_path / "o.png")
+    assert r.exit_code == 2 and r.stderr == fov.replace("'shade render", "'cli render") + "\n"
+    assert list(tmp_path.iterdir()) == []
+    (line,) = [s for s in readme.splitlines() if "`shade warmup` compiles them all" in s]
+    assert not line.endswith("ahead.")  # the sentence goes on: ahead of time, and how long
