@@ -5,8 +5,8 @@ rendered image alone (numpy, O(faces + pixels), nothing drawn again).
   inside out  a closed mesh (no boundary, no non-manifold or mixed edges) whose signed volume,
               sum of v0.(v1 x v2)/6 over the faces, is negative: its normals point inward
   back faces  more than half of the covered pixels show a face whose normal points away from
-              the eye, Nf.(eye - P) < 0 (P on the face's plane, so its centroid gives the same
-              sign as the pixel's own point; orthographic: Nf.(-forward) < 0): a room seen
+              the eye, Nf.(eye - P) < 0 (P on the face's plane: a vertex gives the same sign as
+              the pixel's own point; orthographic: Nf.(-forward) < 0): a room seen
               from outside, or a closed mesh seen from inside
   empty       no pixel covered, and why (zero-area faces, outside the view or culled, too small)
 
@@ -22,8 +22,9 @@ BACK_FRACTION = 0.5  # back faces in more than this fraction of the covered pixe
 def signed_volume(mesh) -> float:
     """sum over the faces of v0.(v1 x v2) / 6: positive when a closed mesh's faces wind outward."""
     V = mesh.vertices - mesh.bounds.mean(axis=0)  # the same volume, fewer digits lost far from the origin
-    v0, v1, v2 = (V[mesh.faces[:, k]] for k in range(3))
-    return float(np.einsum("ij,ij->", v0, np.cross(v1, v2))) / 6.0
+    F = mesh.faces
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = ((c[F[:, 0]], c[F[:, 1]], c[F[:, 2]]) for c in V.T.copy())
+    return float((x0 * (y1 * z2 - z1 * y2) - y0 * (x1 * z2 - z1 * x2) + z0 * (x1 * y2 - y1 * x2)).sum()) / 6.0
 
 
 def back_fraction(mesh, image) -> float:
@@ -31,14 +32,15 @@ def back_fraction(mesh, image) -> float:
     face = image.face[image.mask]
     if face.size == 0 or image.view is None:
         return 0.0
-    used, inverse = np.unique(face, return_inverse=True)  # only the faces that show
-    N = mesh.face_normals[used]
+    pixels = np.bincount(face, minlength=len(mesh.faces))  # O(pixels + faces), no sort
+    shown = np.flatnonzero(pixels)
+    N = mesh.face_normals[shown]
     if image.view.ortho:
         facing = N @ -np.asarray(image.view.forward, np.float64)
     else:
-        centroid = mesh.vertices[mesh.faces[used]].mean(axis=1)
-        facing = np.einsum("ij,ij->i", N, np.asarray(image.view.eye, np.float64) - centroid)
-    return float(np.count_nonzero(facing[inverse.ravel()] < 0.0)) / face.size
+        corner = mesh.vertices[mesh.faces[shown, 0]]  # any point of the face's plane gives the same sign
+        facing = np.einsum("ij,ij->i", N, np.asarray(image.view.eye, np.float64) - corner)
+    return float(pixels[shown][facing < 0.0].sum()) / face.size
 
 
 def warnings(mesh, image, two_sided: bool = False, source: str | None = None) -> list[str]:
