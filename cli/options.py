@@ -77,67 +77,74 @@ camera_options = _stack(
                       "with --fit."),
 )
 
-def _lighting(mesh: bool):
-    """The lighting options; mesh=False words the material defaults for built-in spheres (error)."""
-    def default(value, file_says="the file's material"):
-        return f"[default: {file_says}, else {value}]" if mesh else f"[default: {value}]"
+lighting_options = _stack(
+    click.option("--light", "lights", type=LightSpec(), multiple=True,
+                 help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
+                      "the light travels), spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or "
+                      "headlight[:r,g,b] (a directional light along the view, attached to the camera). "
+                      "[default: one white directional light from the camera's upper left]"),
+    click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
+                 help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2))."),
+    click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia."),
+    click.option("--ka", type=Color(), help="Ambient reflectance. [default: the file's material, else 0.8]"),
+    click.option("--kd", type=Color(),
+                 help="Diffuse reflectance; replaces the file's colours too. [default: the file's vertex colours "
+                      "or material, else 0.8]"),
+    click.option("--ks", type=Color(), help="Specular reflectance. [default: the file's material, else 0.5]"),
+    click.option("--ns", type=Number(0), help="Specular exponent. [default: the file's material, else 32]"),
+    click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
+                 help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
+    click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
+                 help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
+    click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
+)
 
-    return _stack(
-        click.option("--light", "lights", type=LightSpec(), multiple=True,
-                     help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
-                          "the light travels), spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or "
-                          "headlight[:r,g,b] (a directional light along the view, attached to the camera). "
-                          f"[default: {DEFAULT_LIGHT}]"),
-        click.option("--atten", type=Atten(), default="1,0,0", show_default=True,
-                     help="Point/spot attenuation a0,a1,a2: fatt = min(1, 1/(a0 + a1 d + a2 d^2))."),
-        click.option("--ambient", type=Color(), default="0.2", show_default=True, help="Ambient intensity Ia."),
-        click.option("--ka", type=Color(), help=f"Ambient reflectance. {default(0.8)}"),
-        click.option("--kd", type=Color(),
-                     help="Diffuse reflectance; replaces the file's colours too. "
-                          + default(0.8, "the file's vertex colours or material") if mesh else
-                          f"Diffuse reflectance. {default(0.8)}"),
-        click.option("--ks", type=Color(), help=f"Specular reflectance. {default(0.5)}"),
-        click.option("--ns", type=Number(0), help=f"Specular exponent. {default(32)}"),
-        click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
-                     help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
-        click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
-                     help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
-        click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
-    )
-
-
-def _surface(mesh: bool):
-    """The surface options; mesh=False words normals and creases for the built-in icospheres (error)."""
-    return _stack(
-        click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective",
-                     show_default=True,
-                     help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
-                          "screen: linear in screen space, the lecture's formulas."),
-        click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean",
-                     show_default=True,
-                     help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
-                          + ("angle-weighted, or those stored in the file." if mesh else
-                             "angle-weighted, or file: the exact normals of the sphere (the unit vertex positions).")),
-        click.option("--crease", type=Number(0, 180), default=None, metavar="DEG",
-                     help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
-                          + ("whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"
-                             if mesh else "whose normals lie within DEG of each other; below an icosphere's "
-                             "dihedral angles Gouraud and Phong turn flat. [default: all smooth]")),
-        click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
-                     help="Skip back- or front-facing triangles (CCW = front)."),
-        click.option("--background", type=Color(high=1.0), default="0", show_default=True,
-                     help="Background colour in [0, 1]."),
-        click.option("--threads", type=click.IntRange(1, 256), default=None,
-                     help="Render threads. [default: all cores] The pixels are the same for any number."),
-        click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
-                     help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
-                          "about 1.5 GiB)."),
-    )
+surface_options = _stack(
+    click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective",
+                 show_default=True,
+                 help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
+                      "screen: linear in screen space, the lecture's formulas."),
+    click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean",
+                 show_default=True,
+                 help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
+                      "angle-weighted, or those stored in the file."),
+    click.option("--crease", type=Number(0, 180), default=None, metavar="DEG",
+                 help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
+                      "whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"),
+    click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
+                 help="Skip back- or front-facing triangles (CCW = front)."),
+    click.option("--background", type=Color(high=1.0), default="0", show_default=True,
+                 help="Background colour in [0, 1]."),
+    click.option("--threads", type=click.IntRange(1, 256), default=None,
+                 help="Render threads. [default: all cores] The pixels are the same for any number."),
+    click.option("--max-pixels", type=click.IntRange(1), default=64_000_000, show_default=True,
+                 help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
+                      "about 1.5 GiB)."),
+)
 
 
-DEFAULT_LIGHT = "one white directional light from the camera's upper left"
-lighting_options, sphere_lighting_options = _lighting(True), _lighting(False)
-surface_options, sphere_surface_options = _surface(True), _surface(False)
+
+def _reword(options, **helps):
+    """The option group `options` with some helps (by parameter name) worded for another command."""
+    def apply(f):
+        f = options(f)
+        for param in f.__click_params__:  # this command's own Option objects
+            param.help = helps.get(param.name, param.help)
+        return f
+    return apply
+
+
+# shade error draws built-in icospheres: no file, so no file's normals, colours or material
+sphere_surface_options = _reword(
+    surface_options,
+    normals="Vertex normals: mean of the unit face normals (the lecture's), area- or angle-weighted, or file: "
+            "the exact normals of the sphere (the unit vertex positions).",
+    crease="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces whose normals "
+           "lie within DEG of each other; below an icosphere's dihedral angles Gouraud and Phong turn flat. "
+           "[default: all smooth]")
+sphere_lighting_options = _reword(
+    lighting_options, ka="Ambient reflectance. [default: 0.8]", kd="Diffuse reflectance. [default: 0.8]",
+    ks="Specular reflectance. [default: 0.5]", ns="Specular exponent. [default: 32]")
 
 overlay_option = click.option(
     "--overlay", type=click.Choice(("edges", "normals")), multiple=True,
