@@ -74,12 +74,11 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
 
     def on_result(task, r):
         record = dict(input=os.path.abspath(task.path), status=r["status"], key=task.key,
-                      seconds=round(r.get("seconds", 0.0), 3))
+                      seconds=round(r.get("seconds", 0.0), 3), warnings=r.get("warnings", []))
         if r["status"] == "ok":
             for (m, out), data in zip(task.outputs, r["images"]):
                 _atomic_write(out, lambda f, data=data: f.write(data))
-            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
-                          warnings=r.get("warnings", []))
+            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"])
             for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
                 click.echo(("\r\033[K" if tty else "") + f"warning: {task.path}: {w}", err=True)
         else:

@@ -83,16 +83,18 @@ def test_batch_manifest_records_the_warnings(tmp_path):
     write_obj(src / "ball.obj", SPHERE.vertices, SPHERE.faces)
     write_obj(src / "inv.obj", SPHERE.vertices, SPHERE.faces[:, ::-1])
     write_obj(src / "line.obj", [[0, 0, 0], [1, 1, 1], [2, 2, 2]], [[0, 1, 2]])
+    (src / "bad.obj").write_text("not a mesh\n")
     out = tmp_path / "out"
     r = run("batch", src, "-o", out, "--workers", "0", "--size", "40x30", "-q", "--mode", "flat", "--mode", "phong")
-    assert r.exit_code == 0
+    assert r.exit_code == 1  # bad.obj
     records = {os.path.basename(rec["input"]): rec for rec in map(json.loads, open(out / "manifest.jsonl"))}
+    assert records["bad.obj"]["status"] == "failed" and records["bad.obj"]["warnings"] == []  # every record has them
     empty = "the image is empty: every face has zero area (all vertices on a line or a point?)"
     assert records["ball.obj"]["status"] == "ok" and records["ball.obj"]["warnings"] == []
     assert records["inv.obj"]["warnings"] == [INSIDE_OUT]  # once, though two modes were rendered
     assert records["line.obj"]["status"] == "ok" and records["line.obj"]["warnings"] == [empty]
-    assert r.stderr.splitlines() == [f"warning: {src / 'inv.obj'}: {INSIDE_OUT}",
-                                     f"warning: {src / 'line.obj'}: {empty}"]
+    warned = [line for line in r.stderr.splitlines() if line.startswith("warning: ")]
+    assert warned == [f"warning: {src / 'inv.obj'}: {INSIDE_OUT}", f"warning: {src / 'line.obj'}: {empty}"]
 
 
 # 17: the library's surface
