@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import MODES, camera_options, lighting_options, pop_render_args, surface_options
+from .options import camera_options, modes_option, lighting_options, pop_render_args, surface_options
 from .params import Size
 
 
@@ -17,8 +17,7 @@ Examples:
 @click.argument("inputs", nargs=-1, required=True, metavar="INPUTS...")
 @click.option("-o", "--outdir", type=click.Path(file_okay=False), required=True,
               help="Folder for the images and manifest.jsonl (created if missing).")
-@click.option("--mode", "modes", type=click.Choice(MODES), multiple=True,
-              help="Mode(s) to render, repeatable. [default: phong]")
+@modes_option("--mode", "--modes", help="Mode(s) to render, one image each.")
 @click.option("--name", "template", default="{stem}_{mode}.png", show_default=True,
               help="Output file name: {stem}, {mode}, {parent} (the mesh's folder).")
 @click.option("--size", type=Size(), default="320x240", show_default=True, help="Image size in pixels.")
@@ -54,7 +53,6 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
 
     from .main import _version
 
-    modes = modes or ("phong",)
     args = pop_render_args(opts)
     args.update(size=size, ssaa=ssaa)
     paths = b.collect(inputs)
@@ -76,11 +74,13 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
 
     def on_result(task, r):
         record = dict(input=os.path.abspath(task.path), status=r["status"], key=task.key,
-                      seconds=round(r.get("seconds", 0.0), 3))
+                      seconds=round(r.get("seconds", 0.0), 3), warnings=r.get("warnings", []))
         if r["status"] == "ok":
             for (m, out), data in zip(task.outputs, r["images"]):
                 _atomic_write(out, lambda f, data=data: f.write(data))
             record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"])
+            for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
+                click.echo(("\r\033[K" if tty else "") + f"warning: {task.path}: {w}", err=True)
         else:
             record["error"] = r["error"]
         manifest.write(json.dumps(record) + "\n")

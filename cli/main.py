@@ -10,7 +10,7 @@ from importlib import metadata
 
 import click
 
-from .options import MODES, camera_options, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import MODES, camera_options, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
 from .params import AuxList, Size
 
 
@@ -69,6 +69,9 @@ def cli():
       gouraud  intensities lit at the vertices, interpolated along edges and spans
       phong    normals interpolated, renormalised and lit at every pixel
 
+    Without --light, every command lights the mesh with one white directional light from the
+    camera's upper left (toward the light: normalize(-1, 1, 1) in eye space).
+
     Start with: shade render MESH --mode phong
     """
 
@@ -94,7 +97,7 @@ Examples:
 @click.option("--max-faces", type=click.IntRange(1), default=6_000_000, show_default=True,
               help="Refuse a --scene whose meshes have more faces in all (a file counts once per [[meshes]] "
                    "that lists it; about 280 bytes a face while rendering: the default is about 1.6 GB).")
-@click.option("--mode", type=click.Choice(MODES), default="phong", show_default=True,
+@click.option("--mode", type=click.Choice(MODES, case_sensitive=False), default="phong", show_default=True,
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
@@ -180,9 +183,10 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         loaded = ctx.meta["scene"].mesh(normals, max_faces)
     else:
         loaded = shade.load_mesh(mesh, normals=normals)
+    compile_note((mode,))
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
-    _report(mesh or scene, loaded, image.stats, args["two_sided"], verbose)
+    _report(mesh or scene, loaded, image, args["two_sided"], verbose)
     if overlay:
         from shade.views.overlay import overlay as draw_overlay
 
@@ -268,9 +272,12 @@ def _same_file(a, b) -> bool:
         return False
 
 
-def _report(path, mesh, s, two_sided, verbose):
-    """Counts on stderr with -v; warnings (an empty image, mixed winding) always."""
-    d = mesh.diagnostics
+def _report(path, mesh, image, two_sided, verbose):
+    """Counts on stderr with -v; warnings (shade.diagnose: an empty image, mixed or inward winding,
+    back faces) always."""
+    from shade.diagnose import warnings
+
+    d, s = mesh.diagnostics, image.stats
     if verbose:
         for note in mesh.notes:
             click.echo(f"note: {path}: {note} (rendered without it)", err=True)
@@ -280,18 +287,8 @@ def _report(path, mesh, s, two_sided, verbose):
         click.echo(f"{s['faces']} faces: {s['drawn']} drawn, {s['clipped']} clipped, {s['outside']} outside, "
                    f"{s['culled']} culled, {s['degenerate']} degenerate, {s['empty']} between pixel centres; "
                    f"{s['fragments']} fragments, {s['pixels']} pixels covered", err=True)
-    if d["inconsistent_edges"] and not two_sided:
-        click.echo(f"warning: {path}: {d['inconsistent_edges']} edges join faces of opposite winding, so some "
-                   "faces are lit from behind; --two-sided lights both sides", err=True)
-    if s["pixels"] == 0:
-        if d["zero_area_faces"] == s["faces"]:
-            why = "every face has zero area (all vertices on a line or a point?)"
-        elif s["outside"] + s["culled"] == s["faces"]:
-            why = (f"{s['outside']} faces lie outside the view and {s['culled']} were culled; "
-                   "check --eye, --target, --near and --far")
-        else:
-            why = "no face covers a pixel centre; try a larger --size or move the camera closer"
-        click.echo(f"warning: the image is empty: {why}", err=True)
+    for line in warnings(mesh, image, two_sided, source=path):
+        click.echo(f"warning: {line}", err=True)
 
 
 @cli.command()

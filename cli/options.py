@@ -9,6 +9,44 @@ from .params import Atten, Color, LightSpec, Number, Vec3
 MODES = ("flat", "gouraud", "phong")
 
 
+class ModeList(click.ParamType):
+    """Modes, comma-separated (flat,phong), in any case: each one of MODES, none twice; the
+    lower-case names go on (shade.views.compare.parse_modes checks them)."""
+
+    name = "modes"
+
+    def get_metavar(self, param, ctx=None):
+        return f"[{'|'.join(MODES)}],..."
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (tuple, list)):  # already converted
+            return tuple(value)
+        from shade.errors import ShadeError
+        from shade.views.compare import parse_modes
+
+        try:
+            return parse_modes([p.strip().lower() for p in str(value).split(",")])
+        except ShadeError as exc:
+            raise click.BadParameter(str(exc), ctx, param, param_hint=param and f"'{param.opts[0]}'") from None
+
+
+def modes_option(*names, default=("phong",), help=""):
+    """The one way a command takes several modes: the option repeated (--mode flat --mode phong),
+    comma-separated (--modes flat,phong) or both, under either name; names[0] is the one
+    messages name."""
+    def flatten(ctx, param, value):
+        from shade.errors import ShadeError
+        from shade.views.compare import parse_modes
+
+        try:
+            return parse_modes([m for v in value for m in v]) if value else default
+        except ShadeError as exc:
+            raise click.BadParameter(str(exc), ctx, param, param_hint=f"'{param.opts[0]}'") from None
+
+    return click.option(*names, "modes", type=ModeList(), multiple=True, callback=flatten,
+                        help=f"{help} Comma-separated or repeated, in any case. [default: {','.join(default)}]")
+
+
 def _stack(*options):
     def apply(f):
         for option in reversed(options):
@@ -21,17 +59,17 @@ camera_options = _stack(
     click.option("--eye", type=Vec3(), help="Camera position. [default: framed from --azimuth/--elevation]"),
     click.option("--target", type=Vec3(), help="Point looked at. [default: bounding-box centre]"),
     click.option("--up", type=Vec3(), default="0,1,0", show_default=True, help="Up direction (gluLookAt)."),
-    click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True,
+    click.option("--fov", type=Number(0, 180, True, True), default=35.0, show_default=True, metavar="DEG",
                  help="Vertical field of view, degrees."),
-    click.option("--near", type=Number(0, low_open=True),
+    click.option("--near", type=Number(0, low_open=True), metavar="DIST",
                  help="Near clipping distance. [default: from the bounding box]"),
-    click.option("--far", type=Number(0, low_open=True),
+    click.option("--far", type=Number(0, low_open=True), metavar="DIST",
                  help="Far clipping distance. [default: from the bounding box]"),
-    click.option("--azimuth", type=Number(), default=30.0, show_default=True,
+    click.option("--azimuth", type=Number(), default=30.0, show_default=True, metavar="DEG",
                  help="Auto-framing: degrees about +Y, from +Z toward +X."),
-    click.option("--elevation", type=Number(), default=20.0, show_default=True,
+    click.option("--elevation", type=Number(), default=20.0, show_default=True, metavar="DEG",
                  help="Auto-framing: degrees above the horizontal."),
-    click.option("--fit", type=Number(0, 1, high_open=True),
+    click.option("--fit", type=Number(0, 1, high_open=True), metavar="FRACTION",
                  help="Auto-framing tight on the vertices, centred, leaving this fraction of the half-frame "
                       "free (0.05: 5% margins). [default: the bounding sphere with 10% to spare]"),
     click.option("--ortho/--no-ortho", default=False,
@@ -70,7 +108,7 @@ surface_options = _stack(
                  show_default=True,
                  help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
                       "angle-weighted, or those stored in the file."),
-    click.option("--crease", type=Number(0, 180), default=None,
+    click.option("--crease", type=Number(0, 180), default=None, metavar="DEG",
                  help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
                       "whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"),
     click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
@@ -83,6 +121,30 @@ surface_options = _stack(
                  help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
                       "about 1.5 GiB; at most 2^42, 100 TiB, more than a 64-bit process can address)."),
 )
+
+
+
+def _reword(options, **helps):
+    """The option group `options` with some helps (by parameter name) worded for another command."""
+    def apply(f):
+        f = options(f)
+        for param in f.__click_params__:  # this command's own Option objects
+            param.help = helps.get(param.name, param.help)
+        return f
+    return apply
+
+
+# shade error draws built-in icospheres: no file, so no file's normals, colours or material
+sphere_surface_options = _reword(
+    surface_options,
+    normals="Vertex normals: mean of the unit face normals (the lecture's), area- or angle-weighted, or file: "
+            "the exact normals of the sphere (the unit vertex positions).",
+    crease="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces whose normals "
+           "lie within DEG of each other; below an icosphere's dihedral angles Gouraud and Phong turn flat. "
+           "[default: all smooth]")
+sphere_lighting_options = _reword(
+    lighting_options, ka="Ambient reflectance. [default: 0.8]", kd="Diffuse reflectance. [default: 0.8]",
+    ks="Specular reflectance. [default: 0.5]", ns="Specular exponent. [default: 32]")
 
 overlay_option = click.option(
     "--overlay", type=click.Choice(("edges", "normals")), multiple=True,
@@ -105,6 +167,22 @@ def check_picture(path, hint: str) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
+
+
+def compile_note(modes) -> None:
+    """One line on a terminal's stderr before a first render waits for the compiler: the kernels
+    of `modes` that Numba's cache lacks (about 10 s each, plus 10 s of shared kernels)."""
+    import sys
+
+    if not sys.stderr.isatty():
+        return
+    from shade.render import cold_kernels
+
+    cold = cold_kernels(modes)
+    if cold:
+        names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
+        click.echo(f"compiling the {names} kernels, once: about "
+                   f"{10 + 10 * len(cold)} s ('shade warmup' compiles them all)", err=True)
 
 
 def pop_render_args(opts: dict) -> dict:

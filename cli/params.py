@@ -109,6 +109,9 @@ class Size(click.ParamType):
 
     name = "WxH"
 
+    def get_metavar(self, param, ctx=None):
+        return "WxH"
+
     def convert(self, value, param, ctx):
         try:
             if isinstance(value, (tuple, list)):  # already converted, or from a scene file or a PNG (--from)
@@ -180,6 +183,9 @@ class AuxList(click.ParamType):
     """normals,faceid (either or both)."""
 
     name = "normals,faceid"
+
+    def get_metavar(self, param, ctx=None):
+        return "[normals|faceid],..."
 
     def convert(self, value, param, ctx):
         if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
