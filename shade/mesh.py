@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import logging
 import math
 import os
 import re
@@ -22,6 +21,7 @@ import numpy as np
 
 from . import shapes
 from .errors import ShadeError
+from .loaders import nonfinite_error, read as _read
 
 NORMALS = ("mean", "area", "angle", "file")
 MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
@@ -271,105 +271,6 @@ def vertex_normals(vertices, faces, method="mean", file_normals=None, ids=None) 
     return out
 
 
-# trimesh reports missing companions only in its debug log; these are the ones a user should see
-_LOG_NOTES = ("unable to load materials", "failed to load image", "not loaded")
-
-
-class _Notes(logging.Handler):
-    def __init__(self):
-        super().__init__(logging.DEBUG)
-        self.notes: list[str] = []
-
-    def emit(self, record):
-        message = record.getMessage().splitlines()[0].strip()
-        if any(key in message for key in _LOG_NOTES) and message not in self.notes:
-            self.notes.append(message)
-
-
-def _stl_truncated(path: str) -> str | None:
-    """Why a binary STL is broken, if it is: its header counts triangles the file does not hold."""
-    with open(path, "rb") as f:
-        head = f.read(84)
-    size = os.path.getsize(path)
-    if len(head) < 84 or head[:5].lower() == b"solid":
-        return None
-    n = int.from_bytes(head[80:84], "little")
-    if 84 + 50 * n != size:
-        return (f"a binary STL whose header counts {n} triangles ({84 + 50 * n} bytes) but the file has "
-                f"{size} bytes (truncated or corrupt)")
-    return None
-
-
-def _read(path: str):
-    """trimesh.load with the errors a user can act on; returns (loaded, notes from trimesh's log)."""
-    import trimesh
-
-    if not os.path.exists(path):
-        raise ShadeError(f"mesh file not found: {path}")
-    if os.path.isdir(path):
-        raise ShadeError(f"{path} is a folder, not a mesh file")
-    if not os.access(path, os.R_OK):
-        raise ShadeError(f"cannot read mesh {path}: permission denied")
-    if os.path.getsize(path) == 0:
-        raise ShadeError(f"{path} is empty (0 bytes); shade renders triangle meshes")
-    if path.lower().endswith(".stl") and (why := _stl_truncated(path)):
-        raise ShadeError(f"cannot read mesh {path}: {why}")
-    log = logging.getLogger("trimesh")
-    notes, level = _Notes(), log.level
-    log.addHandler(notes)
-    log.setLevel(logging.DEBUG)
-    try:
-        fixed = _absolute_obj(path) if path.lower().endswith(".obj") else None
-        if fixed is not None:  # trimesh 5 misreads relative (negative) indices in files with several objects
-            import io
-
-            loaded = trimesh.load(io.BytesIO(fixed), file_type="obj", process=False,
-                                  resolver=trimesh.resolvers.FilePathResolver(path))
-        else:
-            loaded = trimesh.load(path, process=False)  # processing would silently drop NaN vertices
-    except IndexError as exc:
-        raise ShadeError(f"cannot read mesh {path}: a face refers to a vertex the file does not have "
-                         f"({exc})") from exc
-    except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if isinstance(exc, OSError) and exc.strerror:
-            reason = exc.strerror
-        raise ShadeError(f"cannot read mesh {path}: {reason}") from exc
-    finally:
-        log.removeHandler(notes)
-        log.setLevel(level)
-    return loaded, notes.notes
-
-
-def _absolute_obj(path: str) -> bytes | None:
-    """The OBJ text with every relative (negative) index of its f and l lines made absolute, or
-    None when it has none (or is not text we can rewrite): index -k is the k-th last v, vt or vn
-    line read so far (the OBJ specification)."""
-    data = open(path, "rb").read()
-    if not re.search(rb"(?m)^[ \t]*[fl][ \t].*?(?:^|[\s/])-\d", data):
-        return None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        return None
-    counts = {"v": 0, "vt": 0, "vn": 0}
-    out = []
-    for line in text.splitlines():
-        words = line.split()
-        if words and words[0] in counts:
-            counts[words[0]] += 1
-        elif words and words[0] in ("f", "l"):
-            def fix(token):
-                parts = token.split("/")
-                for k, (part, kind) in enumerate(zip(parts, ("v", "vt", "vn"))):
-                    if part.startswith("-") and part[1:].isdigit():
-                        parts[k] = str(counts[kind] + 1 + int(part))
-                return "/".join(parts)
-            line = " ".join([words[0]] + [fix(t) for t in words[1:]])
-        out.append(line)
-    return "\n".join(out).encode("utf-8")
-
-
 def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     """(vertices, faces, normals stored in the file or None) of every triangle mesh in `loaded`,
     a Trimesh or a Scene whose node transforms are applied (normals by the inverse transpose,
@@ -487,9 +388,11 @@ def stem(source) -> str:
     return os.path.splitext(os.path.basename(source))[0]
 
 
-def load_mesh(source, normals: str = "mean") -> Mesh:
-    """Load a mesh file (any format trimesh reads), a built-in shape ('sphere:3', see shapes.py),
-    or take a trimesh.Trimesh/Scene; compute normals."""
+def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None) -> Mesh:
+    """Load a mesh file (any format trimesh reads, archives too), a built-in shape ('sphere:3',
+    see shapes.py), or take a trimesh.Trimesh/Scene; compute normals. max_unpacked: the bytes an
+    archive may unpack to and companion files (MTL, textures, glTF buffers) may add [default:
+    $SHADE_MAX_UNPACKED, else 1 GiB]; only the caller raises it, never the file."""
     name, notes = "mesh", []
     if isinstance(source, Mesh):
         return source if normals == source.normals else source.with_normals(normals)
@@ -500,11 +403,12 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     elif isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
         name = stem(path)
-        loaded, notes = _read(path)
+        loaded, notes = _read(path, max_unpacked)
     else:
         loaded = source
         path = "mesh"
-    parts = _parts(loaded)
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN or inf vertices are refused below, quietly
+        parts = _parts(loaded)
     if not parts:
         raise ShadeError(f"{path} has no triangle faces (empty, truncated, or a point cloud?); "
                          "shade renders triangle meshes")
@@ -522,9 +426,7 @@ def load_mesh(source, normals: str = "mean") -> Mesh:
     finite = np.isfinite(vertices).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
-        raise ShadeError(
-            f"{path}: {len(bad)} vertices have NaN or infinite coordinates (first: vertex {bad[0]}); "
-            "repair the mesh before rendering")
+        raise nonfinite_error(path, len(bad), int(bad[0]) + 1)  # numbered from 1 in the file's order
     if np.abs(vertices).max() > MAX_COORDINATE:
         raise ShadeError(f"{path}: coordinates reach {np.abs(vertices).max():.3g}; shade handles up to "
                          f"{MAX_COORDINATE:g}: scale the mesh down")

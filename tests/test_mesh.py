@@ -74,13 +74,13 @@ def test_load_errors_say_what_is_wrong(tmp_path):
         shade.load_mesh(points)
     nan = tmp_path / "nan.obj"
     nan.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nv 1 1 0\nf 1 3 4\nf 1 2 3\n")
-    with pytest.raises(ShadeError, match=r"nan.obj: 1 vertices have NaN or infinite coordinates \(first: vertex 1\)"):
+    with pytest.raises(ShadeError, match=r"nan.obj: 1 vertex has NaN or infinite coordinates \(first: vertex 2\); repair the mesh before rendering$"):
         shade.load_mesh(nan)
     inf = tmp_path / "inf.obj"
     inf.write_text("v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")
-    with pytest.raises(ShadeError, match=r"inf.obj: 1 vertices have NaN or infinite coordinates"):
+    with pytest.raises(ShadeError, match=r"inf.obj: 1 vertex has NaN or infinite coordinates \(first: vertex 2\); repair the mesh before rendering$"):
         shade.load_mesh(inf)
-    with pytest.raises(ShadeError, match=r"1 vertices have NaN or infinite coordinates \(first: vertex 1\)"):
+    with pytest.raises(ShadeError, match=r"^mesh: 1 vertex has NaN or infinite coordinates \(first: vertex 2\); repair the mesh before rendering$"):
         shade.load_mesh(trimesh.Trimesh([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False))
     with pytest.raises(ShadeError, match="unknown normals method 'smooth'"):
         shade.load_mesh(MESHES / "cube.obj", normals="smooth")

@@ -1,0 +1,549 @@
+"""Reading mesh files that other people made, for pipeline stage 1 (shade.mesh).
+
+trimesh parses; this module decides what trimesh is given. Only regular files are opened (a
+FIFO or a device as the mesh, an MTL, a texture or a glTF buffer would block or never end),
+archives (.zip, .tar.gz, .tar.bz2, .bz2) are unpacked here under a byte budget, and the
+headers that trimesh would trust are checked against the file's size first. Some files
+trimesh misreads are rewritten in memory: OBJ relative indices and `1.#IND`-style numbers,
+PLY headers whose lines end in a bare CR, PLY triangle strips, binary OFF.
+"""
+from __future__ import annotations
+
+import bz2
+import io
+import logging
+import os
+import re
+import stat
+import tarfile
+import zipfile
+
+import numpy as np
+
+from .errors import ShadeError
+
+MAX_UNPACKED = 1 << 30  # bytes an archive may unpack to, and a mesh's companion files may add
+MAX_UNPACKED_ENV = "SHADE_MAX_UNPACKED"
+ARCHIVES = ("zip", "tar.gz", "tar.bz2", "bz2")
+CHUNK = 1 << 20
+
+# trimesh reports missing companions only in its debug log; these are the ones a user should see
+_LOG_NOTES = ("unable to load materials", "failed to load image", "not loaded")
+
+
+class _Notes(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.DEBUG)
+        self.notes: list[str] = []
+
+    def emit(self, record):
+        message = record.getMessage().splitlines()[0].strip()
+        if any(key in message for key in _LOG_NOTES) and message not in self.notes:
+            self.notes.append(message)
+
+
+def max_unpacked(value: int | None = None) -> int:
+    """The unpacking limit: `value` if given, else $SHADE_MAX_UNPACKED, else MAX_UNPACKED."""
+    if value is None:
+        text = os.environ.get(MAX_UNPACKED_ENV, "").strip()
+        if not text:
+            return MAX_UNPACKED
+        try:
+            value = int(text)
+        except ValueError:
+            raise ShadeError(f"{MAX_UNPACKED_ENV}={text!r} must be a whole number of bytes") from None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ShadeError(f"max_unpacked must be a positive number of bytes, got {value!r}")
+    return value
+
+
+class _Budget:
+    """The bytes a mesh may still unpack or pull in; take() refuses past the limit."""
+
+    def __init__(self, limit: int):
+        self.limit, self.left = limit, limit
+
+    def take(self, n: int, what: str) -> None:
+        self.check(n, what)
+        self.left -= n
+
+    def check(self, n: int, what: str) -> None:
+        """Refuse n more bytes if they do not fit (without taking them)."""
+        if n > self.left:
+            raise ShadeError(f"{what} unpacks to more than the limit of {self.limit} bytes; if you trust the file, "
+                             f"raise it with the environment variable {MAX_UNPACKED_ENV}=BYTES "
+                             "(max_unpacked= in Python)")
+
+    def read(self, f, what: str) -> bytes:
+        """All of file object f, in chunks, taking each from the budget (whatever a header said)."""
+        out = []
+        while chunk := f.read(min(CHUNK, self.left + 1)):
+            self.take(len(chunk), what)
+            out.append(chunk)
+        return b"".join(out)
+
+
+class NotRegular(OSError):
+    """A path that is a FIFO, device, socket or folder: reading it could block or never end."""
+
+
+def _regular_bytes(path, budget: _Budget | None = None, what: str = "") -> bytes:
+    """The bytes of a regular file, opened without blocking (a FIFO opens at once) and refused
+    unless fstat says it is a regular file."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise NotRegular(f"{what or path} is not a regular file (a FIFO, device or socket?)")
+        if budget is None:
+            return f.read()
+        budget.check(os.fstat(fd).st_size, what)
+        return budget.read(f, what)
+
+
+def _resolver(source: str, budget: _Budget):
+    """trimesh's FilePathResolver (companions inside the mesh's folder) that reads only regular
+    files and counts their bytes in the budget."""
+    import trimesh
+
+    class Resolver(trimesh.resolvers.FilePathResolver):
+        def get(self, name: str) -> bytes:
+            for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
+                try:
+                    path = self.absolute(candidate)
+                except ValueError:
+                    continue
+                if path.exists():
+                    return _regular_bytes(path, budget, f"{name} (named by the mesh)")
+            self.absolute(name)  # the error for a name outside the folder
+            raise FileNotFoundError(name)
+
+        def namespaced(self, namespace: str):
+            return _resolver(os.path.join(self.parent, namespace, "x"), budget)
+
+    return Resolver(source)
+
+
+def _reason(exc: BaseException) -> str:
+    reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    if isinstance(exc, OSError) and not isinstance(exc, NotRegular) and exc.strerror:
+        reason = exc.strerror
+    return reason
+
+
+def read(path: str, limit: int | None = None):
+    """trimesh's reading of a mesh file with the errors a user can act on; returns (loaded,
+    notes from trimesh's log). `limit`: see max_unpacked()."""
+    import trimesh
+
+    budget = _Budget(max_unpacked(limit))
+    if not os.path.exists(path):
+        raise ShadeError(f"mesh file not found: {path}")
+    if os.path.isdir(path):
+        raise ShadeError(f"{path} is a folder, not a mesh file")
+    if not stat.S_ISREG(os.stat(path).st_mode):
+        raise ShadeError(f"{path} is not a regular file (a FIFO, device or socket?); give shade a mesh file")
+    if not os.access(path, os.R_OK):
+        raise ShadeError(f"cannot read mesh {path}: permission denied")
+    if os.path.getsize(path) == 0:
+        raise ShadeError(f"{path} is empty (0 bytes); shade renders triangle meshes")
+    log = logging.getLogger("trimesh")
+    notes, level = _Notes(), log.level
+    log.addHandler(notes)
+    log.setLevel(logging.DEBUG)
+    ext = trimesh.util.split_extension(path).lower()
+    try:
+        data = _regular_bytes(path)
+        if ext in ARCHIVES:
+            loaded = _archive(path, data, ext, budget)
+        else:
+            loaded = _load(data, ext, _resolver(path, budget), path)
+    except ShadeError:
+        raise
+    except IndexError as exc:
+        raise ShadeError(f"cannot read mesh {path}: a face refers to a vertex the file does not have "
+                         f"({exc})") from exc
+    except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
+        raise ShadeError(f"cannot read mesh {path}: {_reason(exc)}") from exc
+    finally:
+        log.removeHandler(notes)
+        log.setLevel(level)
+    return loaded, notes.notes
+
+
+# ---- archives ------------------------------------------------------------------------------------
+
+def _unpack(path: str, data: bytes, ext: str, budget: _Budget) -> dict:
+    """{member name: bytes} of an archive's regular files, never more than the budget: zip
+    members by their central-directory sizes first, then as read; tar members one by one."""
+    what = f"the archive {path}"
+    out = {}
+    if ext == "zip":
+        with zipfile.ZipFile(io.BytesIO(data)) as z:
+            members = [i for i in z.infolist() if not i.is_dir()]
+            budget.check(sum(i.file_size for i in members), what)  # then count what really comes out
+            for info in members:
+                with z.open(info) as f:
+                    out[info.filename] = budget.read(f, what)
+    elif ext == "bz2":
+        out[os.path.basename(path)[:-4]] = budget.read(bz2.BZ2File(io.BytesIO(data)), what)
+    else:
+        with tarfile.open(fileobj=io.BytesIO(data), mode="r:" + ext[4:]) as tar:
+            for info in tar:  # streamed: stops at the first member past the budget
+                budget.take(tarfile.BLOCKSIZE, what)  # a header: a stream of empty members is bounded too
+                if info.isfile():
+                    budget.check(info.size, what)
+                    out[info.name] = budget.read(tar.extractfile(info), what)
+    return out
+
+
+def _archive(path: str, data: bytes, ext: str, budget: _Budget):
+    """A Scene of every mesh in an archive (what trimesh would load from it), each read like a
+    file; companions come from the archive itself."""
+    import trimesh
+
+    members = _unpack(path, data, ext, budget)
+    resolver = trimesh.resolvers.ZipResolver({k: io.BytesIO(v) for k, v in members.items()})
+    formats = set(trimesh.available_formats()) - set(ARCHIVES)
+    loaded = []
+    for name, blob in members.items():
+        kind = trimesh.util.split_extension(name).lower()
+        if kind not in formats:
+            continue
+        try:
+            loaded.append(_load(blob, kind, resolver, f"{path}: {name}"))
+        except ShadeError:
+            raise
+        except Exception as exc:
+            raise ShadeError(f"cannot read mesh {path}: {name} in the archive: {_reason(exc)}") from exc
+    if not loaded:
+        raise ShadeError(f"{path} holds no mesh file that shade reads ({', '.join(sorted(formats))})")
+    return trimesh.scene.scene.append_scenes(loaded)
+
+
+# ---- one file's bytes ----------------------------------------------------------------------------
+
+def _load(data: bytes, ext: str, resolver, where: str):
+    """trimesh.load of a mesh file's bytes, with the checks and fixes of its format."""
+    import trimesh
+
+    strips = None
+    if ext == "stl" and (why := _stl_truncated(data)):
+        raise ShadeError(f"cannot read mesh {where}: {why}")
+    if ext == "ply":
+        data, strips = _ply(data, where)
+    if ext == "off":
+        if _BINARY_OFF.match(data):
+            return _binary_off(data, where)
+        _check_off(data, where)
+    if ext == "obj":
+        data = _fix_obj(data)
+    loaded = trimesh.load(io.BytesIO(data), file_type=ext, resolver=resolver, process=False)
+    if ext == "obj" and (_NONFINITE_OBJ.search(data) or _has_nonfinite(loaded)):
+        _check_obj_vertices(data, where)
+    if strips is not None:
+        loaded = _with_faces(loaded, strips)
+    if not _has_faces(loaded) and (what := _declared_faces(ext, data)):
+        raise ShadeError(f"{where} has {what}, but no triangles could be read from them; "
+                         "shade renders triangle meshes")
+    return loaded
+
+
+def _has_faces(loaded) -> bool:
+    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
+    return any(len(getattr(g, "faces", ())) for g in geometries)
+
+
+def _has_nonfinite(loaded) -> bool:
+    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
+    return any(not np.isfinite(np.asarray(g.vertices)).all() for g in geometries if hasattr(g, "vertices"))
+
+
+def nonfinite_error(where: str, count: int, first: int) -> ShadeError:
+    """The error for vertices with NaN or infinite coordinates; `first` numbered as the file does."""
+    have = "vertex has" if count == 1 else "vertices have"
+    return ShadeError(f"{where}: {count} {have} NaN or infinite coordinates (first: vertex {first}); "
+                      "repair the mesh before rendering")
+
+
+def _declared_faces(ext: str, data: bytes) -> str | None:
+    """What a file says it holds in faces, when trimesh read none of them."""
+    if ext == "obj":
+        n = len(re.findall(rb"(?m)^[ \t]*f[ \t]", data))
+        return f"{n} face line{'s' * (n != 1)} (f)" if n else None
+    if ext == "ply":
+        header = _ply_header(data)
+        if header is None:
+            return None
+        rows = [f"{count} '{name}' rows ({', '.join(p[0] for p in props)})"
+                for name, count, props in header[1] if name != "vertex" and count > 0]
+        return "PLY elements " + "; ".join(rows) if rows else None
+    return None
+
+
+# ---- STL -----------------------------------------------------------------------------------------
+
+def _stl_truncated(data: bytes) -> str | None:
+    """Why a binary STL is broken, if it is: its header counts triangles the file does not hold."""
+    if len(data) < 84 or data[:5].lower() == b"solid":
+        return None
+    n = int.from_bytes(data[80:84], "little")
+    if 84 + 50 * n != len(data):
+        return (f"a binary STL whose header counts {n} triangles ({84 + 50 * n} bytes) but the file has "
+                f"{len(data)} bytes (truncated or corrupt)")
+    return None
+
+
+# ---- OBJ -----------------------------------------------------------------------------------------
+
+# Old Windows C runtimes print NaN and infinity as 1.#IND, -1.#QNAN, 1.#INF (and 1.#IND00 ...)
+_MSVC_SPECIAL = re.compile(rb"(?i)([-+]?)\d+(?:\.\d*)?#(IND|QNAN|SNAN|NAN|INF)\d*")
+_NONFINITE_OBJ = re.compile(rb"(?im)^[ \t]*v[ \t][^\n]*?(?:nan|inf|e\+?\d{3})")
+
+
+def _fix_obj(data: bytes) -> bytes:
+    """The OBJ with 1.#IND-style numbers written as nan/inf, and every relative (negative) index
+    of its f and l lines made absolute (trimesh 5 misreads them in files with several objects):
+    index -k is the k-th last v, vt or vn line read so far (the OBJ specification)."""
+    data = _MSVC_SPECIAL.sub(lambda m: b"nan" if m[2].upper() != b"INF" else m[1] + b"inf", data)
+    if not re.search(rb"(?m)^[ \t]*[fl][ \t].*?(?:^|[\s/])-\d", data):
+        return data
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data
+    counts = {"v": 0, "vt": 0, "vn": 0}
+    out = []
+    for line in text.splitlines():
+        words = line.split()
+        if words and words[0] in counts:
+            counts[words[0]] += 1
+        elif words and words[0] in ("f", "l"):
+            def fix(token):
+                parts = token.split("/")
+                for k, (part, kind) in enumerate(zip(parts, ("v", "vt", "vn"))):
+                    if part.startswith("-") and part[1:].isdigit():
+                        parts[k] = str(counts[kind] + 1 + int(part))
+                return "/".join(parts)
+            line = " ".join([words[0]] + [fix(t) for t in words[1:]])
+        out.append(line)
+    return "\n".join(out).encode("utf-8")
+
+
+def _check_obj_vertices(data: bytes, where: str) -> None:
+    """Refuse an OBJ with a v line whose x, y or z is NaN or infinite, numbered as f lines number
+    vertices (trimesh drops unused vertices and renumbers the others)."""
+    from trimesh.util import decode_text
+
+    bad = []
+    for line in decode_text(data).splitlines():
+        words = line.split()
+        if words[:1] == ["v"]:
+            bad.append(_nonfinite_words(words[1:4]))
+    if any(bad):
+        raise nonfinite_error(where, sum(bad), bad.index(True) + 1)
+
+
+def _nonfinite_words(words) -> bool:
+    try:
+        return not all(np.isfinite(float(w)) for w in words)
+    except ValueError:
+        return False  # trimesh's problem to report
+
+
+# ---- PLY -----------------------------------------------------------------------------------------
+
+# PLY property types as numpy codes (the names trimesh knows)
+_PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
+              "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
+              "int64": "i8", "uint64": "u8", "float16": "f2", "float": "f4", "float32": "f4", "double": "f8",
+              "float64": "f8"}
+
+
+def _size(kind: str) -> int:
+    return np.dtype(_PLY_TYPES[kind]).itemsize
+
+
+def _ply_header(data: bytes):
+    """(format, [(element, count, [(property, type or (count type, item type))]], start of the
+    body) of a PLY header, or None when it is not one that can be parsed here."""
+    end = data.find(b"end_header")
+    if not data.startswith(b"ply") or end < 0:
+        return None
+    start = end + len(b"end_header")
+    start += 2 if data[start:start + 2] == b"\r\n" else 1
+    fmt, elements = None, []
+    try:
+        for line in data[:end].decode("ascii").splitlines():
+            words = line.split()
+            if words[:1] == ["format"]:
+                fmt = words[1]
+            elif words[:1] == ["element"]:
+                elements.append((words[1], int(words[2]), []))
+            elif words[:1] == ["property"] and elements:
+                if words[1] == "list":
+                    elements[-1][2].append((words[4], (words[2], words[3])))
+                else:
+                    elements[-1][2].append((words[2], words[1]))
+    except (UnicodeDecodeError, IndexError, ValueError):
+        return None
+    return fmt, elements, start
+
+
+def _ply(data: bytes, where: str):
+    """(the PLY with bare-CR header lines ending in LF, triangles of its tristrips or None), once
+    its element counts are checked against its size: trimesh allocates what a header says."""
+    if data.startswith(b"ply\r") and not data.startswith(b"ply\r\n"):
+        end = data.find(b"end_header")
+        if end > 0:  # the same length: a binary body is unchanged
+            data = data[:end + 11].replace(b"\r", b"\n") + data[end + 11:]
+    header = _ply_header(data)
+    if header is None:
+        return data, None
+    fmt, elements, start = header
+    body = len(data) - start
+    kinds = {k for _, _, props in elements for p in props for k in (p[1] if isinstance(p[1], tuple) else (p[1],))}
+    if not kinds <= set(_PLY_TYPES):
+        return data, None  # trimesh says what it cannot read
+    for name, count, _ in elements:
+        if count < 0:
+            raise ShadeError(f"cannot read mesh {where}: its PLY header counts {count} {name!r} rows")
+    rows = sum(count for _, count, _ in elements)
+    if fmt == "ascii" and rows > (body + 1) // 2:
+        raise ShadeError(f"cannot read mesh {where}: an ASCII PLY whose header counts {rows} rows but whose "
+                         f"{body} bytes of data hold at most {(body + 1) // 2} (truncated or corrupt)")
+    if fmt != "ascii":
+        least = sum(count * _row_bytes(props) for _, count, props in elements)
+        if least > body:
+            raise ShadeError(f"cannot read mesh {where}: a binary PLY whose header counts {rows} rows "
+                             f"(at least {least} bytes) but the file has {body} bytes of data (truncated or corrupt)")
+    strips = None
+    if any(name == "tristrips" and count > 0 for name, count, _ in elements):
+        strips = _tristrips(data, fmt, elements, start, where)
+    return data, strips
+
+
+def _row_bytes(props) -> int:
+    """The fewest bytes a binary PLY row of these properties takes (lists may be empty)."""
+    return sum(_size(p[1][0] if isinstance(p[1], tuple) else p[1]) for p in props)
+
+
+def _tristrips(data, fmt, elements, start, where) -> np.ndarray:
+    """(k, 3) triangles of a PLY's tristrips element: each list a run of strips separated by -1;
+    triangle j of a strip is (s[j], s[j+1], s[j+2]), every other one reversed (s[j+1], s[j],
+    s[j+2]) so that all keep the strip's winding; triangles with a repeated vertex are dropped."""
+    index = [k for k, (name, _, _) in enumerate(elements) if name == "tristrips"][0]
+    props = elements[index][2]
+    names = [p[0] for p in props]
+    key = "vertex_indices" if "vertex_indices" in names else "vertex_index"
+    if key not in names or not isinstance(props[names.index(key)][1], tuple):
+        raise ShadeError(f"cannot read mesh {where}: its PLY tristrips have no vertex_indices list; "
+                         "shade reads strips from a list property named vertex_indices")
+    lists = []
+    if fmt == "ascii":
+        lines = data[start:].decode("ascii", "replace").splitlines()
+        row = sum(count for _, count, _ in elements[:index])
+        for line in lines[row:row + elements[index][1]]:
+            words, pos = line.split(), 0
+            for name, kind in props:
+                n = int(words[pos]) + 1 if isinstance(kind, tuple) else 1
+                if name == key:
+                    lists.append(np.array(words[pos + 1:pos + n], np.int64))
+                pos += n
+    else:
+        if any(isinstance(p[1], tuple) for _, _, ps in elements[:index] for p in ps):
+            raise ShadeError(f"cannot read mesh {where}: a binary PLY whose tristrips follow an element with "
+                             "lists is not supported; convert the strips to faces (element face)")
+        endian = ">" if fmt == "binary_big_endian" else "<"
+        pos = start + sum(count * _row_bytes(ps) for _, count, ps in elements[:index])
+        for _ in range(elements[index][1]):
+            for name, kind in props:
+                if isinstance(kind, tuple):
+                    t, item = (np.dtype(endian + _PLY_TYPES[k]) for k in kind)
+                    n = int(np.frombuffer(data, t, 1, pos)[0])
+                    values = np.frombuffer(data, item, n, pos + t.itemsize)
+                    pos += t.itemsize + n * item.itemsize
+                    if name == key:
+                        lists.append(values.astype(np.int64))
+                else:
+                    pos += _size(kind)
+    tris = []
+    for values in lists:
+        cuts = np.flatnonzero(values < 0)
+        for s in np.split(values, cuts):
+            s = s[s >= 0]
+            if len(s) < 3:
+                continue
+            t = np.stack([s[:-2], s[1:-1], s[2:]], axis=1)
+            t[1::2, :2] = t[1::2, 1::-1]
+            tris.append(t)
+    tris = np.concatenate(tris) if tris else np.zeros((0, 3), np.int64)
+    return tris[(tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 2] != tris[:, 0])]
+
+
+def _with_faces(loaded, tris: np.ndarray):
+    """The loaded PLY (a PointCloud when it had only strips, else a Trimesh) with these triangles too."""
+    import trimesh
+
+    if isinstance(loaded, trimesh.PointCloud):
+        colors = np.asarray(loaded.colors) if len(loaded.colors) == len(loaded.vertices) else None
+        return trimesh.Trimesh(np.asarray(loaded.vertices), tris, vertex_colors=colors, process=False)
+    loaded.faces = np.concatenate([np.asarray(loaded.faces, np.int64).reshape(-1, 3), tris])
+    return loaded
+
+
+# ---- OFF -----------------------------------------------------------------------------------------
+
+_BINARY_OFF = re.compile(rb"\A\s*(ST)?(C)?(N)?(4)?(n)?OFF[ \t]+BINARY[ \t]*\r?\n")
+
+
+def _check_off(data: bytes, where: str) -> None:
+    """Refuse a text OFF whose header counts more vertices and faces than its lines can hold."""
+    m = re.match(rb"\A(?:\s*#[^\n]*\n)*\s*[A-Z]*OFF\s*(?:#[^\n]*\n\s*)*(\d+)\s+(\d+)", data)
+    if m:
+        nv, nf = int(m[1]), int(m[2])
+        body = len(data) - m.end()
+        if nv + nf > (body + 1) // 2:
+            raise ShadeError(f"cannot read mesh {where}: an OFF file whose header counts {nv} vertices and {nf} "
+                             f"faces but whose {body} bytes after it hold at most {(body + 1) // 2} lines "
+                             "(truncated or corrupt)")
+
+
+def _binary_off(data: bytes, where: str):
+    """A Trimesh of a binary OFF (Geomview): after the `OFF BINARY` line, big-endian int32
+    counts (vertices, faces, edges); per vertex float32 x y z, then nx ny nz with N, r g b a
+    with C, s t with ST; per face int32 n, n indices, a colour count k and k float32 values.
+    Polygons are fan-triangulated (as trimesh does for text OFF)."""
+    import trimesh
+
+    m = _BINARY_OFF.match(data)
+    if m[4] or m[5]:
+        raise ShadeError(f"cannot read mesh {where}: binary OFF with 4D or n-dimensional vertices is not "
+                         "supported")
+    stride = 3 + 3 * bool(m[3]) + 4 * bool(m[2]) + 2 * bool(m[1])
+    ints = np.frombuffer(data, ">i4", (len(data) - m.end()) // 4, m.end())
+    if len(ints) < 3 or ints[0] < 0 or ints[1] < 0:
+        raise ShadeError(f"cannot read mesh {where}: a binary OFF without valid vertex and face counts")
+    nv, nf = int(ints[0]), int(ints[1])
+    if 3 + nv * stride + 2 * nf > len(ints):
+        raise ShadeError(f"cannot read mesh {where}: a binary OFF whose header counts {nv} vertices and {nf} "
+                         f"faces (at least {4 * (3 + nv * stride + 2 * nf)} bytes) but the file has "
+                         f"{len(data) - m.end()} bytes after its first line (truncated or corrupt)")
+    V = ints[3:3 + nv * stride].view(">f4").reshape(nv, stride)[:, :3].astype(np.float64)
+    rest = ints[3 + nv * stride:]
+    if len(rest) >= 5 * nf and (rest[0:5 * nf:5] == 3).all() and (rest[4:5 * nf:5] == 0).all():
+        F = rest[:5 * nf].reshape(nf, 5)[:, 1:4].astype(np.int64)  # all triangles without colours
+    else:
+        faces, pos = [], 0
+        for _ in range(nf):
+            n = int(rest[pos]) if pos < len(rest) else -1
+            if n < 0 or pos + n + 2 > len(rest) or not 0 <= int(rest[pos + n + 1]) <= len(rest) - pos - n - 2:
+                raise ShadeError(f"cannot read mesh {where}: a binary OFF whose faces run past the end of the "
+                                 "file (truncated or corrupt)")
+            faces.append(rest[pos + 1:pos + 1 + n].astype(np.int64))
+            pos += n + 2 + int(rest[pos + n + 1])
+        F = [f[[0, k, k + 1]] for f in faces for k in range(1, len(f) - 1)]
+        F = np.array(F, np.int64).reshape(-1, 3)
+    if len(F) and (F.min() < 0 or F.max() >= nv):
+        raise ShadeError(f"cannot read mesh {where}: a face refers to a vertex the file does not have "
+                         f"(only {nv} vertices)")
+    return trimesh.Trimesh(V, F, process=False)
