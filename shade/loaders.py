@@ -114,7 +114,11 @@ def _resolver(source: str, budget: _Budget):
                     continue
                 if path.exists():
                     return _regular_bytes(path, budget, f"{name} (named by the mesh)")
-            self.absolute(name)  # the error for a name outside the folder
+            try:
+                self.absolute(name)
+            except ValueError:
+                raise FileNotFoundError(f"{name} (named by the mesh) is outside the mesh's folder; shade reads "
+                                        "companion files only from the mesh's folder and below") from None
             raise FileNotFoundError(name)
 
         def namespaced(self, namespace: str):
@@ -243,8 +247,8 @@ def _load(data: bytes, ext: str, resolver, where: str):
     if strips is not None:
         loaded = _with_faces(loaded, strips)
     if not _has_faces(loaded) and (what := _declared_faces(ext, data)):
-        raise ShadeError(f"{where} has {what}, but no triangles could be read from them; "
-                         "shade renders triangle meshes")
+        raise ShadeError(f"{where} has {what}, but no triangle could be read from them (unsupported or "
+                         "malformed); shade renders triangle meshes")
     return loaded
 
 
@@ -269,14 +273,14 @@ def _declared_faces(ext: str, data: bytes) -> str | None:
     """What a file says it holds in faces, when trimesh read none of them."""
     if ext == "obj":
         n = len(re.findall(rb"(?m)^[ \t]*f[ \t]", data))
-        return f"{n} face line{'s' * (n != 1)} (f)" if n else None
+        return f"{n} face line{'s' * (n != 1)}" if n else None
     if ext == "ply":
         header = _ply_header(data)
         if header is None:
             return None
-        rows = [f"{count} '{name}' rows ({', '.join(p[0] for p in props)})"
+        rows = [f"{count} {name} row{'s' * (count != 1)} ({', '.join(p[0] for p in props)})"
                 for name, count, props in header[1] if name != "vertex" and count > 0]
-        return "PLY elements " + "; ".join(rows) if rows else None
+        return "; ".join(rows) if rows else None
     return None
 
 
@@ -416,6 +420,11 @@ def _ply(data: bytes, where: str):
         if least > body:
             raise ShadeError(f"cannot read mesh {where}: a binary PLY whose header counts {rows} rows "
                              f"(at least {least} bytes) but the file has {body} bytes of data (truncated or corrupt)")
+    for name, count, props in elements:
+        lists = [p[0] for p in props if isinstance(p[1], tuple)]
+        if name == "face" and count > 0 and not {"vertex_indices", "vertex_index"} & set(lists):
+            raise ShadeError(f"cannot read mesh {where}: its PLY faces have no vertex_indices list "
+                             f"(lists: {', '.join(lists) or 'none'}); it is not supported")
     strips = None
     if any(name == "tristrips" and count > 0 for name, count, _ in elements):
         strips = _tristrips(data, fmt, elements, start, where)
@@ -512,7 +521,7 @@ def _binary_off(data: bytes, where: str):
     """A Trimesh of a binary OFF (Geomview): after the `OFF BINARY` line, big-endian int32
     counts (vertices, faces, edges); per vertex float32 x y z, then nx ny nz with N, r g b a
     with C, s t with ST; per face int32 n, n indices, a colour count k and k float32 values.
-    Polygons are fan-triangulated (as trimesh does for text OFF)."""
+    Polygons are triangulated as trimesh does for text OFF."""
     import trimesh
 
     m = _BINARY_OFF.match(data)
@@ -541,8 +550,7 @@ def _binary_off(data: bytes, where: str):
                                  "file (truncated or corrupt)")
             faces.append(rest[pos + 1:pos + 1 + n].astype(np.int64))
             pos += n + 2 + int(rest[pos + n + 1])
-        F = [f[[0, k, k + 1]] for f in faces for k in range(1, len(f) - 1)]
-        F = np.array(F, np.int64).reshape(-1, 3)
+        F = trimesh.geometry.triangulate_quads([f for f in faces if len(f) >= 3]).reshape(-1, 3)
     if len(F) and (F.min() < 0 or F.max() >= nv):
         raise ShadeError(f"cannot read mesh {where}: a face refers to a vertex the file does not have "
                          f"(only {nv} vertices)")

@@ -1,0 +1,391 @@
+"""Mesh files from strangers (issue 12, items 5, 6, 11 and 13): FIFOs and devices never block,
+archives unpack under a limit, headers are checked against the file's size, NaN vertices are
+numbered as the file numbers them, and what trimesh misreads is read (bare-CR PLY headers, PLY
+triangle strips, binary OFF, 1.#IND numbers) or refused saying what is there.
+
+Every input is made here in tmp_path; limits are set small, so nothing big is ever built."""
+import bz2
+import io
+import os
+import struct
+import tarfile
+import threading
+import tracemalloc
+import warnings
+import zipfile
+
+import numpy as np
+import pytest
+import trimesh
+from click.testing import CliRunner
+
+import shade
+from shade import ShadeError
+from shade_cli.main import cli
+
+TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+MB = 1 << 20
+
+
+def within(seconds, fn, fifos=()):
+    """fn() in a daemon thread; fail if it is still running after `seconds` (then open the write
+    end of each FIFO, so that a reader blocked on one returns and the thread ends)."""
+    out = {}
+
+    def target():
+        try:
+            out["value"] = fn()
+        except BaseException as exc:  # handed to the test
+            out["error"] = exc
+
+    t = threading.Thread(target=target, daemon=True)
+    t.start()
+    t.join(seconds)
+    if t.is_alive():
+        for fifo in fifos:
+            try:
+                os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+            except OSError:
+                pass
+        t.join(10)
+        pytest.fail(f"still running after {seconds} s: blocked on a FIFO or device")
+    if "error" in out:
+        raise out["error"]
+    return out["value"]
+
+
+def error_line(*args, env=None):
+    """Run the CLI, expect exit 1 and exactly one `Error: ...` line; return it."""
+    r = CliRunner(env=env).invoke(cli, [str(a) for a in args])
+    lines = r.stderr.splitlines()
+    assert r.exit_code == 1 and len(lines) == 1 and lines[0].startswith("Error: "), r.output
+    assert "Traceback" not in r.output and r.stdout == ""
+    return lines[0]
+
+
+def peak_bytes(fn):
+    """(what fn raised or returned, the peak of Python's allocations while it ran)."""
+    tracemalloc.start()
+    try:
+        try:
+            result = fn()
+        except ShadeError as exc:
+            result = exc
+        return result, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+# ---- 5. FIFOs and devices --------------------------------------------------------------------------
+
+def test_a_fifo_or_a_device_as_the_mesh_is_refused_at_once(tmp_path):
+    fifo = tmp_path / "pipe.obj"
+    os.mkfifo(fifo)
+    for path in (fifo, "/dev/zero"):
+        line = within(20, lambda: error_line("render", path, "-o", tmp_path / "x.png"), [fifo])
+        assert line == f"Error: {path} is not a regular file (a FIFO, device or socket?); give shade a mesh file"
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_fifo_companions_are_refused_never_waited_for(tmp_path):
+    os.mkfifo(tmp_path / "pipe.mtl")
+    os.mkfifo(tmp_path / "pipe.png")
+    os.symlink("/dev/zero", tmp_path / "zero.mtl")  # a link inside the folder to a device
+    fifos = [tmp_path / "pipe.mtl", tmp_path / "pipe.png"]
+    (tmp_path / "m.obj").write_text("mtllib pipe.mtl\nusemtl m\n" + TRI)
+    (tmp_path / "z.obj").write_text("mtllib zero.mtl\nusemtl m\n" + TRI)
+    (tmp_path / "t.mtl").write_text("newmtl m\nKd 1 0 0\nmap_Kd pipe.png\n")
+    (tmp_path / "t.obj").write_text("mtllib t.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                    "vt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
+    for name, note in (("m.obj", "unable to load materials from: pipe.mtl"),
+                       ("z.obj", "unable to load materials from: zero.mtl"), ("t.obj", "failed to load image")):
+        mesh = within(20, lambda: shade.load_mesh(tmp_path / name), fifos)
+        assert note in mesh.notes and len(mesh.faces) == 1 and mesh.uv is None  # rendered without it
+        r = within(20, lambda: CliRunner().invoke(cli, ["render", str(tmp_path / name), "--size", "8x6", "-v",
+                                                        "-o", str(tmp_path / "o.png")]), fifos)
+        assert r.exit_code == 0 and f"note: {tmp_path / name}: {note} (rendered without it)" in r.stderr
+
+
+def test_a_gltf_buffer_that_is_a_fifo_or_a_device_is_one_clear_error(tmp_path):
+    trimesh.creation.box().export(tmp_path / "box.gltf")
+    gltf = (tmp_path / "box.gltf").read_text()
+    assert '"gltf_buffer_0.bin"' in gltf
+    os.mkfifo(tmp_path / "pipe.bin")
+    os.symlink("/dev/zero", tmp_path / "zero.bin")
+    for buffer, why in (("pipe.bin", "pipe.bin (named by the mesh) is not a regular file (a FIFO, device or socket?)"),
+                        ("zero.bin", "zero.bin (named by the mesh) is outside the mesh's folder; shade reads "
+                                     "companion files only from the mesh's folder and below"),  # a link out
+                        ("/dev/zero", "/dev/zero (named by the mesh) is outside the mesh's folder; shade reads "
+                                      "companion files only from the mesh's folder and below")):
+        path = tmp_path / f"{buffer.replace('/', '_')}.gltf"
+        path.write_text(gltf.replace("gltf_buffer_0.bin", buffer))
+        line = within(20, lambda: error_line("render", path, "-o", tmp_path / "x.png"), [tmp_path / "pipe.bin"])
+        assert line == f"Error: cannot read mesh {path}: {why}"
+    assert len(shade.load_mesh(tmp_path / "box.gltf").faces) == 12  # the real buffers still load
+
+
+def test_companions_count_in_the_limit(tmp_path):
+    (tmp_path / "t.mtl").write_text("newmtl m\nKd 1 0 0\n" + "# padding\n" * 1000)
+    (tmp_path / "m.obj").write_text("mtllib t.mtl\nusemtl m\n" + TRI)
+    assert shade.load_mesh(tmp_path / "m.obj").materials[0].kd == (1.0, 0.0, 0.0)
+    small = shade.load_mesh(tmp_path / "m.obj", max_unpacked=1000)  # the MTL is 10 kB
+    assert small.materials == () and "unable to load materials from: t.mtl" in small.notes
+
+
+# ---- 6. archives ----------------------------------------------------------------------------------
+
+def zeros(f, n):
+    """Write n zero bytes to f, a megabyte at a time."""
+    for k in range(0, n, MB):
+        f.write(bytes(min(MB, n - k)))
+
+
+def zip_bomb(path, n=50 * MB, name="bomb.obj"):
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("tri.obj", TRI)
+        with z.open(name, "w") as f:
+            zeros(f, n)
+    return path
+
+
+class Zeros(io.RawIOBase):
+    def readinto(self, b):
+        b[:] = bytes(len(b))
+        return len(b)
+
+
+def limit_error(path, limit):
+    return (f"the archive {path} unpacks to more than the limit of {limit} bytes; if you trust the file, raise it "
+            "with the environment variable SHADE_MAX_UNPACKED=BYTES (max_unpacked= in Python)")
+
+
+def test_a_zip_bomb_stops_at_the_limit(tmp_path):
+    bomb = zip_bomb(tmp_path / "bomb.zip")
+    assert bomb.stat().st_size < 100_000
+    error, peak = peak_bytes(lambda: shade.load_mesh(bomb, max_unpacked=MB))
+    assert isinstance(error, ShadeError) and str(error) == limit_error(bomb, MB)
+    assert peak < 8 * MB  # the 50 MB member is never unpacked
+    line = error_line("render", bomb, "-o", tmp_path / "x.png", env={"SHADE_MAX_UNPACKED": str(MB)})
+    assert line == "Error: " + limit_error(bomb, MB) and not (tmp_path / "x.png").exists()
+    assert error_line("render", bomb, env={"SHADE_MAX_UNPACKED": "lots"}) == \
+        "Error: SHADE_MAX_UNPACKED='lots' must be a whole number of bytes"
+    # raised by the user, the same archive loads: its mesh is the triangle, the zeros are no mesh
+    ok = zip_bomb(tmp_path / "ok.zip", 2 * MB, name="zeros.bin")
+    assert str(pytest.raises(ShadeError, shade.load_mesh, ok, max_unpacked=MB).value) == limit_error(ok, MB)
+    assert len(shade.load_mesh(ok, max_unpacked=4 * MB).faces) == 1
+
+
+def test_a_zip_whose_headers_lie(tmp_path):
+    real = zip_bomb(tmp_path / "real.zip", 20 * MB).read_bytes()
+    small, big = (struct.pack("<I", 100), struct.pack("<I", 0xFFFFFFF0))
+    for size, path in ((small, tmp_path / "small.zip"), (big, tmp_path / "big.zip")):
+        data = bytearray(real)
+        local = data.index(b"bomb.obj") - 30  # the member's local header (its name comes at byte 30)
+        central = data.rindex(b"bomb.obj") - 46  # its central-directory entry (the name at byte 46)
+        assert data[local:local + 4] == b"PK\x03\x04" and data[central:central + 4] == b"PK\x01\x02"
+        data[local + 22:local + 26] = size
+        data[central + 24:central + 28] = size
+        path.write_bytes(bytes(data))
+    # says 100 bytes, holds 20 MB: reading stops at 100 and the checksum fails
+    error, peak = peak_bytes(lambda: shade.load_mesh(tmp_path / "small.zip", max_unpacked=MB))
+    assert str(error) == f"cannot read mesh {tmp_path}/small.zip: Bad CRC-32 for file 'bomb.obj'" and peak < 8 * MB
+    # says 4 GiB: refused before anything is unpacked
+    error, peak = peak_bytes(lambda: shade.load_mesh(tmp_path / "big.zip"))
+    assert str(error) == limit_error(tmp_path / "big.zip", 1 << 30) and peak < 8 * MB
+
+
+def test_tar_and_bz2_bombs_stop_at_the_limit(tmp_path):
+    for mode in ("gz", "bz2"):
+        path = tmp_path / f"bomb.tar.{mode}"
+        with tarfile.open(path, f"w:{mode}") as tar:
+            info = tarfile.TarInfo("tri.obj")
+            info.size = len(TRI)
+            tar.addfile(info, io.BytesIO(TRI.encode()))
+            info = tarfile.TarInfo("bomb.obj")
+            info.size = 20 * MB if mode == "gz" else 4 * MB
+            tar.addfile(info, Zeros())
+        error, peak = peak_bytes(lambda: shade.load_mesh(path, max_unpacked=MB))
+        assert str(error) == limit_error(path, MB) and peak < 8 * MB
+    path = tmp_path / "bomb.obj.bz2"
+    with bz2.open(path, "wb") as f:
+        f.write(TRI.encode())
+        zeros(f, 4 * MB)
+    error, peak = peak_bytes(lambda: shade.load_mesh(path, max_unpacked=MB))
+    assert str(error) == limit_error(path, MB) and peak < 8 * MB
+
+
+def test_archives_under_the_limit_load_with_their_companions(tmp_path):
+    mtl = "newmtl red\nKd 1 0 0\n"
+    obj = "mtllib m.mtl\nusemtl red\n" + TRI
+    with zipfile.ZipFile(tmp_path / "a.zip", "w") as z:
+        z.writestr("m.obj", obj)
+        z.writestr("m.mtl", mtl)
+        z.writestr("README.txt", "not a mesh")
+    with tarfile.open(tmp_path / "a.tar.gz", "w:gz") as tar:
+        for name, text in (("m.obj", obj), ("m.mtl", mtl)):
+            info = tarfile.TarInfo(name)
+            info.size = len(text)
+            tar.addfile(info, io.BytesIO(text.encode()))
+    (tmp_path / "m.obj").write_text(obj)
+    (tmp_path / "m.mtl").write_text(mtl)
+    plain = shade.load_mesh(tmp_path / "m.obj")
+    for name in ("a.zip", "a.tar.gz"):
+        m = shade.load_mesh(tmp_path / name)
+        assert m.vertices.tolist() == plain.vertices.tolist() and m.materials[0].kd == (1.0, 0.0, 0.0)
+    with zipfile.ZipFile(tmp_path / "broken.zip", "w") as z:
+        z.writestr("bad.ply", "ply\nformat ascii 1.0\nelement vertex 99999\nproperty float x\nend_header\n0\n")
+    assert error_line("render", tmp_path / "broken.zip") == (
+        f"Error: cannot read mesh {tmp_path}/broken.zip: bad.ply: an ASCII PLY whose header counts 99999 rows "
+        "but whose 2 bytes of data hold at most 1 (truncated or corrupt)")
+
+
+# ---- 11. headers that claim more than the file holds; NaN vertices -----------------------------------
+
+PLY_HEAD = ("ply\nformat {fmt} 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n")
+
+
+def test_counts_past_the_file_size_are_refused_before_reading(tmp_path):
+    n = 2 ** 40
+    (tmp_path / "a.ply").write_text(PLY_HEAD.format(fmt="ascii", n=n) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    body = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)
+    (tmp_path / "b.ply").write_bytes(PLY_HEAD.format(fmt="binary_little_endian", n=n).encode() + body)
+    (tmp_path / "c.off").write_text(f"OFF\n{n} 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    t = tmp_path
+    assert error_line("render", t / "a.ply") == (
+        f"Error: cannot read mesh {t}/a.ply: an ASCII PLY whose header counts {n + 1} rows but whose 26 bytes "
+        "of data hold at most 13 (truncated or corrupt)")
+    assert error_line("render", t / "b.ply") == (
+        f"Error: cannot read mesh {t}/b.ply: a binary PLY whose header counts {n + 1} rows (at least "
+        f"{12 * n + 1} bytes) but the file has 49 bytes of data (truncated or corrupt)")
+    assert error_line("render", t / "c.off") == (
+        f"Error: cannot read mesh {t}/c.off: an OFF file whose header counts {n} vertices and 1 faces but whose "
+        "29 bytes after it hold at most 15 lines (truncated or corrupt)")
+
+
+def test_nan_vertices_are_numbered_as_the_file_numbers_them(tmp_path):
+    # trimesh drops the unused first vertex and renumbers; the error names the v line an f line would use
+    (tmp_path / "two.obj").write_text("o a\nv 5 5 5\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 2 3 4\n"
+                                      "o b\nv 0 0 1\nv nan 0 1\nv 0 1 1\nf 5 6 7\n")
+    (tmp_path / "unused.obj").write_text(TRI + "v 0 0 nan\n")
+    (tmp_path / "n.ply").write_text(PLY_HEAD.format(fmt="ascii", n=3) + "0 0 0\nnan 0 0\ninf 1 0\n3 0 1 2\n")
+    t = tmp_path
+    for name, message in (("two.obj", "1 vertex has NaN or infinite coordinates (first: vertex 6)"),
+                          ("unused.obj", "1 vertex has NaN or infinite coordinates (first: vertex 4)"),
+                          ("n.ply", "2 vertices have NaN or infinite coordinates (first: vertex 2)")):
+        assert error_line("render", t / name) == f"Error: {t}/{name}: {message}; repair the mesh before rendering"
+
+
+def test_nan_vertices_under_a_transform_print_no_numpy_warning(tmp_path):
+    m = trimesh.Trimesh([[0, 0, 0], [np.inf, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    scene = trimesh.Scene()
+    scene.add_geometry(m, transform=trimesh.transformations.rotation_matrix(0.5, [0, 0, 1]))
+    scene.export(tmp_path / "s.glb")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ShadeError) as info:
+            shade.load_mesh(tmp_path / "s.glb")
+    assert str(info.value) == (f"{tmp_path}/s.glb: 1 vertex has NaN or infinite coordinates (first: vertex 2); "
+                               "repair the mesh before rendering")
+
+
+# ---- 13. what trimesh misreads -------------------------------------------------------------------
+
+def test_old_windows_nan_and_inf_spellings_are_refused_as_nan(tmp_path):
+    (tmp_path / "w.obj").write_text("v 0 0 0\nv 1 0 0\nv 1.#IND 1 0\nv -1.#QNAN 0 0\nv 0 1.#INF00 0\n"
+                                    "v 0 -1.#IND00 0\nf 1 2 3\nf 1 2 4\nf 1 2 5\nf 1 2 6\n")
+    assert error_line("render", tmp_path / "w.obj") == (
+        f"Error: {tmp_path}/w.obj: 4 vertices have NaN or infinite coordinates (first: vertex 3); "
+        "repair the mesh before rendering")
+
+
+def test_ply_headers_ending_in_a_bare_cr_are_read(tmp_path):
+    sphere = trimesh.creation.icosphere(1)
+    ascii_ply = sphere.export(file_type="ply", encoding="ascii")
+    binary_ply = sphere.export(file_type="ply")
+    for name, data in (("a", ascii_ply), ("b", binary_ply)):
+        end = data.index(b"end_header\n") + 11
+        assert b"\r" not in data[:end]
+        (tmp_path / f"{name}.ply").write_bytes(data)
+        (tmp_path / f"{name}_cr.ply").write_bytes(data[:end].replace(b"\n", b"\r") + data[end:])
+        want, got = shade.load_mesh(tmp_path / f"{name}.ply"), shade.load_mesh(tmp_path / f"{name}_cr.ply")
+        assert len(got.faces) == 80 and got.vertices.tobytes() == want.vertices.tobytes()
+        assert got.faces.tobytes() == want.faces.tobytes()
+    (tmp_path / "all_cr.ply").write_bytes(ascii_ply.replace(b"\n", b"\r"))  # the body too (text: any line end)
+    assert shade.load_mesh(tmp_path / "all_cr.ply").faces.tobytes() == want.faces.tobytes()
+
+
+STRIP_V = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0), (0, 2, 0), (1, 2, 0), (5, 5, 0), (6, 5, 0), (5, 6, 0)]
+STRIPS = [0, 1, 2, 3, 4, 5, -1, 6, 7, 8, 8]  # a strip of four, then one triangle (and a repeated vertex)
+STRIP_TRIS = [[0, 1, 2], [2, 1, 3], [2, 3, 4], [4, 3, 5], [6, 7, 8]]
+
+
+def strip_ply(fmt):
+    head = ("ply\nformat {} 1.0\nelement vertex 9\nproperty float x\nproperty float y\nproperty float z\n"
+            "element tristrips 1\nproperty list int int vertex_indices\nend_header\n").format(fmt)
+    if fmt == "ascii":
+        return (head + "".join("%g %g %g\n" % v for v in STRIP_V) +
+                " ".join(map(str, [len(STRIPS)] + STRIPS)) + "\n").encode()
+    e = ">" if "big" in fmt else "<"
+    return head.encode() + struct.pack(f"{e}27f", *np.ravel(STRIP_V)) + struct.pack(f"{e}{len(STRIPS) + 1}i",
+                                                                                  len(STRIPS), *STRIPS)
+
+
+def test_ply_triangle_strips_become_triangles_with_one_winding(tmp_path):
+    for fmt in ("ascii", "binary_little_endian", "binary_big_endian"):
+        (tmp_path / "s.ply").write_bytes(strip_ply(fmt))
+        m = shade.load_mesh(tmp_path / "s.ply")
+        assert m.vertices[m.faces].tolist() == np.asarray(STRIP_V, float)[STRIP_TRIS].tolist(), fmt
+        assert m.face_normals.tolist() == [[0.0, 0.0, 1.0]] * 5  # every other one reversed: all face +z
+    (tmp_path / "d.ply").write_bytes(strip_ply("ascii").replace(b"11 0 1 2 3 4 5 -1 6 7 8 8", b"3 0 1 1"))
+    assert error_line("render", tmp_path / "d.ply") == (
+        f"Error: {tmp_path}/d.ply has 1 tristrips row (vertex_indices), but no triangle could be read from them "
+        "(unsupported or malformed); shade renders triangle meshes")
+
+
+def test_faces_that_cannot_be_read_are_not_called_a_point_cloud(tmp_path):
+    (tmp_path / "two.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\nf 2 3\n")
+    (tmp_path / "idx.ply").write_text(PLY_HEAD.format(fmt="ascii", n=3).replace("vertex_indices", "vertex_idx") +
+                                      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    t = tmp_path
+    assert error_line("render", t / "two.obj") == (
+        f"Error: {t}/two.obj has 2 face lines, but no triangle could be read from them (unsupported or malformed); "
+        "shade renders triangle meshes")
+    assert error_line("render", t / "idx.ply") == (
+        f"Error: cannot read mesh {t}/idx.ply: its PLY faces have no vertex_indices list (lists: vertex_idx); "
+        "it is not supported")
+
+
+def binary_off(vertices, faces, letters="", extra=0):
+    """A Geomview binary OFF: counts, then each vertex (x y z and `extra` more floats), then each
+    face as n, its indices, a colour count and the colours (faces given as (indices, rgb) have some)."""
+    out = f"{letters}OFF BINARY\n".encode() + struct.pack(">3i", len(vertices), len(faces), 0)
+    for v in vertices:
+        out += struct.pack(f">{3 + extra}f", *v, *range(extra))
+    for f in faces:
+        idx, rgb = f if isinstance(f, tuple) else (f, ())
+        out += struct.pack(f">{len(idx) + 2}i", len(idx), *idx, len(rgb)) + struct.pack(f">{len(rgb)}f", *rgb)
+    return out
+
+
+def test_binary_off_is_read(tmp_path):
+    V = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0.5, 0)]
+    text = "OFF\n5 2 0\n" + "".join("%g %g %g\n" % v for v in V) + "4 0 1 2 3\n3 1 4 2\n"
+    (tmp_path / "t.off").write_text(text)
+    want = shade.load_mesh(tmp_path / "t.off")
+    cases = {"quad.off": binary_off(V, [[0, 1, 2, 3], ([1, 4, 2], (1.0, 0.0, 0.0))]),
+             "normals.off": binary_off(V, [[0, 1, 2, 3], [1, 4, 2]], "CN", extra=7),
+             "tris.off": binary_off(V, [[1, 4, 2], [0, 1, 2], [2, 3, 0]])}  # the fast path
+    for name, data in cases.items():
+        (tmp_path / name).write_bytes(data)
+        m = shade.load_mesh(tmp_path / name)
+        assert m.vertices.tolist() == want.vertices.tolist() and m.faces.tolist() == want.faces.tolist(), name
+    (tmp_path / "cut.off").write_bytes(cases["tris.off"][:-8])
+    assert error_line("render", tmp_path / "cut.off") == (
+        f"Error: cannot read mesh {tmp_path}/cut.off: a binary OFF whose faces run past the end of the file "
+        "(truncated or corrupt)")
+    (tmp_path / "huge.off").write_bytes(b"OFF BINARY\n" + struct.pack(">3i", 2 ** 31 - 1, 1, 0))
+    assert error_line("render", tmp_path / "huge.off") == (
+        f"Error: cannot read mesh {tmp_path}/huge.off: a binary OFF whose header counts 2147483647 vertices and "
+        f"1 faces (at least {4 * (3 + 3 * (2 ** 31 - 1) + 2)} bytes) but the file has 12 bytes after its first line "
+        "(truncated or corrupt)")
