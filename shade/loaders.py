@@ -64,15 +64,16 @@ class _Budget:
         self.limit, self.left = limit, limit
 
     def take(self, n: int, what: str) -> None:
+        """Take n bytes; `what` begins the error, e.g. 'the archive a.zip unpacks to'."""
         self.check(n, what)
         self.left -= n
 
     def check(self, n: int, what: str) -> None:
         """Refuse n more bytes if they do not fit (without taking them)."""
         if n > self.left:
-            raise ShadeError(f"{what} unpacks to more than the limit of {self.limit} bytes; if you trust the file, "
-                             f"raise it with the environment variable {MAX_UNPACKED_ENV}=BYTES "
-                             "(max_unpacked= in Python)")
+            raise ShadeError(f"{what} more than {self.limit} bytes{_human(self.limit)}, the limit for a "
+                             f"mesh's data; if you trust the file, raise it with the environment variable "
+                             f"{MAX_UNPACKED_ENV}=BYTES (max_unpacked= in Python)")
 
     def read(self, f, what: str) -> bytes:
         """All of file object f, in chunks, taking each from the budget (whatever a header said)."""
@@ -83,21 +84,29 @@ class _Budget:
         return b"".join(out)
 
 
+def _human(n: int) -> str:
+    """' (1.5 GiB)' for a byte count of a KiB or more."""
+    for unit, shift in (("GiB", 30), ("MiB", 20), ("KiB", 10)):
+        if n >= 1 << shift:
+            return f" ({n / (1 << shift):.3g} {unit})"
+    return ""
+
+
 class NotRegular(OSError):
     """A path that is a FIFO, device, socket or folder: reading it could block or never end."""
 
 
-def _regular_bytes(path, budget: _Budget | None = None, what: str = "") -> bytes:
+def _regular_bytes(path, budget: _Budget | None = None, label: str = "") -> bytes:
     """The bytes of a regular file, opened without blocking (a FIFO opens at once) and refused
     unless fstat says it is a regular file."""
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
     with os.fdopen(fd, "rb") as f:
         if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise NotRegular(f"{what or path} is not a regular file (a FIFO, device or socket?)")
+            raise NotRegular(f"{label or path} is not a regular file (a FIFO, device or socket?)")
         if budget is None:
             return f.read()
-        budget.check(os.fstat(fd).st_size, what)
-        return budget.read(f, what)
+        budget.check(os.fstat(fd).st_size, f"{label or path} is")
+        return budget.read(f, f"{label or path} is")
 
 
 def _resolver(source: str, budget: _Budget):
@@ -179,7 +188,7 @@ def read(path: str, limit: int | None = None):
 def _unpack(path: str, data: bytes, ext: str, budget: _Budget) -> dict:
     """{member name: bytes} of an archive's regular files, never more than the budget: zip
     members by their central-directory sizes first, then as read; tar members one by one."""
-    what = f"the archive {path}"
+    what = f"the archive {path} unpacks to"
     out = {}
     if ext == "zip":
         with zipfile.ZipFile(io.BytesIO(data)) as z:
@@ -207,7 +216,7 @@ def _archive(path: str, data: bytes, ext: str, budget: _Budget):
 
     members = _unpack(path, data, ext, budget)
     resolver = trimesh.resolvers.ZipResolver({k: io.BytesIO(v) for k, v in members.items()})
-    formats = set(trimesh.available_formats()) - set(ARCHIVES)
+    formats = set(trimesh.exchange.load.mesh_formats()) - set(ARCHIVES)
     loaded = []
     for name, blob in members.items():
         kind = trimesh.util.split_extension(name).lower()
@@ -281,6 +290,8 @@ def _declared_faces(ext: str, data: bytes) -> str | None:
         rows = [f"{count} {name} row{'s' * (count != 1)} ({', '.join(p[0] for p in props)})"
                 for name, count, props in header[1] if name != "vertex" and count > 0]
         return "; ".join(rows) if rows else None
+    if ext == "off" and (counts := _off_counts(data)) and counts[1] > 0:
+        return f"an OFF header counting {counts[1]} face{'s' * (counts[1] != 1)}"
     return None
 
 
@@ -505,12 +516,17 @@ def _with_faces(loaded, tris: np.ndarray):
 _BINARY_OFF = re.compile(rb"\A\s*(ST)?(C)?(N)?(4)?(n)?OFF[ \t]+BINARY[ \t]*\r?\n")
 
 
+def _off_counts(data: bytes):
+    """(vertices, faces, end of the counts) of a text OFF header, or None."""
+    m = re.match(rb"\A(?:\s*#[^\n]*\n)*\s*[A-Z]*OFF\s*(?:#[^\n]*\n\s*)*(\d+)\s+(\d+)", data)
+    return (int(m[1]), int(m[2]), m.end()) if m else None
+
+
 def _check_off(data: bytes, where: str) -> None:
     """Refuse a text OFF whose header counts more vertices and faces than its lines can hold."""
-    m = re.match(rb"\A(?:\s*#[^\n]*\n)*\s*[A-Z]*OFF\s*(?:#[^\n]*\n\s*)*(\d+)\s+(\d+)", data)
-    if m:
-        nv, nf = int(m[1]), int(m[2])
-        body = len(data) - m.end()
+    if counts := _off_counts(data):
+        nv, nf, end = counts
+        body = len(data) - end
         if nv + nf > (body + 1) // 2:
             raise ShadeError(f"cannot read mesh {where}: an OFF file whose header counts {nv} vertices and {nf} "
                              f"faces but whose {body} bytes after it hold at most {(body + 1) // 2} lines "

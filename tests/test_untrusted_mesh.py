@@ -122,6 +122,10 @@ def test_a_gltf_buffer_that_is_a_fifo_or_a_device_is_one_clear_error(tmp_path):
         line = within(20, lambda: error_line("render", path, "-o", tmp_path / "x.png"), [tmp_path / "pipe.bin"])
         assert line == f"Error: cannot read mesh {path}: {why}"
     assert len(shade.load_mesh(tmp_path / "box.gltf").faces) == 12  # the real buffers still load
+    size = (tmp_path / "gltf_buffer_0.bin").stat().st_size
+    assert str(pytest.raises(ShadeError, shade.load_mesh, tmp_path / "box.gltf", max_unpacked=size - 1).value) == (
+        f"gltf_buffer_0.bin (named by the mesh) is more than {size - 1} bytes, the limit for a mesh's data; if you "
+        "trust the file, raise it with the environment variable SHADE_MAX_UNPACKED=BYTES (max_unpacked= in Python)")
 
 
 def test_companions_count_in_the_limit(tmp_path):
@@ -154,24 +158,24 @@ class Zeros(io.RawIOBase):
         return len(b)
 
 
-def limit_error(path, limit):
-    return (f"the archive {path} unpacks to more than the limit of {limit} bytes; if you trust the file, raise it "
-            "with the environment variable SHADE_MAX_UNPACKED=BYTES (max_unpacked= in Python)")
+def limit_error(path, limit, human):
+    return (f"the archive {path} unpacks to more than {limit} bytes ({human}), the limit for a mesh's data; if you "
+            "trust the file, raise it with the environment variable SHADE_MAX_UNPACKED=BYTES (max_unpacked= in Python)")
 
 
 def test_a_zip_bomb_stops_at_the_limit(tmp_path):
     bomb = zip_bomb(tmp_path / "bomb.zip")
     assert bomb.stat().st_size < 100_000
     error, peak = peak_bytes(lambda: shade.load_mesh(bomb, max_unpacked=MB))
-    assert isinstance(error, ShadeError) and str(error) == limit_error(bomb, MB)
+    assert isinstance(error, ShadeError) and str(error) == limit_error(bomb, MB, "1 MiB")
     assert peak < 8 * MB  # the 50 MB member is never unpacked
     line = error_line("render", bomb, "-o", tmp_path / "x.png", env={"SHADE_MAX_UNPACKED": str(MB)})
-    assert line == "Error: " + limit_error(bomb, MB) and not (tmp_path / "x.png").exists()
+    assert line == "Error: " + limit_error(bomb, MB, "1 MiB") and not (tmp_path / "x.png").exists()
     assert error_line("render", bomb, env={"SHADE_MAX_UNPACKED": "lots"}) == \
         "Error: SHADE_MAX_UNPACKED='lots' must be a whole number of bytes"
     # raised by the user, the same archive loads: its mesh is the triangle, the zeros are no mesh
     ok = zip_bomb(tmp_path / "ok.zip", 2 * MB, name="zeros.bin")
-    assert str(pytest.raises(ShadeError, shade.load_mesh, ok, max_unpacked=MB).value) == limit_error(ok, MB)
+    assert str(pytest.raises(ShadeError, shade.load_mesh, ok, max_unpacked=MB).value) == limit_error(ok, MB, "1 MiB")
     assert len(shade.load_mesh(ok, max_unpacked=4 * MB).faces) == 1
 
 
@@ -191,7 +195,7 @@ def test_a_zip_whose_headers_lie(tmp_path):
     assert str(error) == f"cannot read mesh {tmp_path}/small.zip: Bad CRC-32 for file 'bomb.obj'" and peak < 8 * MB
     # says 4 GiB: refused before anything is unpacked
     error, peak = peak_bytes(lambda: shade.load_mesh(tmp_path / "big.zip"))
-    assert str(error) == limit_error(tmp_path / "big.zip", 1 << 30) and peak < 8 * MB
+    assert str(error) == limit_error(tmp_path / "big.zip", 1 << 30, "1 GiB") and peak < 8 * MB
 
 
 def test_tar_and_bz2_bombs_stop_at_the_limit(tmp_path):
@@ -205,13 +209,13 @@ def test_tar_and_bz2_bombs_stop_at_the_limit(tmp_path):
             info.size = 20 * MB if mode == "gz" else 4 * MB
             tar.addfile(info, Zeros())
         error, peak = peak_bytes(lambda: shade.load_mesh(path, max_unpacked=MB))
-        assert str(error) == limit_error(path, MB) and peak < 8 * MB
+        assert str(error) == limit_error(path, MB, "1 MiB") and peak < 8 * MB
     path = tmp_path / "bomb.obj.bz2"
     with bz2.open(path, "wb") as f:
         f.write(TRI.encode())
         zeros(f, 4 * MB)
     error, peak = peak_bytes(lambda: shade.load_mesh(path, max_unpacked=MB))
-    assert str(error) == limit_error(path, MB) and peak < 8 * MB
+    assert str(error) == limit_error(path, MB, "1 MiB") and peak < 8 * MB
 
 
 def test_archives_under_the_limit_load_with_their_companions(tmp_path):
