@@ -251,8 +251,8 @@ def _load(data: bytes, ext: str, resolver, where: str):
     if ext == "obj":
         data = _fix_obj(data)
     loaded = trimesh.load(io.BytesIO(data), file_type=ext, resolver=resolver, process=False)
-    if ext == "obj" and (_NONFINITE_OBJ.search(data) or _has_nonfinite(loaded)):
-        _check_obj_vertices(data, where)
+    if ext == "obj" and (b"nan" in data.lower() or b"inf" in data.lower() or _has_nonfinite(loaded)):
+        _check_obj_vertices(data, where)  # unused vertices too: trimesh drops them
     if strips is not None:
         loaded = _with_faces(loaded, strips)
     if not _has_faces(loaded) and (what := _declared_faces(ext, data)):
@@ -311,15 +311,15 @@ def _stl_truncated(data: bytes) -> str | None:
 # ---- OBJ -----------------------------------------------------------------------------------------
 
 # Old Windows C runtimes print NaN and infinity as 1.#IND, -1.#QNAN, 1.#INF (and 1.#IND00 ...)
-_MSVC_SPECIAL = re.compile(rb"(?i)([-+]?)\d+(?:\.\d*)?#(IND|QNAN|SNAN|NAN|INF)\d*")
-_NONFINITE_OBJ = re.compile(rb"(?im)^[ \t]*v[ \t][^\n]*?(?:nan|inf|e\+?\d{3})")
+_MSVC_SPECIAL = re.compile(rb"(?i)([-+]?)\d+\.#(IND|QNAN|SNAN|NAN|INF)\d*")
 
 
 def _fix_obj(data: bytes) -> bytes:
     """The OBJ with 1.#IND-style numbers written as nan/inf, and every relative (negative) index
     of its f and l lines made absolute (trimesh 5 misreads them in files with several objects):
     index -k is the k-th last v, vt or vn line read so far (the OBJ specification)."""
-    data = _MSVC_SPECIAL.sub(lambda m: b"nan" if m[2].upper() != b"INF" else m[1] + b"inf", data)
+    if b".#" in data:  # a quick look first: the substitution takes 0.2 s per MB
+        data = _MSVC_SPECIAL.sub(lambda m: b"nan" if m[2].upper() != b"INF" else m[1] + b"inf", data)
     if not re.search(rb"(?m)^[ \t]*[fl][ \t].*?(?:^|[\s/])-\d", data):
         return data
     try:
