@@ -169,7 +169,7 @@ def read(path: str, limit: int | None = None):
         if ext in ARCHIVES:
             loaded = _archive(path, data, ext, budget)
         else:
-            loaded = _load(data, ext, _resolver(path, budget), path)
+            loaded = _load(data, ext, _resolver(path, budget), path, budget)
     except ShadeError:
         raise
     except IndexError as exc:
@@ -223,7 +223,7 @@ def _archive(path: str, data: bytes, ext: str, budget: _Budget):
         if kind not in formats:
             continue
         try:
-            loaded.append(_load(blob, kind, resolver, f"{path}: {name}"))
+            loaded.append(_load(blob, kind, resolver, f"{path}: {name}", budget))
         except ShadeError:
             raise
         except Exception as exc:
@@ -235,11 +235,14 @@ def _archive(path: str, data: bytes, ext: str, budget: _Budget):
 
 # ---- one file's bytes ----------------------------------------------------------------------------
 
-def _load(data: bytes, ext: str, resolver, where: str):
+def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
     """trimesh.load of a mesh file's bytes, with the checks and fixes of its format."""
     import trimesh
 
     strips = None
+    if data[:4] == b"PK\x03\x04":  # 3MF, ZAE, 3DXML: zip files that trimesh unpacks whole (to the sizes declared)
+        with zipfile.ZipFile(io.BytesIO(data)) as z:
+            budget.check(sum(i.file_size for i in z.infolist()), f"{where} unpacks to")
     if ext == "stl" and (why := _stl_truncated(data)):
         raise ShadeError(f"cannot read mesh {where}: {why}")
     if ext == "ply":
@@ -251,7 +254,7 @@ def _load(data: bytes, ext: str, resolver, where: str):
     if ext == "obj":
         data = _fix_obj(data)
     loaded = trimesh.load(io.BytesIO(data), file_type=ext, resolver=resolver, process=False)
-    if ext == "obj" and (b"nan" in data.lower() or b"inf" in data.lower() or _has_nonfinite(loaded)):
+    if ext == "obj" and (b"nan" in (low := data.lower()) or b"inf" in low or _has_nonfinite(loaded)):
         _check_obj_vertices(data, where)  # unused vertices too: trimesh drops them
     if strips is not None:
         loaded = _with_faces(loaded, strips)

@@ -179,6 +179,12 @@ def test_a_zip_bomb_stops_at_the_limit(tmp_path):
     assert len(shade.load_mesh(ok, max_unpacked=4 * MB).faces) == 1
 
 
+def test_formats_that_are_zip_files_are_bounded_too(tmp_path):
+    bomb = zip_bomb(tmp_path / "bomb.3mf")  # 3MF (and ZAE, 3DXML) are zip files that trimesh unpacks whole
+    error, peak = peak_bytes(lambda: shade.load_mesh(bomb, max_unpacked=MB))
+    assert str(error) == limit_error(bomb, MB, "1 MiB").replace("the archive ", "") and peak < 8 * MB
+
+
 def test_a_zip_whose_headers_lie(tmp_path):
     real = zip_bomb(tmp_path / "real.zip", 20 * MB).read_bytes()
     small, big = (struct.pack("<I", 100), struct.pack("<I", 0xFFFFFFF0))
