@@ -20,7 +20,8 @@ Examples:
 @click.option("--mode", "modes", type=click.Choice(MODES), multiple=True,
               help="Mode(s) to render, repeatable. [default: phong]")
 @click.option("--name", "template", default="{stem}_{mode}.png", show_default=True,
-              help="Output file name: {stem}, {mode}, {parent} (the mesh's folder).")
+              help="Output file name inside OUTDIR: {stem}, {mode}, {parent} (the mesh's folder); it may name "
+                   "subfolders of OUTDIR ({parent}/{stem}.png), which are created.")
 @click.option("--size", type=Size(), default="320x240", show_default=True, help="Image size in pixels.")
 @click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True, help="N x N samples per pixel.")
 @click.option("--workers", type=click.IntRange(0, 256), default=None,
@@ -28,6 +29,9 @@ Examples:
 @click.option("--scheduler", default=None, metavar="ADDRESS|local",
               help="Run on a Dask cluster: its scheduler's address (tcp://host:8786), or 'local' for a "
                    "LocalCluster of --workers processes (pip install 'shade[dask]').")
+@click.option("--task-timeout", type=click.FloatRange(min=0), default=600, show_default=True, metavar="SECONDS",
+              help="A mesh that takes longer (load and every mode) is stopped and recorded as failed; 0: no limit. "
+                   "With --workers 0 the limit stops Python code, not a running kernel.")
 @click.option("--force", is_flag=True, help="Render every input again, even those done before.")
 @click.option("--sheet", type=click.Path(dir_okay=False),
               help="Also write a labelled contact sheet (.png) of every input: a row per mesh, a column per mode.")
@@ -35,7 +39,8 @@ Examples:
 @surface_options
 @camera_options
 @lighting_options
-def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force, sheet, quiet, **opts):
+def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_timeout, force, sheet, quiet,
+          **opts):
     """Render every mesh of INPUTS (files, folders searched recursively for OBJ, PLY, STL, OFF,
     GLB/glTF, or @list.txt files of paths) into OUTDIR, each auto-framed unless a camera is given.
 
@@ -50,6 +55,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
 
     from shade import batch as b
     from shade.framebuffer import _atomic_write
+    from shade.errors import ShadeError, Terminated
     from shade.kernels import cores
 
     from .main import _version
@@ -58,15 +64,19 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
     args = pop_render_args(opts)
     args.update(size=size, ssaa=ssaa)
     paths = b.collect(inputs)
-    os.makedirs(outdir, exist_ok=True)
+    try:
+        os.makedirs(outdir, exist_ok=True)
+    except OSError as exc:
+        raise ShadeError(f"cannot create the output folder {outdir}: {exc.strerror}") from None
     if sheet is not None:
         from .options import check_picture
 
         check_picture(sheet, "--sheet")
+    click.get_current_context().call_on_close(b.lock(outdir).close)  # one batch at a time per OUTDIR
     recorded = {k: v for k, v in click.get_current_context().params.items()
-                if k not in ("inputs", "outdir", "template", "workers", "scheduler", "force", "sheet", "quiet",
-                             "modes")}
-    tasks, skipped = b.plan(paths, outdir, modes, template, args, force)
+                if k not in ("inputs", "outdir", "template", "workers", "scheduler", "task_timeout", "force", "sheet",
+                             "quiet", "modes")}
+    tasks, skipped = b.plan(paths, outdir, modes, template, args, force, sheet)
     for t in tasks:
         t.metadata = dict(shade=_version(), command="render", options=recorded)
     counts = dict(ok=0, failed=0, skipped=len(skipped))
@@ -79,8 +89,10 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
                       seconds=round(r.get("seconds", 0.0), 3))
         if r["status"] == "ok":
             for (m, out), data in zip(task.outputs, r["images"]):
+                os.makedirs(os.path.dirname(out) or ".", exist_ok=True)  # --name may name subfolders of OUTDIR
                 _atomic_write(out, lambda f, data=data: f.write(data))
-            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"])
+            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
+                          sha256=[b.digest(data) for data in r["images"]])
         else:
             record["error"] = r["error"]
         manifest.write(json.dumps(record) + "\n")
@@ -98,10 +110,10 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, force
 
     try:
         if scheduler:
-            b.run_dask(tasks, scheduler, on_result, workers)
+            b.run_dask(tasks, scheduler, on_result, workers, timeout=task_timeout)
         else:
-            b.run(tasks, cores() if workers is None else workers, on_result=on_result)
-    except KeyboardInterrupt:
+            b.run(tasks, cores() if workers is None else workers, on_result=on_result, timeout=task_timeout)
+    except (KeyboardInterrupt, Terminated):
         manifest.close()
         click.echo(f"\ninterrupted: {counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped; "
                    "the manifest holds every finished mesh, rerun to go on", err=True)

@@ -35,6 +35,9 @@ class ShadeGroup(click.Group):
         except (click.Abort, KeyboardInterrupt):
             click.echo("Error: interrupted", err=True)
             code = 130
+        except _terminated():  # SIGTERM (see main()): cleaned up as for Ctrl-C
+            click.echo("Error: terminated", err=True)
+            code = 143
         except Exception as exc:
             from shade.errors import ShadeError
 
@@ -289,5 +292,18 @@ from .batch import batch  # noqa: E402
 cli.add_command(batch)
 
 
+def _terminated():
+    from shade.errors import Terminated
+
+    return Terminated
+
+
+def _on_sigterm(signum, frame):
+    raise _terminated()()
+
+
 def main():
+    import signal
+
+    signal.signal(signal.SIGTERM, _on_sigterm)  # raise into the running code, so its cleanup runs
     cli(prog_name="shade")

@@ -7,12 +7,17 @@ manifest (status, outputs, triangles, seconds, the error line). A rerun skips ev
 outputs exist, are newer than the mesh, and were made with the same options (--force redoes
 them). One broken mesh never stops the batch; when a worker dies, the tasks that were in flight
 with it run again one by one in fresh processes, and the one that dies again is recorded as failed.
+A task that runs longer than its time limit is killed (its worker with it) and recorded as failed;
+the others in flight run again. Workers die with the batch, even when it is killed (SIGKILL).
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import signal
+import stat
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -20,6 +25,30 @@ from .errors import ShadeError
 
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")  # the mesh formats trimesh reads
 MANIFEST = "manifest.jsonl"
+LOCK = ".shade-batch.lock"           # held (flock) by the batch writing to OUTDIR
+LIST_MAX_BYTES = 16 * 2**20          # an @list longer than this is refused (split it)
+SHIP_MAX_BYTES = 2**30               # a mesh and its companion files sent to Dask workers, at most
+TASK_TIMEOUT = 600.0                 # seconds: --task-timeout's default
+
+
+def read_regular(path: str, limit: int, what: str) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes: a FIFO, device or folder is refused
+    without blocking (it is opened non-blocking and checked before any read)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise ShadeError(f"cannot read {what} {path}: {exc.strerror}") from None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ShadeError(f"{what} {path} is not a regular file")
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise ShadeError(f"{what} {path} is larger than {_size(limit)}")
+    return data
+
+
+def _size(n: int) -> str:
+    return f"{n / 2**20:g} MiB" if n >= 2**20 else f"{n} bytes"
 
 
 def collect(inputs) -> list[str]:
@@ -30,9 +59,13 @@ def collect(inputs) -> list[str]:
         item = os.fspath(item)
         if item.startswith("@"):
             try:
-                lines = open(item[1:], encoding="utf-8").read().splitlines()
-            except OSError as exc:
-                raise ShadeError(f"cannot read the input list {item[1:]}: {exc.strerror}") from None
+                lines = read_regular(item[1:], LIST_MAX_BYTES, "the input list").decode("utf-8").splitlines()
+            except UnicodeDecodeError:
+                raise ShadeError(f"the input list {item[1:]} is not UTF-8 text") from None
+            except ShadeError as exc:
+                if "larger than" in str(exc):
+                    raise ShadeError(f"{exc}; split it into several @lists") from None
+                raise
             base = os.path.dirname(os.path.abspath(item[1:]))
             out += collect([os.path.join(base, s.strip()) for s in lines if s.strip() and not s.lstrip().startswith("#")])
         elif os.path.isdir(item):
@@ -52,7 +85,10 @@ def collect(inputs) -> list[str]:
 
 
 def output_name(template: str, path: str, mode: str) -> str:
-    """The output file name for one mesh and mode: {stem}, {mode} and {parent} (the folder's name)."""
+    """The output file name for one mesh and mode: {stem}, {mode} and {parent} (the folder's name).
+    It is relative to OUTDIR and may name subfolders of it (plan() checks it stays inside)."""
+    if os.path.isabs(template):
+        raise ShadeError(f"--name {template!r} is an absolute path; give a name inside OUTDIR")
     stem = os.path.splitext(os.path.basename(path))[0]
     try:
         name = template.format(stem=stem, mode=mode, parent=os.path.basename(os.path.dirname(os.path.abspath(path))))
@@ -76,9 +112,31 @@ def options_key(modes, kwargs) -> str:
     return hashlib.sha256(json.dumps([list(modes), repr(sorted(kwargs.items()))]).encode()).hexdigest()[:16]
 
 
-def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = False):
-    """(tasks to run, manifest records of the meshes skipped as done)."""
+def digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _same(path: str, want) -> bool:
+    """Whether the file at path holds the bytes whose digest the manifest recorded."""
+    try:
+        with open(path, "rb") as f:
+            return want is not None and digest(f.read()) == want
+    except OSError:
+        return False
+
+
+def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = False, sheet: str | None = None):
+    """(tasks to run, manifest records of the meshes skipped as done). Every output is checked
+    here, before any work: inside OUTDIR, none for two meshes, none an input; nor is the --sheet
+    one of them, an input or the manifest. A mesh counts as done only when its manifest line says
+    so with these options and every image still holds the bytes written then."""
     key = options_key(modes, kwargs)
+    root = os.path.realpath(outdir)
+    inputs = {os.path.realpath(p): p for p in paths}
+    taken = {os.path.join(root, MANIFEST): "the manifest", os.path.join(root, LOCK): "the lock file"}
+    sheet = sheet and os.path.realpath(sheet)
+    if sheet in taken or sheet in inputs:
+        raise ShadeError(f"--sheet {sheet} is {taken.get(sheet) or 'an input'}; choose another name")
     done = {}
     manifest = os.path.join(outdir, MANIFEST)
     if os.path.exists(manifest) and not force:
@@ -91,19 +149,56 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
     tasks, skipped, names = [], [], {}
     for p in paths:
         outputs = [(m, os.path.join(outdir, output_name(template, p, m))) for m in modes]
-        for _, o in outputs:
-            if o in names:
-                raise ShadeError(f"--name {template!r} gives {o} for both {names[o]} and {p}; add {{parent}} or "
+        for m, o in outputs:
+            real = os.path.realpath(o)
+            if os.path.commonpath([root, real]) != root or real == root:
+                raise ShadeError(f"--name {template!r} gives {o} for {p}, outside {outdir}; names must stay inside "
+                                 "OUTDIR (subfolders of it are fine)")
+            if real in names:
+                raise ShadeError(f"--name {template!r} gives {o} for both {names[real]} and {p}; add {{parent}} or "
                                  "{mode} to it")
-            names[o] = p
+            if real in inputs or real in taken:
+                raise ShadeError(f"--name {template!r} gives {o} for {p}, which is {taken.get(real) or 'an input'}")
+            if real == sheet:
+                raise ShadeError(f"--sheet {sheet} is the {m} image of {p}; choose another name")
+            names[real] = p
         r = done.get(os.path.abspath(p))
         fresh = r is not None and r.get("status") == "ok" and r.get("key") == key and all(
-            os.path.exists(o) and os.path.getmtime(o) >= os.path.getmtime(p) for _, o in outputs)
+            os.path.exists(o) and os.path.getmtime(o) >= os.path.getmtime(p) and _same(o, want)
+            for (_, o), want in zip(outputs, r.get("sha256") or [None] * len(outputs)))
         if fresh:
             skipped.append(r)
         else:
             tasks.append(Task(p, outputs, kwargs, key))
     return tasks, skipped
+
+
+def lock(outdir: str):
+    """Take OUTDIR's lock (a non-blocking flock on OUTDIR/.shade-batch.lock, holding this pid) for
+    as long as the returned file stays open; refuse when another batch holds it. Where flock is
+    missing (Windows) there is no lock."""
+    path = os.path.join(outdir, LOCK)
+    try:
+        f = open(path, "a+", encoding="utf-8")
+    except OSError as exc:
+        raise ShadeError(f"cannot write to the output folder {outdir}: {exc.strerror}") from None
+    try:
+        import fcntl
+    except ImportError:
+        return f
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.seek(0)
+        pid = f.read().strip() or "?"
+        f.close()
+        raise ShadeError(f"another shade batch (pid {pid}) is writing to {outdir}; wait for it to finish, or "
+                         "choose another -o") from None
+    f.seek(0)
+    f.truncate()
+    f.write(f"{os.getpid()}\n")
+    f.flush()
+    return f
 
 
 def encode_png(rgb8, metadata: dict | None = None) -> bytes:
@@ -119,81 +214,302 @@ def encode_png(rgb8, metadata: dict | None = None) -> bytes:
     return iio.imwrite("<bytes>", rgb8, extension=".png", compress_level=PNG_COMPRESSION, pnginfo=info)
 
 
-def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None) -> dict:
-    """In a worker: load, render every mode with one thread, encode; never raise for a bad mesh."""
+def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None, files: dict | None = None) -> dict:
+    """In a worker: load, render every mode with one thread, encode; never raise for a bad mesh.
+    files: the mesh's bytes and its companions' as bundle() packs them, for a worker that cannot
+    read `path` (Dask): they are written to a private temporary folder, loaded from there and
+    removed; the images and errors still name `path`."""
+    import shutil
+    import tempfile
+
     from . import load_mesh, render
 
     t = time.perf_counter()
+    folder = source = None
     try:
-        mesh = load_mesh(path, normals=kwargs.get("normals") or "mean")
+        if files is not None:
+            folder = tempfile.mkdtemp(prefix="shade-task-")
+            source = unpack(files, folder)
+        mesh = load_mesh(source or path, normals=kwargs.get("normals") or "mean")
         images = []
         for m in modes:
             image = render(mesh, mode=m, **{**kwargs, "threads": 1, "normals": None})
-            meta = None if metadata is None else dict(metadata, mesh=path, mesh_path=os.path.abspath(path),
-                                                      options=dict(metadata["options"], mode=m))
+            meta = None if metadata is None else {"mesh_path": os.path.abspath(path), **metadata, "mesh": path,
+                                                  "options": dict(metadata["options"], mode=m)}
             images.append(encode_png(image.to_uint8(threads=1), meta))
         return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images)
     except ShadeError as exc:
-        return dict(status="failed", error=str(exc), seconds=time.perf_counter() - t)
+        error = str(exc)
     except Exception as exc:  # a bug or a library's surprise: recorded, the batch goes on
-        return dict(status="failed", error=f"{type(exc).__name__}: {exc}", seconds=time.perf_counter() - t)
+        error = f"{type(exc).__name__}: {exc}"
+    finally:
+        if folder is not None:
+            shutil.rmtree(folder, ignore_errors=True)
+    return dict(status="failed", error=error.replace(source, path) if source else error,
+                seconds=time.perf_counter() - t)
 
 
-def _init_worker():
+def _companions(path: str, data: bytes) -> list[str]:
+    """The names a mesh file refers to, as trimesh asks its resolver for them: an OBJ's first
+    mtllib and that MTL's map_Kd textures; a glTF's (or GLB's) external buffers and images."""
+    ext = os.path.splitext(path)[1].lower()
+    if ext == ".obj":
+        text = data.decode("utf-8", "replace").replace("\r\n", "\n").replace("\\\n", "")
+        at = text.find("mtllib")
+        if at < 0:
+            return []
+        end = text.find("\n", at)
+        return [text[at + 6:end if end >= 0 else None].strip()]
+    if ext in (".gltf", ".glb"):
+        try:
+            if ext == ".glb":
+                size = int.from_bytes(data[12:16], "little")
+                data = data[20:20 + size]
+            tree = json.loads(data)
+            return [x["uri"] for key in ("buffers", "images") for x in tree.get(key, [])
+                    if isinstance(x, dict) and isinstance(x.get("uri"), str) and "base64," not in x["uri"]]
+        except (ValueError, AttributeError, TypeError):
+            return []  # not readable JSON: the worker's loader says why
+    return []
+
+
+def _textures(mtl: bytes) -> list[str]:
+    names = []
+    for line in mtl.decode("utf-8", "replace").splitlines():
+        words = line.strip().split()
+        if len(words) > 1 and words[0].lower() == "map_kd":
+            names.append(line[line.lower().index("map_kd") + 6:].strip())
+    return names
+
+
+def _resolve(root: str, name: str) -> str | None:
+    """The file `name` names as trimesh's FilePathResolver finds it (the name, without a leading
+    '/', or its last part; only inside root), relative to root; None when there is none."""
+    from pathlib import Path
+
+    base = Path(root).resolve()
+    for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
+        if not candidate:
+            continue
+        p = (base / candidate).resolve()
+        if p.is_relative_to(base) and p != base and p.exists():
+            return str(p.relative_to(base))
+    return None
+
+
+def bundle(path: str, limit: int | None = None) -> dict:
+    """{name: bytes}: the mesh (its file name) and the companion files it names (relative to its
+    folder), for a Dask worker that cannot see them. Only regular files are read, companions that
+    are missing or not regular files are left out (the worker's loader then notes them missing,
+    as a local render does), and the total is at most `limit` bytes (SHIP_MAX_BYTES)."""
+    limit = SHIP_MAX_BYTES if limit is None else limit
+    over = f"{path} and its companion files are over {_size(limit)}, too much to send to the Dask workers"
+
+    def read(p, left):
+        try:
+            return read_regular(p, left, "mesh")
+        except ShadeError as exc:
+            if "larger than" in str(exc):
+                raise ShadeError(over) from None
+            raise
+
+    data = read(path, limit)
+    files, left = {os.path.basename(path): data}, limit - len(data)
+    root = os.path.dirname(os.path.abspath(path))
+    names, is_obj = _companions(path, data), path.lower().endswith(".obj")
+    while names:
+        name, is_mtl, is_obj = names.pop(0), is_obj, False  # an OBJ names its MTL, which names textures
+        rel = _resolve(root, name)
+        if rel is None or rel in files:
+            continue
+        try:
+            files[rel] = read(os.path.join(root, rel), left)
+        except ShadeError as exc:
+            if str(exc) == over:
+                raise
+            continue  # not a regular file, or unreadable: left out
+        left -= len(files[rel])
+        if is_mtl:
+            names += _textures(files[rel])
+    return files
+
+
+def unpack(files: dict, folder: str) -> str:
+    """Write bundle()'s files into `folder` (names kept; an absolute name or one with '..' is
+    refused, so nothing lands outside it); returns the mesh's path there (the first file)."""
+    for name in files:  # every name checked before anything is written
+        parts = name.replace("\\", "/").split("/")
+        if os.path.isabs(name) or ".." in parts or "" in parts:
+            raise ShadeError(f"refusing to write {name!r} outside the task's folder")
+    for name, data in files.items():
+        target = os.path.join(folder, *name.replace("\\", "/").split("/"))
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        with open(target, "xb") as f:
+            f.write(data)
+    return os.path.join(folder, next(iter(files)))
+
+
+_started = None  # in a pool worker: where each task reports (number, pid, start time)
+
+
+def _init_worker(started=None, parent=None):
+    """A pool worker: one render thread; SIGTERM kills it (the parent's handler is not inherited);
+    it dies with the parent (prctl PR_SET_PDEATHSIG on Linux, else a thread watching getppid)."""
+    global _started
+    _started = started
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if parent is None:
+        return
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            armed = ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0) == 0  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+    if not armed:
+        import threading
+
+        def watch():
+            while os.getppid() == parent:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, daemon=True).start()
 
 
-def run(tasks, workers: int, on_result) -> None:
-    """Run the tasks on `workers` processes (0: in this process), at most 2 per worker in flight,
-    calling on_result(task, result) in completion order. When a worker dies, every task that was
-    in flight with it is run again alone in a fresh process: the one that dies again is reported
-    failed, the others succeed."""
+def _pool_task(n, path, modes, kwargs, metadata):
+    _started.put((n, os.getpid(), time.monotonic()))
+    return run_task(path, modes, kwargs, metadata)
+
+
+class _TaskTimeout(BaseException):
+    pass
+
+
+def _timed_out(timeout) -> dict:
+    return dict(status="failed", error=f"timed out after {timeout:g} s", seconds=float(timeout))
+
+
+def _in_process(task, timeout):
+    """--workers 0: the task here, under an interval timer where there is one (Unix): the limit
+    interrupts Python code (a hung read, a slow loader), not a kernel, which runs to its end first."""
+    args = (task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata)
+    import threading
+
+    if not timeout or not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        return run_task(*args)
+
+    def expire(signum, frame):
+        raise _TaskTimeout
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        return run_task(*args)
+    except _TaskTimeout:
+        return _timed_out(timeout)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _round(queue, workers, on_result, timeout) -> list:
+    """Run tasks from the front of `queue` on one pool until it is empty or the pool breaks.
+    Returns the tasks in flight when a worker died on its own. A task past its time limit is
+    reported failed and its worker killed; the others in flight go back to the front of the queue."""
+    import multiprocessing
+    import queue as queues
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    def submit(pool, task):
-        return pool.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata)
+    ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else None)
+    started = ctx.Queue()
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker, initargs=(started, os.getpid()))
+    flight, running, count = {}, {}, 0  # future: (number, task); number: (pid, start)
+    try:
+        while queue or flight:
+            while queue and len(flight) < 2 * workers:
+                task = queue.pop(0)
+                count += 1
+                flight[pool.submit(_pool_task, count, task.path, [m for m, _ in task.outputs], task.kwargs,
+                                   task.metadata)] = (count, task)
+            due = [running[n][1] + timeout - time.monotonic() for n, _ in flight.values() if n in running]
+            finished, _ = wait(flight, timeout=min([1.0] + [max(0.0, d) + 0.01 for d in due if timeout]),
+                               return_when=FIRST_COMPLETED)
+            while True:
+                try:
+                    n, pid, t0 = started.get_nowait()
+                except queues.Empty:
+                    break
+                running[n] = (pid, t0)
+            for fut in finished:
+                if not isinstance(fut.exception(), BrokenProcessPool):
+                    n, task = flight.pop(fut)
+                    running.pop(n, None)
+                    on_result(task, fut.result())
+            if len(finished) > len(set(finished) - set(flight)):
+                return [task for _, task in flight.values()]  # the pool is gone: these died with it
+            late = {fut for fut, (n, _) in flight.items()
+                    if timeout and n in running and time.monotonic() - running[n][1] > timeout}
+            if late:
+                for fut in late:
+                    try:
+                        os.kill(running[flight[fut][0]][0], signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
+                wait(flight)
+                for fut, (n, task) in flight.items():
+                    if fut.exception() is None:
+                        on_result(task, fut.result())  # it ended just before the kill
+                    elif fut in late:
+                        on_result(task, _timed_out(timeout))
+                    else:
+                        queue.insert(0, task)  # killed with the pool: run again
+                return []
+        return []
+    except BaseException:
+        for p in list((getattr(pool, "_processes", None) or {}).values()):
+            p.kill()  # interrupted (Ctrl-C, SIGTERM): no worker outlives the batch
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+        started.close()
 
+
+def run(tasks, workers: int, on_result, timeout: float | None = None) -> None:
+    """Run the tasks on `workers` processes (0: in this process), at most 2 per worker in flight,
+    calling on_result(task, result) in completion order. When a worker dies, every task that was
+    in flight with it is run again alone in a fresh process: the one that dies again is reported
+    failed, the others succeed. A task running longer than `timeout` seconds is killed and
+    reported failed ("timed out after N s"); the others in flight with it run again."""
     if workers == 0:
         for task in tasks:
-            on_result(task, run_task(task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata))
+            on_result(task, _in_process(task, timeout))
         return
     queue, suspects = list(tasks), []
     while queue:
-        with ProcessPoolExecutor(workers, initializer=_init_worker) as pool:
-            flight = {}
-            while queue or flight:
-                while queue and len(flight) < 2 * workers:
-                    task = queue.pop(0)
-                    flight[submit(pool, task)] = task
-                finished, _ = wait(flight, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    task = flight.pop(fut)
-                    try:
-                        on_result(task, fut.result())
-                    except BrokenProcessPool:
-                        suspects.append(task)
-                if any(isinstance(f.exception(), BrokenProcessPool) for f in finished if f.done()):
-                    suspects += list(flight.values())  # the pool is gone: these died with it
-                    break
+        suspects += _round(queue, workers, on_result, timeout)
     for task in suspects:  # alone, so a task that kills its worker harms no other
-        with ProcessPoolExecutor(1, initializer=_init_worker) as pool:
-            try:
-                result = submit(pool, task).result()
-            except BrokenProcessPool:
-                result = dict(status="failed", error="the worker process died (twice)", seconds=0.0)
-        on_result(task, result)
+        if _round([task], 1, on_result, timeout):
+            on_result(task, dict(status="failed", error="the worker process died (twice)", seconds=0.0))
 
 
-def run_dask(tasks, scheduler: str, on_result, workers: int | None = None) -> None:
+def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeout: float | None = None) -> None:
     """Run the tasks on a Dask cluster: `scheduler` is an address (tcp://host:8786) or 'local'
     (a LocalCluster of `workers` one-thread processes). The client submits at most 2 tasks per
-    worker thread at a time, so memory stays flat on huge inputs; workers return the encoded
-    images and this process writes them, so the workers need no shared filesystem (but shade
-    installed). Dask reruns a task whose worker died; one that keeps killing workers is
-    reported failed."""
+    worker thread at a time, so memory stays flat on huge inputs. Each task carries its mesh's
+    bytes and companion files (bundle()) and workers return the encoded images, which this process
+    writes: the workers need shade installed, no shared filesystem. Dask reruns a task whose
+    worker died; one that keeps killing workers is reported failed. A task not done `timeout`
+    seconds after it was submitted is reported failed and cancelled (Dask cannot stop a running
+    task: its worker thread stays busy until the task ends)."""
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster, wait
         from distributed.scheduler import KilledWorker
     except ImportError:
         raise ShadeError("--scheduler needs Dask: pip install 'shade[dask]'") from None
@@ -210,32 +526,55 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None) -> No
                 client = Client(scheduler, timeout=10)
             except (OSError, TimeoutError) as exc:
                 raise ShadeError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+            except (ValueError, TypeError) as exc:
+                raise ShadeError(f"bad --scheduler address {scheduler!r} ({exc}); give tcp://HOST:PORT or "
+                                 "local") from None
         with client:
             slots = 2 * max(1, sum(client.nthreads().values()))
             queue = list(tasks)
-            pending = as_completed()
-            owner = {}
+            flight = {}  # future: (task, submitted at)
 
-            def submit(task):
-                fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata,
-                                    pure=False)
-                owner[fut.key] = task
-                pending.add(fut)
+            def submit():
+                while queue:
+                    task = queue.pop(0)
+                    try:
+                        files = bundle(task.path)
+                    except ShadeError as exc:
+                        on_result(task, dict(status="failed", error=str(exc), seconds=0.0))
+                        continue
+                    if sum(map(len, files.values())) > 2**20:  # big: sent to a worker apart from the graph
+                        files = client.scatter([files], hash=False)[0]
+                    fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs,
+                                        dict(task.metadata, mesh_path=os.path.abspath(task.path)), files, pure=False)
+                    flight[fut] = (task, time.monotonic())
+                    return
 
-            for _ in range(min(slots, len(queue))):
-                submit(queue.pop(0))
-            for fut in pending:
-                task = owner.pop(fut.key)
+            for _ in range(slots):
+                submit()
+            while flight:
+                due = [t0 + timeout - time.monotonic() for _, t0 in flight.values()] if timeout else []
                 try:
-                    result = fut.result()
-                except KilledWorker:
-                    result = dict(status="failed", error="the task killed its Dask workers", seconds=0.0)
-                except Exception as exc:
-                    result = dict(status="failed", error=f"{type(exc).__name__}: {exc}", seconds=0.0)
-                on_result(task, result)
-                fut.release()
-                if queue:
-                    submit(queue.pop(0))
+                    finished = wait(list(flight), timeout=min([1.0] + [max(0.0, d) + 0.01 for d in due]),
+                                    return_when="FIRST_COMPLETED").done
+                except TimeoutError:
+                    finished = ()
+                for fut in finished:
+                    task = flight.pop(fut)[0]
+                    try:
+                        result = fut.result()
+                    except KilledWorker:
+                        result = dict(status="failed", error="the task killed its Dask workers", seconds=0.0)
+                    except Exception as exc:
+                        result = dict(status="failed", error=f"{type(exc).__name__}: {exc}", seconds=0.0)
+                    on_result(task, result)
+                    fut.release()
+                    submit()
+                for fut, (task, t0) in list(flight.items()):
+                    if timeout and time.monotonic() - t0 > timeout:
+                        del flight[fut]
+                        fut.cancel()
+                        on_result(task, _timed_out(timeout))
+                        submit()
     finally:
         if cluster is not None:
             cluster.close()
