@@ -235,7 +235,7 @@ def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None, files
         for m in modes:
             image = render(mesh, mode=m, **{**kwargs, "threads": 1, "normals": None})
             meta = None if metadata is None else {"mesh_path": os.path.abspath(path), **metadata, "mesh": path,
-                                                  "options": dict(metadata["options"], mode=m)}
+                                                  "options": dict(metadata.get("options", {}), mode=m)}
             images.append(encode_png(image.to_uint8(threads=1), meta))
         return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images)
     except ShadeError as exc:
@@ -499,15 +499,21 @@ def run(tasks, workers: int, on_result, timeout: float | None = None) -> None:
             on_result(task, dict(status="failed", error="the worker process died (twice)", seconds=0.0))
 
 
+def _executing(dask_worker) -> list:
+    """On a Dask worker (Client.run): the keys of the tasks it is running now."""
+    return [ts.key for ts in dask_worker.state.executing]
+
+
 def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeout: float | None = None) -> None:
     """Run the tasks on a Dask cluster: `scheduler` is an address (tcp://host:8786) or 'local'
     (a LocalCluster of `workers` one-thread processes). The client submits at most 2 tasks per
     worker thread at a time, so memory stays flat on huge inputs. Each task carries its mesh's
     bytes and companion files (bundle()) and workers return the encoded images, which this process
     writes: the workers need shade installed, no shared filesystem. Dask reruns a task whose
-    worker died; one that keeps killing workers is reported failed. A task not done `timeout`
-    seconds after it was submitted is reported failed and cancelled (Dask cannot stop a running
-    task: its worker thread stays busy until the task ends)."""
+    worker died; one that keeps killing workers is reported failed. A task still running `timeout`
+    seconds after a worker was seen starting it (the workers are asked twice a second) is reported
+    failed and cancelled; Dask cannot stop a running task, so its worker thread stays busy until
+    the task ends."""
     try:
         from distributed import Client, LocalCluster, wait
         from distributed.scheduler import KilledWorker
@@ -546,13 +552,23 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
                         files = client.scatter([files], hash=False)[0]
                     fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs,
                                         dict(task.metadata, mesh_path=os.path.abspath(task.path)), files, pure=False)
-                    flight[fut] = (task, time.monotonic())
+                    flight[fut] = (task, None)  # (task, when a worker was seen running it)
                     return
 
             for _ in range(slots):
                 submit()
+            polled = 0.0
             while flight:
-                due = [t0 + timeout - time.monotonic() for _, t0 in flight.values()] if timeout else []
+                if timeout and time.monotonic() - polled > 0.5:  # the clock starts when a worker starts the task
+                    polled = time.monotonic()
+                    try:
+                        running = {k for keys in client.run(_executing).values() for k in keys}
+                    except Exception:  # a worker that cannot tell: count from the submission
+                        running = {f.key for f in flight}
+                    for fut, (task, t0) in flight.items():
+                        if t0 is None and fut.key in running:
+                            flight[fut] = (task, polled)
+                due = [t0 + timeout - time.monotonic() for _, t0 in flight.values() if t0 is not None] if timeout else []
                 try:
                     finished = wait(list(flight), timeout=min([1.0] + [max(0.0, d) + 0.01 for d in due]),
                                     return_when="FIRST_COMPLETED").done
@@ -570,7 +586,7 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
                     fut.release()
                     submit()
                 for fut, (task, t0) in list(flight.items()):
-                    if timeout and time.monotonic() - t0 > timeout:
+                    if timeout and t0 is not None and time.monotonic() - t0 > timeout:
                         del flight[fut]
                         fut.cancel()
                         on_result(task, _timed_out(timeout))

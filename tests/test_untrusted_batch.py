@@ -376,3 +376,24 @@ def test_dask_workers_need_no_shared_folder(tmp_path, monkeypatch, dask_cluster)
     meta = shade.framebuffer.read_metadata(client / "out" / "checker_cube_phong.png")
     assert meta["mesh"] == "meshes/checker_cube.obj" and meta["mesh_path"] == str(client / "meshes" / "checker_cube.obj")
     assert set(glob.glob(os.path.join(tempfile.gettempdir(), "shade-task-*"))) <= before  # cleaned up
+
+
+def test_a_dask_task_past_its_time_limit_is_recorded_and_the_others_wait_their_turn(tree, tmp_path, monkeypatch):
+    """One worker thread: the hung task's neighbours wait behind it, and their clocks start only
+    when the worker starts them. (An in-process cluster, so the workers run the patched task.)"""
+    distributed = pytest.importorskip("distributed")
+    assert b.run_task(str(tree / "cube.obj"), ["flat"], dict(size=(24, 18)))["status"] == "ok"  # kernels loaded
+    monkeypatch.setattr(b, "real_run_task", b.run_task, raising=False)
+    monkeypatch.setattr(b, "run_task", lambda path, *args: time.sleep(4) if path.endswith("ball.obj") else
+                        b.real_run_task(path, *args))
+    for k in range(2):
+        shutil.copy(MESHES / "cube.obj", tree / "sub" / f"z{k}.obj")  # after ball.obj: they wait behind it
+    paths = b.collect([tree])
+    tasks, _ = b.plan(paths, str(tmp_path / "out"), ["flat"], "{stem}.png", dict(size=(24, 18)))
+    got = {}
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as c:
+        b.run_dask(tasks, c.scheduler_address, lambda task, r: got.setdefault(os.path.basename(task.path), r),
+                   timeout=1.5)
+    assert got["ball.obj"] == dict(status="failed", error="timed out after 1.5 s", seconds=1.5)
+    assert [got[n]["status"] for n in ("cube.obj", "z0.obj", "z1.obj")] == ["ok"] * 3, got
+    assert "no triangle faces" in got["bad.obj"]["error"]
