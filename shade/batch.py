@@ -28,12 +28,11 @@ MANIFEST = "manifest.jsonl"
 LOCK = ".shade-batch.lock"           # held (flock) by the batch writing to OUTDIR
 LIST_MAX_BYTES = 16 * 2**20          # an @list longer than this is refused (split it)
 SHIP_MAX_BYTES = 2**30               # a mesh and its companion files sent to Dask workers, at most
-TASK_TIMEOUT = 600.0                 # seconds: --task-timeout's default
 
 
-def read_regular(path: str, limit: int, what: str) -> bytes:
-    """The bytes of a regular file of at most `limit` bytes: a FIFO, device or folder is refused
-    without blocking (it is opened non-blocking and checked before any read)."""
+def read_regular(path: str, limit: int, what: str, too_big: str | None = None) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes (else the error too_big): a FIFO,
+    device or folder is refused without blocking (opened non-blocking, checked before any read)."""
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:
@@ -43,7 +42,7 @@ def read_regular(path: str, limit: int, what: str) -> bytes:
             raise ShadeError(f"{what} {path} is not a regular file")
         data = f.read(limit + 1)
     if len(data) > limit:
-        raise ShadeError(f"{what} {path} is larger than {_size(limit)}")
+        raise ShadeError(too_big or f"{what} {path} is larger than {_size(limit)}")
     return data
 
 
@@ -58,14 +57,12 @@ def collect(inputs) -> list[str]:
     for item in inputs:
         item = os.fspath(item)
         if item.startswith("@"):
+            data = read_regular(item[1:], LIST_MAX_BYTES, "the input list", f"the input list {item[1:]} is larger "
+                                f"than {_size(LIST_MAX_BYTES)}; split it into several @lists")
             try:
-                lines = read_regular(item[1:], LIST_MAX_BYTES, "the input list").decode("utf-8").splitlines()
+                lines = data.decode("utf-8").splitlines()
             except UnicodeDecodeError:
                 raise ShadeError(f"the input list {item[1:]} is not UTF-8 text") from None
-            except ShadeError as exc:
-                if "larger than" in str(exc):
-                    raise ShadeError(f"{exc}; split it into several @lists") from None
-                raise
             base = os.path.dirname(os.path.abspath(item[1:]))
             out += collect([os.path.join(base, s.strip()) for s in lines if s.strip() and not s.lstrip().startswith("#")])
         elif os.path.isdir(item):
@@ -117,11 +114,10 @@ def digest(data: bytes) -> str:
 
 
 def _same(path: str, want) -> bool:
-    """Whether the file at path holds the bytes whose digest the manifest recorded."""
+    """Whether the file at path (a regular file) holds the bytes whose digest the manifest recorded."""
     try:
-        with open(path, "rb") as f:
-            return want is not None and digest(f.read()) == want
-    except OSError:
+        return want is not None and digest(read_regular(path, 2**31, "image")) == want
+    except ShadeError:
         return False
 
 
@@ -305,15 +301,7 @@ def bundle(path: str, limit: int | None = None) -> dict:
     limit = SHIP_MAX_BYTES if limit is None else limit
     over = f"{path} and its companion files are over {_size(limit)}, too much to send to the Dask workers"
 
-    def read(p, left):
-        try:
-            return read_regular(p, left, "mesh")
-        except ShadeError as exc:
-            if "larger than" in str(exc):
-                raise ShadeError(over) from None
-            raise
-
-    data = read(path, limit)
+    data = read_regular(path, limit, "mesh", over)
     files, left = {os.path.basename(path): data}, limit - len(data)
     root = os.path.dirname(os.path.abspath(path))
     names, is_obj = _companions(path, data), path.lower().endswith(".obj")
@@ -323,7 +311,7 @@ def bundle(path: str, limit: int | None = None) -> dict:
         if rel is None or rel in files:
             continue
         try:
-            files[rel] = read(os.path.join(root, rel), left)
+            files[rel] = read_regular(os.path.join(root, rel), left, "file", over)
         except ShadeError as exc:
             if str(exc) == over:
                 raise
@@ -388,7 +376,7 @@ def _pool_task(n, path, modes, kwargs, metadata):
 
 
 class _TaskTimeout(BaseException):
-    pass
+    """--workers 0: the interval timer went off (not an Exception, so run_task does not record it)."""
 
 
 def _timed_out(timeout) -> dict:
@@ -398,9 +386,9 @@ def _timed_out(timeout) -> dict:
 def _in_process(task, timeout):
     """--workers 0: the task here, under an interval timer where there is one (Unix): the limit
     interrupts Python code (a hung read, a slow loader), not a kernel, which runs to its end first."""
-    args = (task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata)
     import threading
 
+    args = (task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata)
     if not timeout or not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
         return run_task(*args)
 
@@ -438,8 +426,9 @@ def _round(queue, workers, on_result, timeout) -> list:
                 count += 1
                 flight[pool.submit(_pool_task, count, task.path, [m for m, _ in task.outputs], task.kwargs,
                                    task.metadata)] = (count, task)
-            due = [running[n][1] + timeout - time.monotonic() for n, _ in flight.values() if n in running]
-            finished, _ = wait(flight, timeout=min([1.0] + [max(0.0, d) + 0.01 for d in due if timeout]),
+            due = [running[n][1] + timeout - time.monotonic() for n, _ in flight.values() if n in running] \
+                if timeout else []
+            finished, _ = wait(flight, timeout=min([1.0] + [max(0.0, d) + 0.01 for d in due]),
                                return_when=FIRST_COMPLETED)
             while True:
                 try:
@@ -452,14 +441,14 @@ def _round(queue, workers, on_result, timeout) -> list:
                     n, task = flight.pop(fut)
                     running.pop(n, None)
                     on_result(task, fut.result())
-            if len(finished) > len(set(finished) - set(flight)):
+            if any(fut in flight for fut in finished):
                 return [task for _, task in flight.values()]  # the pool is gone: these died with it
             late = {fut for fut, (n, _) in flight.items()
                     if timeout and n in running and time.monotonic() - running[n][1] > timeout}
             if late:
                 for fut in late:
                     try:
-                        os.kill(running[flight[fut][0]][0], signal.SIGKILL)
+                        os.kill(running[flight[fut][0]][0], getattr(signal, "SIGKILL", signal.SIGTERM))
                     except ProcessLookupError:
                         pass
                 wait(flight)
@@ -538,7 +527,7 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
         with client:
             slots = 2 * max(1, sum(client.nthreads().values()))
             queue = list(tasks)
-            flight = {}  # future: (task, submitted at)
+            flight = {}  # future: (task, when a worker was first seen running it, or None)
 
             def submit():
                 while queue:
@@ -552,7 +541,7 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
                         files = client.scatter([files], hash=False)[0]
                     fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs,
                                         dict(task.metadata, mesh_path=os.path.abspath(task.path)), files, pure=False)
-                    flight[fut] = (task, None)  # (task, when a worker was seen running it)
+                    flight[fut] = (task, None)
                     return
 
             for _ in range(slots):
