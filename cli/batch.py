@@ -31,7 +31,8 @@ Examples:
                    "LocalCluster of --workers processes (pip install 'shade[dask]').")
 @click.option("--task-timeout", type=click.FloatRange(min=0), default=600, show_default=True, metavar="SECONDS",
               help="A mesh that takes longer (load and every mode) is stopped and recorded as failed; 0: no limit. "
-                   "With --workers 0 the limit stops Python code, not a running kernel.")
+                   "The default is far more than a mesh of millions of faces takes at batch sizes. With "
+                   "--workers 0 the limit stops Python code, not a running kernel.")
 @click.option("--force", is_flag=True, help="Render every input again, even those done before.")
 @click.option("--sheet", type=click.Path(dir_okay=False),
               help="Also write a labelled contact sheet (.png) of every input: a row per mesh, a column per mode.")
@@ -45,8 +46,9 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     GLB/glTF, or @list.txt files of paths) into OUTDIR, each auto-framed unless a camera is given.
 
     One line per mesh goes to OUTDIR/manifest.jsonl (status, outputs, triangles, seconds, the error
-    line). A rerun skips meshes whose images are newer than the mesh and were made with the same
-    options. A broken mesh never stops the batch; exit 1 when any failed.
+    line). A rerun skips meshes whose images are newer than the mesh, unchanged since, and made with
+    the same options. One batch at a time writes to an OUTDIR. A broken or hung mesh never stops
+    the batch; exit 1 when any failed.
     """
     import json
     import os
