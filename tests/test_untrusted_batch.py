@@ -397,3 +397,25 @@ def test_a_dask_task_past_its_time_limit_is_recorded_and_the_others_wait_their_t
     assert got["ball.obj"] == dict(status="failed", error="timed out after 1.5 s", seconds=1.5)
     assert [got[n]["status"] for n in ("cube.obj", "z0.obj", "z1.obj")] == ["ok"] * 3, got
     assert "no triangle faces" in got["bad.obj"]["error"]
+
+
+def test_a_gltf_task_carries_its_buffers_and_renders_where_the_files_are_gone(tmp_path):
+    import trimesh
+
+    src = tmp_path / "src"
+    (src / "bin").mkdir(parents=True)
+    files = trimesh.exchange.gltf.export_gltf(trimesh.Scene(trimesh.creation.icosphere(1)))
+    tree = json.loads(files.pop("model.gltf"))
+    for k, buffer in enumerate(tree["buffers"]):
+        buffer["uri"] = f"bin/{buffer['uri']}"  # in a subfolder
+        (src / buffer["uri"]).write_bytes(files[f"gltf_buffer_{k}.bin"])
+    (src / "ball.gltf").write_text(json.dumps(tree))
+    want = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None)
+    shipped = b.bundle(str(src / "ball.gltf"))
+    assert sorted(shipped) == ["ball.gltf", "bin/gltf_buffer_0.bin", "bin/gltf_buffer_1.bin"]
+    shutil.move(src, tmp_path / "moved")  # what the worker gets is all it has
+    got = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None, shipped)
+    assert got["status"] == "ok" and got["triangles"] == want["triangles"] == 80 and got["images"] == want["images"]
+    broken = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None, {"ball.gltf": b"{}"})
+    assert broken["status"] == "failed" and str(src / "ball.gltf") in broken["error"]  # the client's name
+    assert "shade-task-" not in broken["error"]
