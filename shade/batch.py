@@ -172,7 +172,7 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
 def lock(outdir: str):
     """Take OUTDIR's lock (a non-blocking flock on OUTDIR/.shade-batch.lock, holding this pid) for
     as long as the returned file stays open; refuse when another batch holds it. Where flock is
-    missing (Windows) there is no lock."""
+    missing (Windows, some network filesystems) there is no lock."""
     path = os.path.join(outdir, LOCK)
     try:
         f = open(path, "a+", encoding="utf-8")
@@ -190,6 +190,8 @@ def lock(outdir: str):
         f.close()
         raise ShadeError(f"another shade batch (pid {pid}) is writing to {outdir}; wait for it to finish, or "
                          "choose another -o") from None
+    except OSError:
+        return f  # a filesystem without locks (some NFS): unlocked, as on Windows
     f.seek(0)
     f.truncate()
     f.write(f"{os.getpid()}\n")
@@ -349,7 +351,7 @@ def _init_worker(started=None, parent=None):
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if parent is None:
         return
-    armed = False
+    armed = False  # (the signal comes when the thread that forked this worker ends: run()'s, which outlives it)
     if sys.platform.startswith("linux"):
         try:
             import ctypes
@@ -500,8 +502,8 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
     bytes and companion files (bundle()) and workers return the encoded images, which this process
     writes: the workers need shade installed, no shared filesystem. Dask reruns a task whose
     worker died; one that keeps killing workers is reported failed. A task still running `timeout`
-    seconds after a worker was seen starting it (the workers are asked twice a second) is reported
-    failed and cancelled; Dask cannot stop a running task, so its worker thread stays busy until
+    seconds after a worker was seen running it (the workers are asked about tasks in flight for
+    over a second, at most twice a second) is reported failed and cancelled; Dask cannot stop a running task, so its worker thread stays busy until
     the task ends."""
     try:
         from distributed import Client, LocalCluster, wait
@@ -527,7 +529,7 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
         with client:
             slots = 2 * max(1, sum(client.nthreads().values()))
             queue = list(tasks)
-            flight = {}  # future: (task, when a worker was first seen running it, or None)
+            flight = {}  # future: (task, submitted at, when a worker was first seen running it or None)
 
             def submit():
                 while queue:
@@ -541,23 +543,25 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
                         files = client.scatter([files], hash=False)[0]
                     fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs,
                                         dict(task.metadata, mesh_path=os.path.abspath(task.path)), files, pure=False)
-                    flight[fut] = (task, None)
+                    flight[fut] = (task, time.monotonic(), None)
                     return
 
             for _ in range(slots):
                 submit()
             polled = 0.0
             while flight:
-                if timeout and time.monotonic() - polled > 0.5:  # the clock starts when a worker starts the task
-                    polled = time.monotonic()
+                now = time.monotonic()
+                if timeout and now - polled > 0.5 and any(t0 is None and now - sent > 1.0
+                                                          for _, sent, t0 in flight.values()):
+                    polled = now  # a task in flight for a second: has a worker started it? (the clock starts then)
                     try:
                         running = {k for keys in client.run(_executing).values() for k in keys}
                     except Exception:  # a worker that cannot tell: count from the submission
                         running = {f.key for f in flight}
-                    for fut, (task, t0) in flight.items():
+                    for fut, (task, sent, t0) in flight.items():
                         if t0 is None and fut.key in running:
-                            flight[fut] = (task, polled)
-                due = [t0 + timeout - time.monotonic() for _, t0 in flight.values() if t0 is not None] if timeout else []
+                            flight[fut] = (task, sent, now)
+                due = [t0 + timeout - now for _, _, t0 in flight.values() if t0 is not None] if timeout else []
                 try:
                     finished = wait(list(flight), timeout=min([1.0] + [max(0.0, d) + 0.01 for d in due]),
                                     return_when="FIRST_COMPLETED").done
@@ -574,7 +578,7 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
                     on_result(task, result)
                     fut.release()
                     submit()
-                for fut, (task, t0) in list(flight.items()):
+                for fut, (task, _, t0) in list(flight.items()):
                     if timeout and t0 is not None and time.monotonic() - t0 > timeout:
                         del flight[fut]
                         fut.cancel()
