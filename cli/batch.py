@@ -57,10 +57,10 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
 
     from shade import batch as b
     from shade.framebuffer import _atomic_write
-    from shade.errors import ShadeError, Terminated
+    from shade.errors import ShadeError
     from shade.kernels import cores
 
-    from .main import _version
+    from .main import Terminated, _version
 
     modes = modes or ("phong",)
     args = pop_render_args(opts)

@@ -14,6 +14,11 @@ from .options import MODES, camera_options, lighting_options, overlay_option, po
 from .params import AuxList, Size
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised by main()'s handler so that cleanup (temporary files, pool workers, the batch
+    manifest) runs as it does for Ctrl-C; not an Exception, so no `except Exception` swallows it."""
+
+
 class ShadeGroup(click.Group):
     """Every error is one `Error: ...` line on stderr: exit 2 for usage, 1 for failures."""
 
@@ -35,7 +40,7 @@ class ShadeGroup(click.Group):
         except (click.Abort, KeyboardInterrupt):
             click.echo("Error: interrupted", err=True)
             code = 130
-        except _terminated():  # SIGTERM (see main()): cleaned up as for Ctrl-C
+        except Terminated:  # SIGTERM (see main()): cleaned up as for Ctrl-C
             click.echo("Error: terminated", err=True)
             code = 143
         except Exception as exc:
@@ -292,14 +297,8 @@ from .batch import batch  # noqa: E402
 cli.add_command(batch)
 
 
-def _terminated():
-    from shade.errors import Terminated
-
-    return Terminated
-
-
 def _on_sigterm(signum, frame):
-    raise _terminated()()
+    raise Terminated
 
 
 def main():

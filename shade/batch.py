@@ -503,8 +503,8 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
     writes: the workers need shade installed, no shared filesystem. Dask reruns a task whose
     worker died; one that keeps killing workers is reported failed. A task still running `timeout`
     seconds after a worker was seen running it (the workers are asked about tasks in flight for
-    over a second, at most twice a second) is reported failed and cancelled; Dask cannot stop a running task, so its worker thread stays busy until
-    the task ends."""
+    over a second, at most twice a second) is reported failed and cancelled; Dask cannot stop a
+    running task, so its worker thread stays busy until the task ends."""
     try:
         from distributed import Client, LocalCluster, wait
         from distributed.scheduler import KilledWorker
