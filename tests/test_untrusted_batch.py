@@ -132,31 +132,38 @@ def test_lists_are_read_only_from_regular_files_of_bounded_size(tree, tmp_path, 
 # ---- a time limit per task (item 9) -------------------------------------------------------------
 
 def hanging_task(path, modes, kwargs, metadata=None, files=None):
-    """A run_task that hangs on ball.obj (the pool's workers are forked, so they run this)."""
-    if path.endswith("ball.obj"):
-        time.sleep(30)
+    """A run_task that hangs on c0.obj and takes 0.3 s for the others, noting each start (the
+    pool's workers are forked, so they run this)."""
+    with open(os.environ["SHADE_TEST_STARTS"], "a") as f:
+        f.write(os.path.basename(path) + "\n")
+    time.sleep(30 if path.endswith("c0.obj") else 0.3)
     return b.real_run_task(path, modes, kwargs, metadata, files)
 
 
 @pytest.mark.parametrize("workers", ["2", "0"])
 def test_a_task_past_its_time_limit_is_killed_and_recorded_and_the_batch_goes_on(tree, tmp_path, monkeypatch,
                                                                                  workers):
-    for k in range(3):
-        shutil.copy(MESHES / "cube.obj", tree / f"c{k}.obj")  # more in flight beside the hung one
+    for k in range(8):
+        shutil.copy(MESHES / "cube.obj", tree / f"c{k}.obj")
     # warm up here: forked workers inherit the loaded kernels, so a real task takes milliseconds
     assert run("batch", tree / "cube.obj", "-o", tmp_path / "warm", "--size", "24x18", "--workers", "0").exit_code == 0
     monkeypatch.setattr(b, "real_run_task", b.run_task, raising=False)
     monkeypatch.setattr(b, "run_task", hanging_task)
+    monkeypatch.setenv("SHADE_TEST_STARTS", str(tmp_path / "starts"))
     out = tmp_path / "out"
-    t = time.monotonic()
     r = run("batch", tree, "-o", out, "--size", "24x18", "--workers", workers, "--task-timeout", "1", "-q")
-    assert time.monotonic() - t < 25  # not the 30 s sleep
-    assert r.stdout.startswith("4 ok, 2 failed, 0 skipped (6 meshes)"), r.output
+    assert r.stdout.startswith("9 ok, 2 failed, 0 skipped (11 meshes)"), r.output
     got = records(out)
-    assert len(open(out / "manifest.jsonl").readlines()) == 6  # each mesh once
-    assert got["ball.obj"]["status"] == "failed" and got["ball.obj"]["error"] == "timed out after 1 s"
+    assert len(open(out / "manifest.jsonl").readlines()) == 11  # each mesh once
+    assert got["c0.obj"] == dict(got["c0.obj"], status="failed", error="timed out after 1 s")
     assert "no triangle faces" in got["bad.obj"]["error"]
-    assert all(got[f"c{k}.obj"]["status"] == "ok" for k in range(3)) and got["cube.obj"]["status"] == "ok"
+    assert all(got[n]["status"] == "ok" for n in got if n not in ("c0.obj", "bad.obj"))
+    starts = (tmp_path / "starts").read_text().split()
+    assert starts.count("c0.obj") == 1  # the hung task is not tried again
+    if workers == "2":  # the other worker was busy when its pool was killed: that task ran again
+        assert len(starts) > 11
+    else:
+        assert len(starts) == 11
 
 
 # ---- output folder and scheduler errors (item 11) -----------------------------------------------
