@@ -14,6 +14,11 @@ from .options import MODES, camera_options, compile_note, lighting_options, over
 from .params import AuxList, Size
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised by main()'s handler so that cleanup (temporary files, pool workers, the batch
+    manifest) runs as it does for Ctrl-C; not an Exception, so no `except Exception` swallows it."""
+
+
 class ShadeGroup(click.Group):
     """Every error is one `Error: ...` line on stderr: exit 2 for usage, 1 for failures."""
 
@@ -40,6 +45,9 @@ class ShadeGroup(click.Group):
             click.echo(f"Error: out of memory{why}: try a smaller --size, fewer --ssaa samples or a smaller mesh",
                        err=True)
             code = 1
+        except Terminated:  # SIGTERM (see main()): cleaned up as for Ctrl-C
+            click.echo("Error: terminated", err=True)
+            code = 143
         except Exception as exc:
             from shade.errors import ShadeError
 
@@ -328,5 +336,12 @@ from .batch import batch  # noqa: E402
 cli.add_command(batch)
 
 
+def _on_sigterm(signum, frame):
+    raise Terminated
+
+
 def main():
+    import signal
+
+    signal.signal(signal.SIGTERM, _on_sigterm)  # raise into the running code, so its cleanup runs
     cli(prog_name="shade")
