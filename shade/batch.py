@@ -16,11 +16,11 @@ import hashlib
 import json
 import os
 import signal
-import stat
 import sys
 import time
 from dataclasses import dataclass, field
 
+from . import files
 from .errors import ShadeError
 
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")  # the mesh formats trimesh reads
@@ -34,13 +34,11 @@ def read_regular(path: str, limit: int, what: str, too_big: str | None = None) -
     """The bytes of a regular file of at most `limit` bytes (else the error too_big): a FIFO,
     device or folder is refused without blocking (opened non-blocking, checked before any read)."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        data = files.read_regular(path, limit)
+    except files.NotRegular:
+        raise ShadeError(f"{what} {path} is not a regular file") from None
     except OSError as exc:
         raise ShadeError(f"cannot read {what} {path}: {exc.strerror}") from None
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise ShadeError(f"{what} {path} is not a regular file")
-        data = f.read(limit + 1)
     if len(data) > limit:
         raise ShadeError(too_big or f"{what} {path} is larger than {_size(limit)}")
     return data

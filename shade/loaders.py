@@ -21,6 +21,7 @@ import zipfile
 import numpy as np
 
 from .errors import ShadeError
+from .files import NotRegular, open_regular
 
 MAX_UNPACKED = 1 << 30  # bytes an archive may unpack to, and a mesh's companion files may add
 MAX_UNPACKED_ENV = "SHADE_MAX_UNPACKED"
@@ -92,20 +93,13 @@ def _human(n: int) -> str:
     return ""
 
 
-class NotRegular(OSError):
-    """A path that is a FIFO, device, socket or folder: reading it could block or never end."""
-
-
 def _regular_bytes(path, budget: _Budget | None = None, label: str = "") -> bytes:
     """The bytes of a regular file, opened without blocking (a FIFO opens at once) and refused
     unless fstat says it is a regular file."""
-    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise NotRegular(f"{label or path} is not a regular file (a FIFO, device or socket?)")
+    with open_regular(path, label) as f:
         if budget is None:
             return f.read()
-        budget.check(os.fstat(fd).st_size, f"{label or path} is")
+        budget.check(os.fstat(f.fileno()).st_size, f"{label or path} is")
         return budget.read(f, f"{label or path} is")
 
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import json
 import os
-import stat
 
+from . import files
 from .errors import ShadeError
 from .framebuffer import METADATA_KEY
 
@@ -28,16 +28,13 @@ MAX_TEXT = 1 << 20  # bytes of metadata text; shade writes about 1 KB
 
 
 def open_regular(path: str, what: str = "file"):
-    """Open `path` for reading in binary if it is a regular file (following symlinks); a FIFO,
-    device or socket is refused without blocking on it."""
+    """files.open_regular with the errors a user reads: a FIFO, device or socket is refused."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+        return files.open_regular(path)
+    except files.NotRegular:
+        raise ShadeError(f"{path} is not a regular file; shade reads a {what} only from a regular file") from None
     except OSError as exc:
         raise ShadeError(f"cannot read {path}: {exc.strerror}") from None
-    if not stat.S_ISREG(os.fstat(fd).st_mode):
-        os.close(fd)
-        raise ShadeError(f"{path} is not a regular file; shade reads a {what} only from a regular file")
-    return os.fdopen(fd, "rb")
 
 
 def read_text(path) -> str | None:

@@ -31,11 +31,11 @@ from __future__ import annotations
 
 import math
 import os
-import stat
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import files
 from .errors import ShadeError
 
 CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
@@ -175,15 +175,13 @@ def _read_bytes(path: str) -> bytes:
     """The content of a regular file of at most MAX_SCENE_BYTES, opened without blocking, so that
     a FIFO or a device is refused instead of waited on."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+        data = files.read_regular(path, MAX_SCENE_BYTES)
     except FileNotFoundError:
         raise ShadeError(f"scene file not found: {path}") from None
+    except files.NotRegular:
+        raise ShadeError(f"scene {path} is not a regular file (a folder, FIFO or device); give a .toml file") from None
     except OSError as exc:
         raise ShadeError(f"cannot read scene {path}: {exc.strerror or exc}") from None
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
-            raise ShadeError(f"scene {path} is not a regular file (a folder, FIFO or device); give a .toml file")
-        data = f.read(MAX_SCENE_BYTES + 1)
     if len(data) > MAX_SCENE_BYTES:
         raise ShadeError(f"scene {path} is larger than {MAX_SCENE_BYTES >> 10} KiB; a scene lists its meshes "
                          "(file = ...), it does not hold them")

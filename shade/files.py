@@ -1,0 +1,35 @@
+"""Reading files other people made: regular files only, never more bytes than asked for.
+
+A FIFO, a device or a socket can block an open() or a read() forever, or never end (/dev/zero).
+So every file shade reads from a path it was given, or found named in another file (a mesh's MTL,
+textures and buffers, a PNG's record, a scene, an @list), is opened without blocking and checked
+with fstat before a byte is read.
+"""
+from __future__ import annotations
+
+import os
+import stat
+
+
+class NotRegular(OSError):
+    """A path that is a FIFO, device, socket or folder: reading it could block or never end."""
+
+
+def open_regular(path, label: str | None = None):
+    """A binary file object for `path` (symlinks followed) when it is a regular file; NotRegular
+    otherwise, raised at once (the open does not block). Other OSErrors pass through."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise NotRegular(f"{label or os.fspath(path)} is not a regular file (a FIFO, device or socket?)")
+    except BaseException:
+        os.close(fd)
+        raise
+    return os.fdopen(fd, "rb")
+
+
+def read_regular(path, limit: int) -> bytes:
+    """At most limit + 1 bytes of a regular file (open_regular): a result longer than `limit`
+    says the file is over it, without reading the rest."""
+    with open_regular(path) as f:
+        return f.read(limit + 1)
