@@ -80,7 +80,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     for t in tasks:
         t.metadata = dict(shade=_version(), command="render", options=recorded)
     counts = dict(ok=0, failed=0, skipped=len(skipped))
-    manifest = open(os.path.join(outdir, b.MANIFEST), "a", encoding="utf-8")
+    manifest = b.open_manifest(outdir)
     tty = sys.stderr.isatty()
     start = time.perf_counter()
 
@@ -126,18 +126,12 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     if sheet is not None:
         from shade.framebuffer import write_picture
 
-        latest = {}
-        for line in open(os.path.join(outdir, b.MANIFEST), encoding="utf-8"):
-            try:
-                r = json.loads(line)
-            except ValueError:
-                continue
-            latest[r["input"]] = r
+        latest = b.read_manifest(outdir)
         rows = []
-        for p in paths:
+        for p in paths:  # the images plan() named and checked, never paths a manifest line names
             r = latest.get(os.path.abspath(p), {})
-            images = dict(zip(modes, r.get("outputs", []))) if r.get("status") == "ok" else None
-            rows.append((p, images, r.get("error")))
+            images = {m: os.path.join(outdir, b.output_name(template, p, m)) for m in modes}
+            rows.append((p, images if r.get("status") == "ok" else None, r.get("error")))
         w, h = size
         scale = min(1.0, 160 / w)
         click.echo(write_picture(sheet, b.contact_sheet(rows, modes, (max(1, int(w * scale)), max(1, int(h * scale)))),

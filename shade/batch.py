@@ -12,10 +12,12 @@ the others in flight run again. Workers die with the batch, even when it is kill
 """
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
 import signal
+import stat
 import sys
 import time
 from dataclasses import dataclass, field
@@ -131,15 +133,7 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
     sheet = sheet and os.path.realpath(sheet)
     if sheet in taken or sheet in inputs:
         raise ShadeError(f"--sheet {sheet} is {taken.get(sheet) or 'an input'}; choose another name")
-    done = {}
-    manifest = os.path.join(outdir, MANIFEST)
-    if os.path.exists(manifest) and not force:
-        for line in open(manifest, encoding="utf-8"):
-            try:
-                r = json.loads(line)
-            except ValueError:
-                continue  # a line cut short by a crash: that mesh is simply redone
-            done[r.get("input")] = r
+    done = {} if force else read_manifest(outdir)
     tasks, skipped, names = [], [], {}
     for p in paths:
         outputs = [(m, os.path.join(outdir, output_name(template, p, m))) for m in modes]
@@ -165,6 +159,47 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
         else:
             tasks.append(Task(p, outputs, kwargs, key))
     return tasks, skipped
+
+
+def read_manifest(outdir: str) -> dict:
+    """The latest record of each input in OUTDIR's manifest ({} when there is none). A line cut
+    short by a crash, or one that is not a record, is skipped (that mesh is simply redone); a
+    manifest that is not a regular file is refused, never waited on."""
+    path = os.path.join(outdir, MANIFEST)
+    if not os.path.lexists(path):
+        return {}
+    try:
+        f = files.open_regular(path)
+    except OSError as exc:
+        raise ShadeError(f"cannot read the manifest {path}: {exc.strerror or exc}; remove it or choose another -o") \
+            from None
+    latest = {}
+    with f:
+        for line in f:
+            try:
+                r = json.loads(line)
+            except (ValueError, RecursionError):
+                continue
+            if isinstance(r, dict) and isinstance(r.get("input"), str):
+                latest[r["input"]] = r
+    return latest
+
+
+def open_manifest(outdir: str):
+    """OUTDIR's manifest opened to append records (created when missing); a FIFO or device in its
+    place is refused at once (opening one to write would wait for a reader)."""
+    path = os.path.join(outdir, MANIFEST)
+    refused = ShadeError(f"the manifest {path} is not a regular file; remove it or choose another -o")
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | getattr(os, "O_NONBLOCK", 0), 0o666)
+    except OSError as exc:
+        if exc.errno == errno.ENXIO:  # a FIFO that nobody reads
+            raise refused from None
+        raise ShadeError(f"cannot write the manifest {path}: {exc.strerror}") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise refused
+    return os.fdopen(fd, "a", encoding="utf-8")
 
 
 def lock(outdir: str):
@@ -630,7 +665,7 @@ def contact_sheet(rows, modes, cell=(160, 120), font_size: int = 11):
         for c, mode in enumerate(modes):
             x, y = gap + c * (W + gap), gap + r * (H + label + gap)
             if images and mode in images:
-                with PILImage.open(images[mode]) as im:
+                with files.open_regular(images[mode]) as f, PILImage.open(f) as im:
                     im = im.convert("RGB")
                     im.thumbnail((W, H))
                     sheet.paste(im, (x + (W - im.width) // 2, y + (H - im.height) // 2))

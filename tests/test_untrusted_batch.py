@@ -426,3 +426,33 @@ def test_a_gltf_task_carries_its_buffers_and_renders_where_the_files_are_gone(tm
     broken = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None, {"ball.gltf": b"{}"})
     assert broken["status"] == "failed" and str(src / "ball.gltf") in broken["error"]  # the client's name
     assert "shade-task-" not in broken["error"]
+
+
+# ---- the manifest: a regular file; the sheet shows only the images the batch named -------------
+
+def test_a_manifest_that_is_a_fifo_is_refused_without_waiting(tree, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / "manifest.jsonl")
+    r = run("batch", tree / "cube.obj", "-o", out, "--workers", "0", "-q")  # the old code blocked in open()
+    assert error_line(r) == (f"Error: cannot read the manifest {out / 'manifest.jsonl'}: {out / 'manifest.jsonl'} "
+                             "is not a regular file (a FIFO, device or socket?); remove it or choose another -o")
+    r = run("batch", tree / "cube.obj", "-o", out, "--workers", "0", "-q", "--force")  # --force reads no manifest
+    assert error_line(r) == (f"Error: the manifest {out / 'manifest.jsonl'} is not a regular file; remove it or "
+                             "choose another -o")
+    assert pngs(out) == []
+
+
+def test_the_sheet_shows_the_batch_s_own_images_never_paths_from_the_manifest(tree, tmp_path):
+    out = tmp_path / "out"
+    args = ["batch", tree / "cube.obj", "-o", out, "--size", "24x18", "--workers", "0", "-q",
+            "--sheet", tmp_path / "sheet.png"]
+    assert run(*args).exit_code == 0
+    honest = iio.imread(tmp_path / "sheet.png")
+    secret = tmp_path / "elsewhere.png"  # an image outside OUTDIR that a crafted manifest line names
+    iio.imwrite(secret, np.full((18, 24, 3), 255, np.uint8))
+    line = json.loads((out / "manifest.jsonl").read_text().splitlines()[-1])
+    with open(out / "manifest.jsonl", "a") as f:
+        f.write(json.dumps(dict(line, outputs=[str(secret)])) + "\n")
+    assert run(*args).exit_code == 0  # the mesh is done (its image holds its bytes): skipped, sheet again
+    assert np.array_equal(iio.imread(tmp_path / "sheet.png"), honest)
