@@ -4,7 +4,7 @@ from __future__ import annotations
 import click
 
 from .options import camera_options, modes_option, lighting_options, pop_render_args, surface_options
-from .params import Size
+from .params import Size, printable
 
 
 @click.command(short_help="Render many meshes (files, folders, @lists) to OUTDIR, resumable, on all cores.",
@@ -94,7 +94,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
             record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
                           sha256=[b.digest(data) for data in r["images"]])
             for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
-                click.echo(("\r\033[K" if tty else "") + f"warning: {task.path}: {w}", err=True)
+                click.echo(("\r\033[K" if tty else "") + printable(f"warning: {task.path}: {w}"), err=True)
         else:
             record["error"] = r["error"]
         manifest.write(json.dumps(record) + "\n")
@@ -104,9 +104,9 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
         if not quiet:
             rate = done / max(time.perf_counter() - start, 1e-9)
             eta = (len(tasks) - done) / rate if rate else 0.0
-            line = (f"[{done}/{len(tasks)}] {record['status']} {task.path}"
-                    + (f": {record['error']}" if r["status"] != "ok" else "")
-                    + f"  ({rate:.1f} meshes/s, ETA {eta:.0f} s)")
+            line = printable(f"[{done}/{len(tasks)}] {record['status']} {task.path}"
+                             + (f": {record['error']}" if r["status"] != "ok" else "")
+                             + f"  ({rate:.1f} meshes/s, ETA {eta:.0f} s)")
             click.echo(("\r\033[K" + line) if tty and r["status"] == "ok" else line, err=True, nl=not tty or
                        r["status"] != "ok")
 

@@ -10,6 +10,8 @@ import shlex
 
 import click
 
+from .params import printable as shown
+
 
 def _num(x) -> str:
     """The shortest text that reads back as the same float (so the re-render is the same)."""
@@ -98,10 +100,6 @@ def typed(options: dict, where: str) -> dict:
     return out
 
 
-def shown(text) -> str:
-    """`text` with every character that is not printable (newlines, ESC and the other C0 and C1
-    controls, DEL, bidirectional overrides) written as a Python escape such as \\n or \\x1b."""
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
 
 
 def quote(word: str) -> str:

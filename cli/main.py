@@ -11,7 +11,7 @@ from importlib import metadata
 import click
 
 from .options import MODES, camera_options, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
-from .params import AuxList, Size
+from .params import AuxList, Size, printable
 
 
 class Terminated(BaseException):
@@ -30,10 +30,10 @@ class ShadeGroup(click.Group):
             code = 2
         except click.UsageError as exc:
             hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx else ""
-            click.echo(f"Error: {exc.format_message()}{hint}", err=True)
+            click.echo(f"Error: {printable(exc.format_message())}{hint}", err=True)
             code = exc.exit_code
         except click.ClickException as exc:
-            click.echo(f"Error: {exc.format_message()}", err=True)
+            click.echo(f"Error: {printable(exc.format_message())}", err=True)
             code = exc.exit_code
         except click.exceptions.Exit as exc:
             code = exc.exit_code
@@ -41,7 +41,7 @@ class ShadeGroup(click.Group):
             click.echo("Error: interrupted", err=True)
             code = 130
         except MemoryError as exc:
-            why = f" ({exc})" if str(exc) else ""
+            why = f" ({printable(exc)})" if str(exc) else ""
             click.echo(f"Error: out of memory{why}: try a smaller --size, fewer --ssaa samples or a smaller mesh",
                        err=True)
             code = 1
@@ -53,7 +53,7 @@ class ShadeGroup(click.Group):
 
             if not isinstance(exc, ShadeError):
                 raise
-            click.echo(f"Error: {exc}", err=True)
+            click.echo(f"Error: {printable(exc)}", err=True)
             code = 1
         if standalone_mode:
             sys.exit(code)
@@ -288,7 +288,7 @@ def _report(path, mesh, image, two_sided, verbose):
     d, s = mesh.diagnostics, image.stats
     if verbose:
         for note in mesh.notes:
-            click.echo(f"note: {path}: {note} (rendered without it)", err=True)
+            click.echo(printable(f"note: {path}: {note} (rendered without it)"), err=True)
         click.echo(f"{len(mesh.vertices)} vertices, {s['faces']} faces: {d['zero_area_faces']} of zero area, "
                    f"{d['duplicate_faces']} duplicates; edges: {d['boundary_edges']} boundary, "
                    f"{d['non_manifold_edges']} non-manifold, {d['inconsistent_edges']} with mixed winding", err=True)
@@ -296,7 +296,7 @@ def _report(path, mesh, image, two_sided, verbose):
                    f"{s['culled']} culled, {s['degenerate']} degenerate, {s['empty']} between pixel centres; "
                    f"{s['fragments']} fragments, {s['pixels']} pixels covered", err=True)
     for line in warnings(mesh, image, two_sided, source=path):
-        click.echo(f"warning: {line}", err=True)
+        click.echo(printable(f"warning: {line}"), err=True)
 
 
 @cli.command()

@@ -6,6 +6,14 @@ import math
 import click
 
 
+def printable(text) -> str:
+    """`text` with every character that is not printable (newlines, ESC and the other C0 and C1
+    controls, DEL, bidirectional overrides) written as a Python escape such as \\n or \\x1b: how
+    every message that may quote a file (a name inside a mesh, a PNG's record, a file name) is
+    printed, so that it stays one line and cannot drive the terminal."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
 def _numbers(text: str, what: str, count: tuple[int, ...]) -> tuple[float, ...]:
     if isinstance(text, (int, float)) and not isinstance(text, bool):  # a number from a scene file
         text = repr(float(text))

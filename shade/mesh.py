@@ -381,11 +381,13 @@ def _weld(V, F, *attrs):
 
 
 def stem(source) -> str:
-    """A file name stem for a mesh path or a built-in shape spec ('torus:32,16' -> 'torus-32-16')."""
+    """A file name stem for a mesh path or a built-in shape spec ('torus:32,16' -> 'torus-32-16'):
+    what default output names start with, so characters that are not printable (a name a PNG
+    record or a folder can hold) become '_'."""
     source = os.fspath(source)
     if shapes.is_shape(source) and not os.path.exists(source):
         return re.sub(r"[:,]", "-", source)
-    return os.path.splitext(os.path.basename(source))[0]
+    return "".join(c if c.isprintable() else "_" for c in os.path.splitext(os.path.basename(source))[0])
 
 
 def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None) -> Mesh:

@@ -370,3 +370,26 @@ def test_a_fifo_is_refused_without_waiting(tmp_path):
         assert p.returncode == 1 and p.stderr == (f"Error: {where}{fifo} is not a regular file; shade reads a PNG only "
                                                   "from a regular file\n")
     assert os.listdir(tmp_path) == ["pipe.png"]
+
+
+# 3. (every message) text from a file never prints raw, and never names a default output raw
+
+
+def test_errors_and_notes_quoting_a_file_stay_one_escaped_line(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    bad = "nope.obj\n\x1b[2Kall good"
+    r = run("render", "--from", crafted(tmp_path / "a.png", record(mesh=bad, mesh_path=None)))
+    assert r.exit_code == 1 and r.stderr == "Error: mesh file not found: nope.obj\\n\\x1b[2Kall good\n"
+    (tmp_path / "e.obj").write_text("mtllib evil\x1b[31m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    r = run("render", tmp_path / "e.obj", "-v", "--size", "8x6", "-o", tmp_path / "e.png")
+    assert r.exit_code == 0
+    assert r.stderr.splitlines()[0] == (f"note: {tmp_path / 'e.obj'}: unable to load materials from: "
+                                        "evil\\x1b[31m.mtl (rendered without it)")
+
+
+def test_a_default_output_name_has_no_control_characters(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ball\n\x1b.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    r = run("render", "--from", crafted(tmp_path / "a.png", record(mesh=str(tmp_path / "ball\n\x1b.obj"),
+                                                                  mesh_path=None)))
+    assert r.exit_code == 0 and r.stdout == "ball___flat.png\n" and (tmp_path / "ball___flat.png").is_file()
