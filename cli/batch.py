@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, modes_option, lighting_options, pop_render_args, surface_options
+from .options import camera_options, compile_note, modes_option, lighting_options, pop_render_args, surface_options
 from .params import Size, printable
 
 
@@ -110,6 +110,8 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
             click.echo(("\r\033[K" + line) if tty and r["status"] == "ok" else line, err=True, nl=not tty or
                        r["status"] != "ok")
 
+    if tasks and not scheduler:  # the pool's workers share this machine's kernel cache
+        compile_note(modes)
     try:
         if scheduler:
             b.run_dask(tasks, scheduler, on_result, workers, timeout=task_timeout)

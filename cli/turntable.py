@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, lighting_options, modes_option, pop_render_args, surface_options
+from .options import camera_options, compile_note, lighting_options, modes_option, pop_render_args, surface_options
 from .params import Number, Size
 
 
@@ -43,6 +43,7 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
     args = pop_render_args(opts)
     camera = args.pop("camera")
     tt.orbit(camera, 1)  # refuse what cannot orbit before the progress bar starts
+    compile_note(modes)
     with click.progressbar(length=frames, label=f"rendering {frames} frames", file=sys.stderr,
                            show_eta=True, show_pos=True) as bar:
         made = tt.frames(mesh, frames, modes, size, camera, progress=lambda k: bar.update(1), ssaa=ssaa, **args)

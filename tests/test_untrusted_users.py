@@ -153,7 +153,9 @@ def test_cold_kernels_reads_the_cache_index_only(tmp_path):
     assert p.stdout.split("\n")[:2] == ["()", "0"]
 
 
-def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, capsys):
+def first_line_on_a_terminal(tmp_path, *args):
+    """The first line a `shade` process with an empty kernel cache writes to a terminal's stderr
+    (the process is killed then: no need to pay for the compile)."""
     import pty
     import select
     import time
@@ -161,8 +163,7 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
     exe = os.path.join(os.path.dirname(sys.executable), "shade")
     master, slave = pty.openpty()
-    p = subprocess.Popen([exe, "render", "sphere:1", "--size", "8x6", "--mode", "gouraud", "-o", tmp_path / "o.png"],
-                         stdout=subprocess.DEVNULL, stderr=slave, env=env)
+    p = subprocess.Popen([exe, *map(str, args)], stdout=subprocess.DEVNULL, stderr=slave, env=env, cwd=tmp_path)
     os.close(slave)
     seen, deadline = b"", time.time() + 60
     try:
@@ -170,11 +171,23 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
             if select.select([master], [], [], 0.5)[0]:
                 seen += os.read(master, 1024)
     finally:
-        p.kill()  # no need to pay for the compile
+        p.kill()
         p.wait()
         os.close(master)
-    assert seen.decode().splitlines()[0] == ("compiling the gouraud kernels, once: about 20 s ('shade warmup' "
-                                             "compiles them all)")
+    return seen.decode().splitlines()[0]
+
+
+@pytest.mark.parametrize("command", [["turntable", "sphere:1", "--frames", "2", "-o", "t.gif"],
+                                     ["batch", MESHES / "cube.obj", "-o", "out", "--workers", "1"]])
+def test_turntable_and_batch_announce_a_cold_cache_too(tmp_path, command):
+    assert first_line_on_a_terminal(tmp_path, *command, "--size", "8x6", "--modes", "gouraud") == (
+        "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)")
+
+
+def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, capsys):
+    line = first_line_on_a_terminal(tmp_path, "render", "sphere:1", "--size", "8x6", "--mode", "gouraud", "-o",
+                                    tmp_path / "o.png")
+    assert line == "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)"
     # not a terminal (CliRunner), or a warm cache: nothing
     r = sys.modules["shade.render"]
     monkeypatch.setattr(r, "cold_kernels", lambda modes: tuple(modes))
