@@ -144,11 +144,13 @@ def test_cold_kernels_reads_the_cache_index_only(tmp_path):
     code = "from shade.render import cold_kernels; import shade.kernels.raster as r; print(cold_kernels()); " \
            "print(sum(len(k.overloads) for k in r.DRAW.values()))"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    # cwd=tmp_path: the shade this test imports (installed or editable), never ./shade of a checkout,
+    # whose other source stamps would make Numba's index stale
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert p.stdout.split("\n")[:2] == ["('flat', 'gouraud', 'phong')", "0"]  # nothing compiled to find out
     shade.warmup()  # fills the usual cache if it is cold
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert p.stdout.split("\n")[:2] == ["()", "0"]
 
