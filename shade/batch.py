@@ -12,12 +12,10 @@ the others in flight run again. Workers die with the batch, even when it is kill
 """
 from __future__ import annotations
 
-import errno
 import hashlib
 import json
 import os
 import signal
-import stat
 import sys
 import time
 from dataclasses import dataclass, field
@@ -169,7 +167,7 @@ def read_manifest(outdir: str) -> dict:
     if not os.path.lexists(path):
         return {}
     try:
-        f = files.open_regular(path)
+        f = os.fdopen(files.open_own(path, os.O_RDONLY, create=False), "rb")
     except OSError as exc:
         raise ShadeError(f"cannot read the manifest {path}: {exc.strerror or exc}; remove it or choose another -o") \
             from None
@@ -189,17 +187,12 @@ def open_manifest(outdir: str):
     """OUTDIR's manifest opened to append records (created when missing); a FIFO or device in its
     place is refused at once (opening one to write would wait for a reader)."""
     path = os.path.join(outdir, MANIFEST)
-    refused = ShadeError(f"the manifest {path} is not a regular file; remove it or choose another -o")
     try:
-        fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | getattr(os, "O_NONBLOCK", 0), 0o666)
+        return os.fdopen(files.open_own(path, os.O_WRONLY | os.O_APPEND), "a", encoding="utf-8")
+    except files.NotRegular as exc:
+        raise ShadeError(f"the manifest {exc}; remove it or choose another -o") from None
     except OSError as exc:
-        if exc.errno == errno.ENXIO:  # a FIFO that nobody reads
-            raise refused from None
         raise ShadeError(f"cannot write the manifest {path}: {exc.strerror}") from None
-    if not stat.S_ISREG(os.fstat(fd).st_mode):
-        os.close(fd)
-        raise refused
-    return os.fdopen(fd, "a", encoding="utf-8")
 
 
 def lock(outdir: str):
@@ -208,7 +201,9 @@ def lock(outdir: str):
     missing (Windows, some network filesystems) there is no lock."""
     path = os.path.join(outdir, LOCK)
     try:
-        f = open(path, "a+", encoding="utf-8")
+        f = os.fdopen(files.open_own(path, os.O_RDWR), "r+", encoding="utf-8")
+    except files.NotRegular as exc:
+        raise ShadeError(f"the lock file {exc}; remove it or choose another -o") from None
     except OSError as exc:
         raise ShadeError(f"cannot write to the output folder {outdir}: {exc.strerror}") from None
     try:

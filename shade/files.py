@@ -7,6 +7,7 @@ with fstat before a byte is read.
 """
 from __future__ import annotations
 
+import errno
 import os
 import stat
 
@@ -33,3 +34,21 @@ def read_regular(path, limit: int) -> bytes:
     says the file is over it, without reading the rest."""
     with open_regular(path) as f:
         return f.read(limit + 1)
+
+
+def open_own(path, flags: int, create: bool = True) -> int:
+    """A descriptor for a file shade keeps in a folder it writes to (OUTDIR's manifest and lock),
+    opened with `flags` (and created when missing, with `create`): never through a symbolic link
+    (a planted link would aim the write elsewhere), never a FIFO or device. NotRegular otherwise."""
+    try:
+        fd = os.open(path, flags | (os.O_CREAT if create else 0) | getattr(os, "O_NOFOLLOW", 0)
+                     | getattr(os, "O_NONBLOCK", 0), 0o666)
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.ENXIO):  # a symbolic link; a FIFO nobody reads
+            raise NotRegular(f"{os.fspath(path)} is a symbolic link, a FIFO or a device, not a file shade "
+                             "made") from None
+        raise
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise NotRegular(f"{os.fspath(path)} is not a regular file (a FIFO, device or socket?)")
+    return fd

@@ -176,7 +176,7 @@ def test_an_outdir_that_cannot_be_made_or_written_is_one_error_line(tree, tmp_pa
     def refuse(path, *args, **kwargs):
         raise PermissionError(13, "Permission denied", path)
 
-    monkeypatch.setattr(b, "open", refuse, raising=False)  # as a folder we may not write in (tests run as root)
+    monkeypatch.setattr(b.files, "open_own", refuse)  # as a folder we may not write in (tests run as root)
     r = run("batch", tree, "-o", tmp_path / "out", "--workers", "0")
     assert error_line(r) == f"Error: cannot write to the output folder {tmp_path / 'out'}: Permission denied"
 
@@ -438,9 +438,25 @@ def test_a_manifest_that_is_a_fifo_is_refused_without_waiting(tree, tmp_path):
     assert error_line(r) == (f"Error: cannot read the manifest {out / 'manifest.jsonl'}: {out / 'manifest.jsonl'} "
                              "is not a regular file (a FIFO, device or socket?); remove it or choose another -o")
     r = run("batch", tree / "cube.obj", "-o", out, "--workers", "0", "-q", "--force")  # --force reads no manifest
-    assert error_line(r) == (f"Error: the manifest {out / 'manifest.jsonl'} is not a regular file; remove it or "
-                             "choose another -o")
+    assert error_line(r) == (f"Error: the manifest {out / 'manifest.jsonl'} is a symbolic link, a FIFO or a device, "
+                             "not a file shade made; remove it or choose another -o")
     assert pngs(out) == []
+
+
+@pytest.mark.parametrize("name", ["manifest.jsonl", ".shade-batch.lock"])
+def test_a_symlink_planted_in_outdir_is_never_written_through(tree, tmp_path, name):
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim"
+    victim.write_text("precious\n")
+    os.symlink(victim, out / name)  # as a git checkout or an unpacked tarball can hold it
+    r = run("batch", tree / "cube.obj", "-o", out, "--workers", "0", "-q")
+    what = "manifest" if name == "manifest.jsonl" else "lock file"
+    line = error_line(r)
+    assert line.endswith("is a symbolic link, a FIFO or a device, not a file shade made; remove it or choose another -o")
+    assert line.startswith(f"Error: cannot read the manifest {out / name}: " if what == "manifest" else
+                           f"Error: the lock file {out / name} ")
+    assert victim.read_text() == "precious\n" and pngs(out) == []
 
 
 def test_the_sheet_shows_the_batch_s_own_images_never_paths_from_the_manifest(tree, tmp_path):
