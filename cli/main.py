@@ -51,9 +51,15 @@ class ShadeGroup(click.Group):
         except Exception as exc:
             from shade.errors import ShadeError
 
-            if not isinstance(exc, ShadeError):
-                raise
-            click.echo(f"Error: {printable(exc)}", err=True)
+            if isinstance(exc, ShadeError):
+                click.echo(f"Error: {printable(exc)}", err=True)
+            elif os.environ.get("SHADE_TRACEBACK") == "1":
+                raise  # for developers: the traceback
+            else:  # a bug: still one line, never a traceback in front of a user
+                text = str(exc).splitlines()[0][:300] if str(exc).strip() else ""
+                click.echo(f"Error: internal error: {printable(type(exc).__name__)}{': ' if text else ''}"
+                           f"{printable(text)} (a bug in shade: please report it with the command and the file; "
+                           "SHADE_TRACEBACK=1 shows the traceback)", err=True)
             code = 1
         if standalone_mode:
             sys.exit(code)

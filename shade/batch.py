@@ -18,6 +18,7 @@ import json
 import os
 import signal
 import stat
+import string
 import sys
 import time
 from dataclasses import dataclass, field
@@ -81,19 +82,51 @@ def collect(inputs) -> list[str]:
     return unique
 
 
+NAME_FIELDS = ("stem", "mode", "parent")
+
+
 def output_name(template: str, path: str, mode: str) -> str:
     """The output file name for one mesh and mode: {stem}, {mode} and {parent} (the folder's name).
-    It is relative to OUTDIR and may name subfolders of it (plan() checks it stays inside)."""
+    It is relative to OUTDIR and may name subfolders of it (plan() checks it stays inside). Only
+    the bare fields are allowed (no .attribute, [index], :spec or !conversion), so a name costs
+    no more than its text."""
     if os.path.isabs(template):
         raise ShadeError(f"--name {template!r} is an absolute path; give a name inside OUTDIR")
-    stem = os.path.splitext(os.path.basename(path))[0]
+    values = dict(stem=os.path.splitext(os.path.basename(path))[0], mode=mode,
+                  parent=os.path.basename(os.path.dirname(os.path.abspath(path))))
     try:
-        name = template.format(stem=stem, mode=mode, parent=os.path.basename(os.path.dirname(os.path.abspath(path))))
-    except (KeyError, IndexError, ValueError) as exc:
-        raise ShadeError(f"bad --name {template!r}: use {{stem}}, {{mode}} and {{parent}} ({exc})") from None
+        fields = list(string.Formatter().parse(template))
+    except ValueError as exc:  # a lone { or }
+        raise ShadeError(f"bad --name {template!r}: use {{stem}}, {{mode}} and {{parent}}, and {{{{ or }}}} for a "
+                         f"brace ({exc})") from None
+    parts = []
+    for literal, name, spec, conversion in fields:
+        parts.append(literal)
+        if name is None:
+            continue
+        if name not in NAME_FIELDS or spec or conversion:
+            field = "{" + name + ("!" + conversion if conversion else "") + (":" + spec if spec else "") + "}"
+            raise ShadeError(f"bad --name {template!r}: {field[:60]} is not allowed; use only {{stem}}, "
+                             "{mode} and {parent}, as they are (no attributes, indexes, format specs or conversions)")
+        parts.append(values[name])
+    name = "".join(parts)
     if not name.lower().endswith(".png"):
         raise ShadeError(f"--name must make .png files, got {name!r}")
     return name
+
+
+def _separating(template: str, a, b) -> str:
+    """What to add to --name so that (path, mode) a and b get different names: the fields that
+    differ between them and are not in the template yet, or advice when none would."""
+    used = {name for _, name, _, _ in string.Formatter().parse(template) if name}
+    (pa, ma), (pb, mb) = a, b
+    stem = lambda p: os.path.splitext(os.path.basename(p))[0]  # noqa: E731
+    parent = lambda p: os.path.basename(os.path.dirname(os.path.abspath(p)))  # noqa: E731
+    differ = [f for f, x, y in (("stem", stem(pa), stem(pb)), ("parent", parent(pa), parent(pb)), ("mode", ma, mb))
+              if x != y and f not in used]
+    if differ:
+        return "add " + " or ".join("{" + f + "}" for f in differ) + " to it"
+    return "rename one of the meshes or render them to different OUTDIRs"
 
 
 @dataclass
@@ -143,13 +176,15 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
                 raise ShadeError(f"--name {template!r} gives {o} for {p}, outside {outdir}; names must stay inside "
                                  "OUTDIR (subfolders of it are fine)")
             if real in names:
-                raise ShadeError(f"--name {template!r} gives {o} for both {names[real]} and {p}; add {{parent}} or "
-                                 "{mode} to it")
+                other = names[real][0]
+                both = f"both {other} and {p}" if other != p else f"{p} in both {names[real][1]} and {m}"
+                raise ShadeError(f"--name {template!r} gives {o} for {both}; "
+                                 f"{_separating(template, names[real], (p, m))}")
             if real in inputs or real in taken:
                 raise ShadeError(f"--name {template!r} gives {o} for {p}, which is {taken.get(real) or 'an input'}")
             if real == sheet:
                 raise ShadeError(f"--sheet {sheet} is the {m} image of {p}; choose another name")
-            names[real] = p
+            names[real] = p, m
         r = done.get(os.path.abspath(p))
         fresh = r is not None and r.get("status") == "ok" and r.get("key") == key and all(
             os.path.exists(o) and os.path.getmtime(o) >= os.path.getmtime(p) and _same(o, want)
