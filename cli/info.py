@@ -68,6 +68,7 @@ def typed(options: dict, where: str) -> dict:
     exactly as if typed on the command line; None values are left out (the default holds). A
     value of the wrong type, shape or range is a ShadeError naming `where` and the option."""
     from shade.errors import ShadeError
+    from shade.lighting import check_lights
 
     from .main import render
 
@@ -87,6 +88,8 @@ def typed(options: dict, where: str) -> dict:
             elif param.multiple:
                 if not isinstance(value, list):
                     raise ValueError(f"{value!r} is not a list")
+                if name == "lights":
+                    check_lights(len(value))  # before any is converted
                 raw = [_cli_value(name, v) for v in value]
             else:
                 if isinstance(value, bool):

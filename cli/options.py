@@ -191,8 +191,10 @@ def pop_render_args(opts: dict) -> dict:
     near, far = opts.get("near"), opts.get("far")
     if near is not None and far is not None and far <= near:
         raise click.BadParameter(f"far ({far:g}) must be greater than near ({near:g})", param_hint="'--far'")
+    from shade.lighting import check_lights
     from shade.scene import render_kwargs
 
+    check_lights(len(opts.get("lights") or ()), "--light")  # before any mesh is loaded
     out = render_kwargs({k: opts.pop(k) for k in CAMERA + LIGHTING + SURFACE})
     out.setdefault("normals", "mean")
     return out

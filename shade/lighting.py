@@ -17,6 +17,14 @@ SPECULAR = ("phong", "blinn")
 VIEWER = ("local", "infinite")
 
 Ia_DEFAULT = (0.2, 0.2, 0.2)
+MAX_LIGHTS = 64  # every light is a term at every pixel (or vertex): the cost is pixels x lights. OpenGL has 8
+
+
+def check_lights(count: int, where: str = "") -> None:
+    """Refuse more than MAX_LIGHTS lights (`where` names the file or option they come from)."""
+    if count > MAX_LIGHTS:
+        raise ShadeError(f"{where}{': ' if where else ''}{count} lights, over the {MAX_LIGHTS} a picture may have "
+                         "(each one costs a pass over every pixel); merge or drop some")
 
 
 def rgb(value, name: str, low: float = 0.0) -> tuple[float, float, float]:
@@ -166,6 +174,7 @@ def _unit(v, name: str) -> np.ndarray:
 
 def pack_lights(lights) -> np.ndarray:
     """Lights as a (n, LIGHT_WIDTH) float64 table; see shade.kernels.lighting for the columns."""
+    check_lights(len(lights))
     table = np.zeros((len(lights), LIGHT_WIDTH))
     for row, light in zip(table, lights):
         if isinstance(light, Headlight):

@@ -9,8 +9,8 @@ import numpy as np
 from .camera import Camera, resolve
 from .errors import ShadeError
 from .framebuffer import Image
-from .lighting import (SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, default_lights, material_tables, pack_lights,
-                       rgb)
+from .lighting import (SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, check_lights, default_lights, material_tables,
+                       pack_lights, rgb)
 from .mesh import Mesh, load_mesh
 from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
 
@@ -98,6 +98,9 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
         raise ShadeError(f"background must lie in [0, 1], got {bg}")
     Ia = np.array(rgb(ambient, "ambient Ia"))
     mat = (material or Material()).checked()
+    if lights is not None:
+        lights = list(lights)
+        check_lights(len(lights))  # before the mesh is loaded (pack_lights checks it again)
     if threads is None:
         threads = cores()
     if not (isinstance(threads, int) and 1 <= threads <= MAX_THREADS):

@@ -203,7 +203,7 @@ def _load(path) -> Scene:
         import tomllib
     except ImportError:  # Python 3.10
         import tomli as tomllib
-    from .lighting import Material
+    from .lighting import Material, check_lights
 
     path = os.fspath(path)
     text = _read_bytes(path)
@@ -225,7 +225,9 @@ def _load(path) -> Scene:
     base = Material(**material).checked()  # under each mesh's own [[meshes]] material, over the files'
 
     lights = []
-    for k, light in enumerate(_table(data, "lights", path, many=True)):
+    tables = _table(data, "lights", path, many=True)
+    check_lights(len(tables), f"{path} [[lights]]")  # before any of them is read
+    for k, light in enumerate(tables):
         where = f"{path} [[lights]] {k + 1}"
         _unknown(light, LIGHT_KEYS, where)
         kind = light.get("kind")
