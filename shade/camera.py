@@ -20,6 +20,9 @@ import numpy as np
 
 from .errors import ShadeError
 
+MAX_DISTANCE = 1e150  # |target - eye|: the projection multiplies near by far, which must stay finite
+MIN_FOV = 1e-100      # degrees: below it 1 / tan(fov/2) and the auto-framing distance overflow float64
+
 
 @dataclass(frozen=True)
 class Camera:
@@ -79,12 +82,33 @@ def _vec3(value, name: str) -> np.ndarray:
     return v
 
 
+def _length(v) -> float:
+    """|v| without overflow or underflow: scaled by its largest component when the plain norm is
+    out of the safe range (a zero vector has length 0; inf when |v| exceeds float64)."""
+    v = np.asarray(v, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        n = float(np.linalg.norm(v))
+        if 1e-150 < n < 1e150:
+            return n
+        m = float(np.abs(v).max())
+        return m if m == 0.0 or not math.isfinite(m) else m * float(np.linalg.norm(v / m))
+
+
+def _unit(v) -> np.ndarray:
+    """v / |v|, robust for tiny and huge v (exactly v / norm(v) in the safe range)."""
+    v = np.asarray(v, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        n = float(np.linalg.norm(v))
+        if 1e-150 < n < 1e150:
+            return v / n
+        w = v / np.abs(v).max()
+        return w / np.linalg.norm(w)
+
+
 def look_at(eye, target, up) -> np.ndarray:
     """gluLookAt: rows s, u, -f with s = f x up / |f x up|, u = s x f; translation -R.eye."""
-    f = target - eye
-    f = f / np.linalg.norm(f)
-    s = np.cross(f, up)
-    s = s / np.linalg.norm(s)
+    f = _unit(target - eye)
+    s = _unit(np.cross(f, up))
     u = np.cross(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
@@ -151,20 +175,27 @@ def _fit(P, target, d, up, fov, aspect, fit, ortho, centre, eye):
 
 
 def _side_up(f, up):
-    s = np.cross(f, up)
-    s = s / np.linalg.norm(s)
+    s = _unit(np.cross(f, up))
     return s, np.cross(s, f)
 
 
 def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int, points=None) -> View:
     """Fill in what the camera leaves open from the mesh bounds (and, with fit, its vertices
-    `points`), validate, build the matrices."""
+    `points`), validate, build the matrices. Computed with numpy's warnings off: every result is
+    checked, and a camera float64 cannot hold is one ShadeError that names its cause."""
+    with np.errstate(all="ignore"):
+        return _resolve(camera, bounds, width, height, points)
+
+
+def _resolve(camera: Camera, bounds, width: int, height: int, points) -> View:
     fov = float(camera.fov)
     for name in ("azimuth", "elevation"):
         if not math.isfinite(getattr(camera, name)):
             raise ShadeError(f"{name} must be a finite number of degrees, got {getattr(camera, name)}")
     if not (0.0 < fov < 180.0):
         raise ShadeError(f"fov must be between 0 and 180 degrees (exclusive), got {camera.fov}")
+    if fov < MIN_FOV:
+        raise ShadeError(f"fov {fov:g} is too small to compute with in float64; give at least {MIN_FOV:g} degrees")
     lo, hi = np.asarray(bounds, dtype=np.float64)
     centre = (lo + hi) / 2.0
     r = float(np.linalg.norm(hi - lo)) / 2.0
@@ -181,20 +212,26 @@ def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int, points=
         az, el = math.radians(camera.azimuth), math.radians(camera.elevation)
         d = np.array([math.cos(el) * math.sin(az), math.sin(el), math.cos(el) * math.cos(az)])
         eye = target + d * 1.1 * r / math.sin(math.radians(fov) / 2.0)
-        if fit is not None and points is not None and len(points) and np.linalg.norm(np.cross(d, up)) > 0:
-            target, eye, half = _fit(np.asarray(points, dtype=np.float64), target, d, up / np.linalg.norm(up),
+        if fit is not None and points is not None and len(points) and _length(np.cross(d, up)) > 0:
+            target, eye, half = _fit(np.asarray(points, dtype=np.float64), target, d, _unit(up),
                                      fov, aspect, fit, camera.ortho, camera.target is None, eye)
     else:
         if fit is not None:
             raise ShadeError("fit frames the mesh by moving the eye; give --fit or --eye, not both")
         eye = _vec3(camera.eye, "eye")
-    f = target - eye
-    if np.linalg.norm(f) == 0.0:
+    distance = _length(target - eye)
+    if distance == 0.0:
         raise ShadeError("eye and target are the same point; move the eye or the target")
-    f = f / np.linalg.norm(f)
-    if np.linalg.norm(up) == 0.0:
+    if not distance <= MAX_DISTANCE:
+        if camera.eye is not None:
+            raise ShadeError(f"eye {_fmt(eye)} is too far from the target {_fmt(target)} for float64 (over "
+                             f"{MAX_DISTANCE:g}); bring the eye closer")
+        raise ShadeError(f"framing the mesh (radius {r:g}) at fov {fov:g} puts the eye {distance:g} away, too far "
+                         f"for float64 (over {MAX_DISTANCE:g}); give a larger fov or an eye")
+    f = _unit(target - eye)
+    if not np.any(up != 0.0):
         raise ShadeError("up must not be 0,0,0")
-    if not np.linalg.norm(np.cross(f, up / np.linalg.norm(up))) >= 1e-9:
+    if not np.linalg.norm(np.cross(f, _unit(up))) >= 1e-9:
         raise ShadeError(f"up {_fmt(up)} is parallel to the view direction {_fmt(f)}; choose another up vector")
     dc = float(np.dot(centre - eye, f))
     near = max(0.9 * (dc - r), 1e-3 * r) if camera.near is None else float(camera.near)
@@ -221,9 +258,7 @@ def resolve(camera: Camera, bounds: np.ndarray, width: int, height: int, points=
     view = View(eye=eye, target=target, up=up, forward=f, fov=fov, near=near, far=far,
                 width=width, height=height, view=look_at(eye, target, up), projection=projection,
                 ortho=bool(camera.ortho), half_height=half or 0.0)
-    with np.errstate(all="ignore"):
-        finite = np.isfinite(view.clip_from_world).all() and np.isfinite(view.eye).all()
-    if not finite:
+    if not (np.isfinite(view.clip_from_world).all() and np.isfinite(view.eye).all()):
         raise ShadeError(f"the camera (eye {_fmt(eye)}, near {near:g}, far {far:g}) overflows double "
                          "precision; bring eye, near and far to sensible magnitudes")
     return view
