@@ -109,8 +109,9 @@ Examples:
               help="A scene file (TOML) instead of MESH: meshes with transforms and materials, camera, lights "
                    "and any of these options by name; options given here override the file's.")
 @click.option("--max-faces", type=click.IntRange(1), default=6_000_000, show_default=True,
-              help="Refuse a --scene whose meshes have more faces in all (a file counts once per [[meshes]] "
-                   "that lists it; about 280 bytes a face while rendering: the default is about 1.6 GB).")
+              help="Refuse a mesh or a --scene with more faces (a built-in shape before it is made, a file once "
+                   "read, before rendering; a scene's meshes in all, a file counting once per [[meshes]] that "
+                   "lists it). About 280 bytes a face while rendering: the default is about 1.6 GB.")
 @click.option("--mode", type=click.Choice(MODES, case_sensitive=False), default="phong", show_default=True,
               help="Surface-rendering method.")
 @click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
@@ -196,7 +197,12 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     if scene is not None:
         loaded = ctx.meta["scene"].mesh(normals, max_faces)
     else:
+        from shade import shapes
+
+        if shapes.is_shape(mesh) and not os.path.exists(mesh):  # as load_mesh tells a shape from a file
+            _check_faces(mesh, shapes.faces(mesh), max_faces)  # before it is made
         loaded = shade.load_mesh(mesh, normals=normals)
+        _check_faces(mesh, len(loaded.faces), max_faces)  # a file: before any rendering
     compile_note((mode,))
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
@@ -212,6 +218,14 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     written += image.save_aux(output, aux)
     for path in written:
         click.echo(path)
+
+
+def _check_faces(mesh, faces, max_faces):
+    from shade.errors import ShadeError
+
+    if faces > max_faces:
+        raise ShadeError(f"{mesh} has {faces} faces, over the budget of {max_faces}; raise it (--max-faces {faces}) "
+                         "to render it anyway")
 
 
 NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose",  # outputs: not parameters
