@@ -63,10 +63,11 @@ def _cli_value(name: str, value) -> str:
     return _num(value)
 
 
-def typed(options: dict, where: str) -> dict:
+def typed(options: dict, where: str, label=None) -> dict:
     """The recorded `options` (JSON values, PARAMETERS only) converted by render's option types
     exactly as if typed on the command line; None values are left out (the default holds). A
-    value of the wrong type, shape or range is a ShadeError naming `where` and the option."""
+    value of the wrong type, shape or range is a ShadeError naming `where` and the option:
+    label(name, flag) (default: "recorded --flag"). A scene file's options go through it too."""
     from shade.errors import ShadeError
     from shade.lighting import check_lights
 
@@ -80,6 +81,7 @@ def typed(options: dict, where: str) -> dict:
         if value is None:
             continue
         flag = max(param.opts, key=len)
+        what = f"recorded {flag}" if label is None else label(name, flag)
         try:
             if param.is_flag:
                 if not isinstance(value, bool):
@@ -97,9 +99,9 @@ def typed(options: dict, where: str) -> dict:
                 raw = _cli_value(name, value)
             out[name] = param.type_cast_value(ctx, raw)
         except ValueError as exc:
-            raise ShadeError(shown(f"{where}: recorded {flag}: {str(exc)[:200]}")) from None
+            raise ShadeError(shown(f"{where}: {what}: {str(exc)[:200]}")) from None
         except click.BadParameter as exc:
-            raise ShadeError(shown(f"{where}: recorded {flag}: {exc.message[:200]}")) from None
+            raise ShadeError(shown(f"{where}: {what}: {exc.message[:200]}")) from None
     return out
 
 

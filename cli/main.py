@@ -259,11 +259,18 @@ def _scene(ctx, path):
     """--scene: the file's options become this command's defaults; its meshes are kept for render."""
     if path is None:
         return None
-    from shade.scene import load_scene
+    from shade.scene import CAMERA_KEYS, load_scene
+
+    from .info import typed
+
+    def label(name, flag):  # the key as the file spells it, and the option it stands for
+        key = "[camera] " + name if name in CAMERA_KEYS else "[[lights]]" if name == "lights" else name
+        return f"{key} ({flag})"
 
     scene = load_scene(path)
+    options = typed(scene.options, f"scene {path}", label)  # checked by render's own option types
     ctx.meta["scene"] = scene
-    ctx.default_map = {**scene.options, **(ctx.default_map or {})}  # a PNG's options (--from) win over the file
+    ctx.default_map = {**options, **(ctx.default_map or {})}  # a PNG's options (--from) win over the file
     return path
 
 

@@ -16,6 +16,13 @@ SHARED = REPO.parent / "shared" / "meshes"
 needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/meshes is not present")
 
 
+@pytest.fixture(autouse=True)
+def _bugs_raise(monkeypatch):
+    """A bug in shade (an exception that is not a ShadeError) reaches the test as itself, not as
+    the CLI's one-line 'internal error' (tests of that line delete the variable)."""
+    monkeypatch.setenv("SHADE_TRACEBACK", "1")
+
+
 def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
     """Lighting arguments for the kernels: one white directional light toward L; one material.
     Returns (kd, illuminate's arguments); clip_draw gives every face material 0 and this kd."""

@@ -234,9 +234,8 @@ def test_the_library_checks_sizes_before_any_work(monkeypatch):
 def test_a_scene_size_is_checked_like_the_command_line_one(tmp_path):
     path = scene(tmp_path, 'shape = "cube"', head="size = [3000000000, 1]\n")
     r = run("render", "--scene", str(path), "-o", str(tmp_path / "x.png"))
-    assert r.exit_code == 2 and r.stderr.startswith(
-        "Error: Invalid value for '--size': a side may be at most 2147483647 pixels (what PNG and Pillow can store), "
-        "got [3000000000, 1]")
+    assert (r.exit_code, r.stderr) == (1, f"Error: scene {path}: size (--size): a side may be at most 2147483647 "
+                                          "pixels (what PNG and Pillow can store), got '3000000000x1'\n")
 
 
 def test_the_cli_ceiling_is_the_librarys():
