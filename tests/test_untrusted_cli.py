@@ -182,27 +182,22 @@ def test_too_many_light_options_are_refused_before_the_mesh_is_loaded(monkeypatc
 
 # --- 4. cameras float64 cannot hold: the cause, no numpy warning -----------------------------------------------
 
-@pytest.mark.parametrize("camera, message", [
-    (Camera(eye=(1e200, 0, 0), target=(0, 0, 0)),
+@pytest.mark.parametrize("camera, scale, message", [
+    (Camera(eye=(1e200, 0, 0), target=(0, 0, 0)), 1,
      "eye 1e+200,0,0 is too far from the target 0,0,0 for float64 (over 1e+150); bring the eye closer"),
-    (Camera(eye=(1e308,) * 3),
+    (Camera(eye=(1e308,) * 3), 1,
      "eye 1e+308,1e+308,1e+308 is too far from the target 0,0,0 for float64 (over 1e+150); bring the eye closer"),
-    (Camera(fov=1e-300), "fov 1e-300 is too small to compute with in float64; give at least 1e-100 degrees"),
-    (Camera(fov=1e-90, azimuth=0, elevation=0),  # the auto-framing distance, 1.1 r / sin(fov/2)
-     "framing the mesh (radius 1.73205) at fov 1e-90 puts the eye 2.18e+92 away, too far"),
+    (Camera(fov=1e-300), 1, "fov 1e-300 is too small to compute with in float64; give at least 1e-100 degrees"),
+    (Camera(fov=1e-90), 1e60,  # the auto-framing distance, 1.1 r / sin(fov/2)
+     "framing the mesh (radius 1.73205e+60) at fov 1e-90 puts the eye 2.18326e+152 away, too far for float64 "
+     "(over 1e+150); give a larger fov or an eye"),
 ])
-def test_cameras_beyond_float64_name_their_cause_without_warnings(camera, message):
-    if "1e-90" in message:
-        camera = Camera(fov=1e-90, target=(0, 0, 0))
-        bounds = BOX * 1e60
-        message = "framing the mesh (radius 1.73205e+60) at fov 1e-90 puts the eye"
-    else:
-        bounds = BOX
+def test_cameras_beyond_float64_name_their_cause_without_warnings(camera, scale, message):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a numpy RuntimeWarning fails the test
         with pytest.raises(ShadeError) as e:
-            resolve(camera, bounds, 40, 30)
-    assert str(e.value).startswith(message)
+            resolve(camera, BOX * scale, 40, 30)
+    assert str(e.value) == message
 
 
 @pytest.mark.parametrize("up, like", [((1e300, 1e300, 1e300), (1, 1, 1)), ((1e-300, 0, 0), (1, 0, 0)),
