@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import bz2
 import io
+import json
 import logging
 import os
 import re
 import stat
 import tarfile
+import warnings
 import zipfile
 
 import numpy as np
@@ -27,6 +29,9 @@ MAX_UNPACKED = 1 << 30  # bytes an archive may unpack to, and a mesh's companion
 MAX_UNPACKED_ENV = "SHADE_MAX_UNPACKED"
 ARCHIVES = ("zip", "tar.gz", "tar.bz2", "bz2")
 CHUNK = 1 << 20
+MAX_ARCHIVE_MESHES = 1000  # mesh files in one archive (each is a trimesh load)
+MAX_NODES = 10_000  # glTF nodes (trimesh walks their tree once per geometry)
+TEXEL_BYTES = 24  # a texel as the renderer keeps it: RGB float64
 
 # trimesh reports missing companions only in its debug log; these are the ones a user should see
 _LOG_NOTES = ("unable to load materials", "failed to load image", "not loaded")
@@ -63,6 +68,7 @@ class _Budget:
 
     def __init__(self, limit: int):
         self.limit, self.left = limit, limit
+        self.notes: list[str] = []  # what was left out to stay under the limit (a texture ...)
 
     def take(self, n: int, what: str) -> None:
         """Take n bytes; `what` begins the error, e.g. 'the archive a.zip unpacks to'."""
@@ -77,12 +83,19 @@ class _Budget:
                              f"{MAX_UNPACKED_ENV}=BYTES (max_unpacked= in Python)")
 
     def read(self, f, what: str) -> bytes:
-        """All of file object f, in chunks, taking each from the budget (whatever a header said)."""
-        out = []
+        """All of file object f, in chunks, taking each from the budget (whatever a header said),
+        gathered in one growing buffer whose bytes are handed over uncopied."""
+        out = io.BytesIO()
         while chunk := f.read(min(CHUNK, self.left + 1)):
             self.take(len(chunk), what)
-            out.append(chunk)
-        return b"".join(out)
+            out.write(chunk)
+            del chunk
+        return out.getvalue()  # the buffer itself (CPython shares it), not a copy
+
+    def limit_text(self) -> str:
+        """How the limit reads in a note: '1073741824 bytes (1 GiB), the limit ...; raise it ...'."""
+        return (f"{self.limit} bytes{_human(self.limit)}, the limit for a mesh's data; raise it with the "
+                f"environment variable {MAX_UNPACKED_ENV}=BYTES (max_unpacked= in Python)")
 
 
 def _human(n: int) -> str:
@@ -137,12 +150,14 @@ def _reason(exc: BaseException) -> str:
     return reason
 
 
-def read(path: str, limit: int | None = None):
+def read(path: str, limit: int | None = None, budget: _Budget | None = None):
     """trimesh's reading of a mesh file with the errors a user can act on; returns (loaded,
-    notes from trimesh's log). `limit`: see max_unpacked()."""
+    notes from trimesh's log and of what was left out). `limit`: see max_unpacked(); `budget`:
+    one shared by several files (a scene's), instead of a new one of `limit` bytes."""
     import trimesh
+    from PIL import Image
 
-    budget = _Budget(max_unpacked(limit))
+    budget = budget or _Budget(max_unpacked(limit))
     if not os.path.exists(path):
         raise ShadeError(f"mesh file not found: {path}")
     if os.path.isdir(path):
@@ -158,70 +173,111 @@ def read(path: str, limit: int | None = None):
     log.addHandler(notes)
     log.setLevel(logging.DEBUG)
     ext = trimesh.util.split_extension(path).lower()
-    try:
-        data = _regular_bytes(path)
-        if ext in ARCHIVES:
-            loaded = _archive(path, data, ext, budget)
-        else:
-            loaded = _load(data, ext, _resolver(path, budget), path, budget)
+    budget.notes = []
+    pixels, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None  # a texture's size is charged to the
+    try:                                                           # budget instead (_charge_textures)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            data = _regular_bytes(path)
+            if ext in ARCHIVES:
+                loaded = _archive(path, data, ext, budget)
+            else:
+                loaded = _load(data, ext, _resolver(path, budget), path, budget)
     except ShadeError:
         raise
-    except IndexError as exc:
+    except _FaceIndex as exc:
         raise ShadeError(f"cannot read mesh {path}: a face refers to a vertex the file does not have "
-                         f"({exc})") from exc
+                         f"({exc.__cause__})") from exc
     except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
         raise ShadeError(f"cannot read mesh {path}: {_reason(exc)}") from exc
     finally:
+        Image.MAX_IMAGE_PIXELS = pixels
         log.removeHandler(notes)
         log.setLevel(level)
-    return loaded, notes.notes
+    return loaded, notes.notes + [n for n in budget.notes if n not in notes.notes]
+
+
+class _FaceIndex(Exception):
+    """An IndexError of a format whose faces index its vertices (OBJ, OFF, PLY ...)."""
 
 
 # ---- archives ------------------------------------------------------------------------------------
 
-def _unpack(path: str, data: bytes, ext: str, budget: _Budget) -> dict:
-    """{member name: bytes} of an archive's regular files, never more than the budget: zip
-    members by their central-directory sizes first, then as read; tar members one by one."""
-    what = f"the archive {path} unpacks to"
-    out = {}
-    if ext == "zip":
-        with zipfile.ZipFile(io.BytesIO(data)) as z:
-            members = [i for i in z.infolist() if not i.is_dir()]
-            budget.check(sum(i.file_size for i in members), what)  # then count what really comes out
-            for info in members:
-                with z.open(info) as f:
-                    out[info.filename] = budget.read(f, what)
-    elif ext == "bz2":
-        out[os.path.basename(path)[:-4]] = budget.read(bz2.BZ2File(io.BytesIO(data)), what)
-    else:
-        with tarfile.open(fileobj=io.BytesIO(data), mode="r:" + ext[4:]) as tar:
-            for info in tar:  # streamed: stops at the first member past the budget
-                budget.take(tarfile.BLOCKSIZE, what)  # a header: a stream of empty members is bounded too
+class _Members:
+    """An archive's regular files, unpacked only when asked for: mesh files by _archive, the
+    companions they name by trimesh through resolver(); each charged to the budget as read."""
+
+    def __init__(self, path: str, data: bytes, ext: str, budget: _Budget):
+        self.path, self.ext, self.budget = path, ext, budget
+        self.what = f"the archive {path} unpacks to"
+        if ext == "zip":
+            self.archive = zipfile.ZipFile(io.BytesIO(data))
+            infos = [i for i in self.archive.infolist() if not i.is_dir()]
+            budget.check(sum(i.file_size for i in infos), self.what)  # what it says; then what really comes out
+            self.infos = {i.filename: i for i in infos}
+        elif ext == "bz2":
+            self.archive, self.infos = bz2.BZ2File(io.BytesIO(data)), {os.path.basename(path)[:-4]: None}
+        else:
+            self.archive, self.infos = tarfile.open(fileobj=io.BytesIO(data), mode="r:" + ext[4:]), {}
+            for info in self.archive:  # walked once (decompressed to be skipped): every byte counts
+                budget.take(tarfile.BLOCKSIZE, self.what)  # a header: a stream of empty members is bounded too
                 if info.isfile():
-                    budget.check(info.size, what)
-                    out[info.name] = budget.read(tar.extractfile(info), what)
-    return out
+                    budget.take(info.size, self.what)
+                    self.infos[info.name] = info
+            self.archive.members = []  # the walk's list of members is not needed again
+
+    def read(self, name: str) -> bytes:
+        info = self.infos[name]
+        if self.ext == "zip":
+            with self.archive.open(info) as f:
+                return self.budget.read(f, self.what)
+        if self.ext == "bz2":
+            return self.budget.read(self.archive, self.what)
+        # tar: already charged by the walk; read into one buffer of the size the header gives
+        f = self.archive.extractfile(info)
+        return _Budget(info.size).read(f, self.what)
+
+    def resolver(self):
+        """trimesh's ZipResolver over the members, each read (and charged) when trimesh asks."""
+        import trimesh
+
+        members = self
+
+        class Lazy(dict):
+            def __getitem__(self, name):
+                return io.BytesIO(members.read(name))
+
+        return trimesh.resolvers.ZipResolver(Lazy.fromkeys(self.infos))
+
+    def close(self):
+        self.archive.close()
 
 
 def _archive(path: str, data: bytes, ext: str, budget: _Budget):
     """A Scene of every mesh in an archive (what trimesh would load from it), each read like a
-    file; companions come from the archive itself."""
+    file; companions come from the archive itself, unpacked only when a mesh names them."""
     import trimesh
 
-    members = _unpack(path, data, ext, budget)
-    resolver = trimesh.resolvers.ZipResolver({k: io.BytesIO(v) for k, v in members.items()})
-    formats = set(trimesh.exchange.load.mesh_formats()) - set(ARCHIVES)
-    loaded = []
-    for name, blob in members.items():
-        kind = trimesh.util.split_extension(name).lower()
-        if kind not in formats:
-            continue
-        try:
-            loaded.append(_load(blob, kind, resolver, f"{path}: {name}", budget))
-        except ShadeError:
-            raise
-        except Exception as exc:
-            raise ShadeError(f"cannot read mesh {path}: {name} in the archive: {_reason(exc)}") from exc
+    members = _Members(path, data, ext, budget)
+    try:
+        formats = set(trimesh.exchange.load.mesh_formats()) - set(ARCHIVES)
+        meshes = [(name, kind) for name in members.infos
+                  if (kind := trimesh.util.split_extension(name).lower()) in formats]
+        if len(meshes) > MAX_ARCHIVE_MESHES:
+            raise ShadeError(f"{path} holds {len(meshes)} mesh files, over the {MAX_ARCHIVE_MESHES} an archive "
+                             "may hold; unpack it and render the meshes you need")
+        loaded = []
+        for name, kind in meshes:
+            blob = members.read(name)
+            try:
+                loaded.append(_load(blob, kind, members.resolver(), f"{path}: {name}", budget))
+            except ShadeError:
+                raise
+            except Exception as exc:
+                raise ShadeError(f"cannot read mesh {path}: {name} in the archive: {_reason(exc)}") from exc
+            del blob
+    finally:
+        members.close()
     if not loaded:
         raise ShadeError(f"{path} holds no mesh file that shade reads ({', '.join(sorted(formats))})")
     return trimesh.scene.scene.append_scenes(loaded)
@@ -247,7 +303,15 @@ def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
         _check_off(data, where)
     if ext == "obj":
         data = _fix_obj(data)
-    loaded = trimesh.load(io.BytesIO(data), file_type=ext, resolver=resolver, process=False)
+    if ext in ("gltf", "glb"):
+        _check_gltf(data, ext, where, budget)
+    try:
+        loaded = trimesh.load(io.BytesIO(data), file_type=ext, resolver=resolver, process=False)
+    except IndexError as exc:
+        if ext in ("gltf", "glb"):
+            raise
+        raise _FaceIndex() from exc
+    _charge_textures(loaded, budget)
     if ext == "obj" and (b"nan" in (low := data.lower()) or b"inf" in low or _has_nonfinite(loaded)):
         _check_obj_vertices(data, where)  # unused vertices too: trimesh drops them
     if strips is not None:
@@ -290,6 +354,188 @@ def _declared_faces(ext: str, data: bytes) -> str | None:
     if ext == "off" and (counts := _off_counts(data)) and counts[1] > 0:
         return f"an OFF header counting {counts[1]} face{'s' * (counts[1] != 1)}"
     return None
+
+
+# ---- textures ------------------------------------------------------------------------------------
+
+def _charge_textures(loaded, budget: _Budget) -> None:
+    """Charge each texture's texels (as the renderer keeps them, TEXEL_BYTES each) to the budget,
+    from the image's size before it is decoded; a texture over it is dropped with a note."""
+    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
+    seen = set()
+    for g in geometries:
+        m = getattr(getattr(g, "visual", None), "material", None)
+        key = "baseColorTexture" if type(m).__name__ == "PBRMaterial" else "image"
+        image = getattr(m, key, None)
+        if image is None or not hasattr(image, "size") or id(image) in seen:
+            continue
+        seen.add(id(image))
+        (w, h), n = image.size, image.size[0] * image.size[1] * TEXEL_BYTES
+        if n > budget.left:
+            name = image.info.get("file_path") or f"its {image.format or ''} texture".replace("  ", " ")
+            setattr(m, key, None)
+            budget.notes.append(f"the texture {os.path.basename(str(name))} is {w}x{h} texels, {n} bytes{_human(n)} "
+                                f"to render, over {budget.limit_text()}")
+        else:
+            budget.take(n, "its textures are")
+
+
+# ---- glTF ----------------------------------------------------------------------------------------
+
+_GLTF_COMPONENTS = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}  # BYTE ... FLOAT: bytes
+_GLTF_TYPES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+MAX_NODE_DEPTH = 1000
+
+
+def _gltf_json(data: bytes, ext: str):
+    """The JSON of a glTF or GLB, or None when it cannot be parsed (trimesh says why)."""
+    if ext == "glb":
+        if len(data) < 20 or data[:4] != b"glTF" or data[16:20] != b"JSON":
+            return None
+        data = data[20:20 + int.from_bytes(data[12:16], "little")]
+    try:
+        header = json.loads(data)
+    except (ValueError, UnicodeDecodeError, RecursionError):
+        return None
+    return header if isinstance(header, dict) else None
+
+
+def _check_gltf(data: bytes, ext: str, where: str, budget: _Budget) -> None:
+    """Refuse a glTF whose JSON trimesh would trust: indices out of range, negative offsets,
+    unknown types, broken data: URIs, node trees with cycles or too many nodes; and charge what
+    its accessors ask for (trimesh fills one without a bufferView with zeros) to the budget."""
+    header = _gltf_json(data, ext)
+    if header is None:
+        return
+
+    def bad(what):
+        raise ShadeError(f"cannot read mesh {where}: {what}; the glTF is malformed or unsupported")
+
+    def items(key):
+        value = header.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(x, dict) for x in value):
+            bad(f"its {key} is not a list of objects")
+        return value
+
+    def index(value, key, what):
+        if not _whole(value) or not 0 <= value < len(header.get(key, [])):
+            bad(f"{what} is {value!r}, but the file has {len(header.get(key, []))} {key}")
+
+    def size(value, what, least=0):
+        if not _whole(value) or value < least:
+            bad(f"{what} is {value!r}, not a whole number of at least {least}")
+
+    accessors, views, nodes = items("accessors"), items("bufferViews"), items("nodes")
+    for key in ("buffers", "meshes", "scenes", "images", "materials", "textures"):
+        items(key)
+    for k, b in enumerate(header.get("buffers", [])):
+        uri = b.get("uri")
+        if isinstance(uri, str) and uri.startswith("data:") and not _data_uri(uri):
+            bad(f"buffer {k} has a data: URI that is not base64 data (data:...;base64,...)")
+    for k, v in enumerate(views):
+        index(v.get("buffer"), "buffers", f"bufferView {k}'s buffer")
+        size(v.get("byteOffset", 0), f"bufferView {k}'s byteOffset")
+        size(v.get("byteLength"), f"bufferView {k}'s byteLength")
+        if "byteStride" in v:
+            size(v["byteStride"], f"bufferView {k}'s byteStride", 1)
+    asked, on_view = 0, [0] * len(views)  # bytes trimesh makes beyond the buffers' (charged as read)
+    for k, a in enumerate(accessors):
+        kind, component = a.get("type"), a.get("componentType")
+        if kind not in _GLTF_TYPES:
+            bad(f"accessor {k} has type {kind!r}, which glTF does not have ({', '.join(_GLTF_TYPES)})")
+        if component not in _GLTF_COMPONENTS:
+            bad(f"accessor {k} has componentType {component!r}, which glTF does not have "
+                f"({', '.join(map(str, _GLTF_COMPONENTS))})")
+        size(a.get("count"), f"accessor {k}'s count", 1)
+        size(a.get("byteOffset", 0), f"accessor {k}'s byteOffset")
+        if "bufferView" in a:
+            index(a["bufferView"], "bufferViews", f"accessor {k}'s bufferView")
+        element = _GLTF_TYPES[kind] * _GLTF_COMPONENTS[component]
+        if "bufferView" in a:  # a copy of a slice of the view (whose bytes the buffer's read counts once)
+            on_view[a["bufferView"]] += a["count"] * element
+        else:  # zeros of the size it says
+            asked += a["count"] * element
+        sparse = a.get("sparse")
+        if sparse is not None:
+            if not isinstance(sparse, dict):
+                bad(f"accessor {k}'s sparse is not an object")
+            size(sparse.get("count"), f"accessor {k}'s sparse count", 1)
+            asked += sparse["count"] * (element + 4)
+    asked += sum(max(0, n - v["byteLength"]) for n, v in zip(on_view, views))
+    budget.take(asked, f"{where}: its glTF accessors ask for")
+    for k, mesh in enumerate(header.get("meshes", [])):
+        primitives = mesh.get("primitives", [])
+        if not isinstance(primitives, list) or not all(isinstance(p, dict) for p in primitives):
+            bad(f"mesh {k}'s primitives are not a list of objects")
+        for p in primitives:
+            attributes = p.get("attributes", {})
+            if not isinstance(attributes, dict):
+                bad(f"a primitive of mesh {k} has attributes that are not an object")
+            for name, value in attributes.items():
+                index(value, "accessors", f"mesh {k}'s {name} accessor")
+            if "indices" in p:
+                index(p["indices"], "accessors", f"mesh {k}'s indices accessor")
+            if "material" in p:
+                index(p["material"], "materials", f"mesh {k}'s material")
+    _check_nodes(header, nodes, bad, index)
+
+
+def _check_nodes(header, nodes, bad, index) -> None:
+    """Nodes that form trees: at most MAX_NODES, each child of one parent, no cycle, no deeper
+    than MAX_NODE_DEPTH; and the scenes' and nodes' indices in range."""
+    if len(nodes) > MAX_NODES:
+        bad(f"it has {len(nodes)} nodes, over the {MAX_NODES} shade reads")
+    parent = [None] * len(nodes)
+    for k, node in enumerate(nodes):
+        children = node.get("children", [])
+        if not isinstance(children, list):
+            bad(f"node {k}'s children are not a list")
+        for c in children:
+            index(c, "nodes", f"a child of node {k}")
+            if parent[c] is not None or c == k:
+                bad(f"node {c} is a child of node {parent[c] if parent[c] is not None else k} and of node {k} "
+                    "(glTF nodes form trees)")
+            parent[c] = k
+        if "mesh" in node:
+            index(node["mesh"], "meshes", f"node {k}'s mesh")
+    depth = [0 if p is None else None for p in parent]
+    todo = [k for k, p in enumerate(parent) if p is None]
+    while todo:
+        k = todo.pop()
+        if depth[k] > MAX_NODE_DEPTH:
+            bad(f"its nodes are nested more than {MAX_NODE_DEPTH} deep")
+        for c in nodes[k].get("children", []):
+            depth[c] = depth[k] + 1
+            todo.append(c)
+    if None in depth:
+        bad(f"its nodes form a cycle (node {depth.index(None)} is its own ancestor)")
+    for k, scene in enumerate(header.get("scenes", [])):
+        roots = scene.get("nodes", [])
+        if not isinstance(roots, list):
+            bad(f"scene {k}'s nodes are not a list")
+        for r in roots:
+            index(r, "nodes", f"a node of scene {k}")
+    if "scene" in header:
+        index(header["scene"], "scenes", "its scene")
+
+
+def _whole(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _data_uri(uri: str) -> bool:
+    """Whether a data: URI holds base64 data that decodes."""
+    import base64
+    import binascii
+
+    head, comma, body = uri.partition(",")
+    if not comma or not head.endswith(";base64"):
+        return False
+    try:
+        base64.b64decode(body, validate=True)
+    except (binascii.Error, ValueError):
+        return False
+    return True
 
 
 # ---- STL -----------------------------------------------------------------------------------------
