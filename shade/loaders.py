@@ -656,15 +656,23 @@ def _ply(data: bytes, where: str):
             data = data[:end + 11].replace(b"\r", b"\n") + data[end + 11:]
     header = _ply_header(data)
     if header is None:
+        if data.startswith(b"ply") and b"end_header" in data:
+            raise ShadeError(f"cannot read mesh {where}: its PLY header has an element or property line that "
+                             "cannot be read (missing words or a count that is not a number?)")
         return data, None
     fmt, elements, start = header
     body = len(data) - start
-    kinds = {k for _, _, props in elements for p in props for k in (p[1] if isinstance(p[1], tuple) else (p[1],))}
-    if not kinds <= set(_PLY_TYPES):
-        return data, None  # trimesh says what it cannot read
-    for name, count, _ in elements:
+    for name, count, props in elements:
+        for prop, kind in props:
+            for k in kind if isinstance(kind, tuple) else (kind,):
+                if k not in _PLY_TYPES:
+                    raise ShadeError(f"cannot read mesh {where}: its PLY property {name}.{prop} has type {k!r}, "
+                                     f"which shade does not read ({', '.join(_PLY_TYPES)})")
         if count < 0:
             raise ShadeError(f"cannot read mesh {where}: its PLY header counts {count} {name!r} rows")
+        if not props and (count or fmt != "ascii"):  # trimesh fails (binary: "... 'prop_pop' ...")
+            raise ShadeError(f"cannot read mesh {where}: its PLY element {name!r} has no properties; "
+                             "it is not supported")
     rows = sum(count for _, count, _ in elements)
     if fmt == "ascii" and rows > (body + 1) // 2:
         raise ShadeError(f"cannot read mesh {where}: an ASCII PLY whose header counts {rows} rows but whose "
@@ -674,6 +682,7 @@ def _ply(data: bytes, where: str):
         if least > body:
             raise ShadeError(f"cannot read mesh {where}: a binary PLY whose header counts {rows} rows "
                              f"(at least {least} bytes) but the file has {body} bytes of data (truncated or corrupt)")
+        _check_ply_lists(data, fmt, elements, start, where)
     for name, count, props in elements:
         lists = [p[0] for p in props if isinstance(p[1], tuple)]
         if name == "face" and count > 0 and not {"vertex_indices", "vertex_index"} & set(lists):
@@ -683,6 +692,27 @@ def _ply(data: bytes, where: str):
     if any(name == "tristrips" and count > 0 for name, count, _ in elements):
         strips = _tristrips(data, fmt, elements, start, where)
     return data, strips
+
+
+def _check_ply_lists(data, fmt, elements, start, where) -> None:
+    """Refuse a binary PLY whose first row of an element (where trimesh reads the lengths of
+    every row's lists) has a list of a negative length or one past the end of the file."""
+    endian = ">" if fmt == "binary_big_endian" else "<"
+    pos = start
+    for name, count, props in elements:
+        row = 0
+        for prop, kind in props:
+            if not isinstance(kind, tuple):
+                row += _size(kind)
+                continue
+            t, item = (np.dtype(endian + _PLY_TYPES[k]) for k in kind)
+            n = int(np.frombuffer(data, t, 1, pos + row)[0]) if count and pos + row + t.itemsize <= len(data) else 0
+            if n < 0 or pos + row + t.itemsize + n * item.itemsize > len(data):
+                raise ShadeError(f"cannot read mesh {where}: a binary PLY whose first {name} row has a "
+                                 f"{prop} list of {n} items, {'a negative length' if n < 0 else 'past the end of the file'} "
+                                 "(truncated or corrupt)")
+            row += t.itemsize + n * item.itemsize
+        pos += count * row
 
 
 def _row_bytes(props) -> int:

@@ -303,8 +303,12 @@ def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
         V = np.asarray(g.vertices, np.float64) @ A.T + t
         F = np.asarray(g.faces, np.int64)
         N = stored(g)
-        if N is not None:
-            N = _normalize_rows(N @ np.linalg.inv(A))  # (A^-T n) as rows
+        if N is not None:  # (A^-T n) as rows; a singular A (a scale of 0) squashes the part flat: its
+            try:               # faces have zero area, and the pseudo-inverse keeps its normals finite
+                inverse = np.linalg.inv(A)
+            except np.linalg.LinAlgError:
+                inverse = np.linalg.pinv(A)
+            N = _normalize_rows(N @ inverse)
         if np.linalg.det(A) < 0:
             F = F[:, ::-1]
         parts.append(part(g, V, F, N))

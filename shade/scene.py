@@ -93,19 +93,27 @@ class Scene:
         [[meshes]] are counted against max_faces: the shapes' from their specs first, then each
         file's as it is read, so a scene over the budget stops before the next file or any copy."""
         from . import shapes
+        from .loaders import _Budget, max_unpacked
         from .mesh import _read
 
         if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
             raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
         total = sum(shapes.faces(m["shape"]) for m in self.meshes if m["shape"] is not None)
         self._check_faces(total, max_faces)
-        files, read = {}, {}  # read: (loaded, faces) by the file's real path (./a.obj, a link to it: once)
-        for m in self.meshes:
+        budget = _Budget(max_unpacked())  # one for all the scene's files: the limit is the scene's
+        files, read, same = {}, {}, {}  # read: (loaded, faces) by the file's real path (./a.obj, a link
+        for m in self.meshes:           # to it: once); same: the real path by (device, inode): hard links
             if m["file"] is None:
                 continue
             real = os.path.realpath(m["file"])
             if real not in read:
-                loaded, _ = _read(m["file"])
+                try:
+                    st = os.stat(real)
+                    real = same.setdefault((st.st_dev, st.st_ino), real)
+                except OSError:
+                    pass  # _read says what is wrong with it
+            if real not in read:
+                loaded, _ = _read(m["file"], budget=budget)
                 read[real] = loaded, _count_faces(loaded)
             files[m["file"]] = read[real][0]
             total += read[real][1]
