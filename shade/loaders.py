@@ -298,6 +298,8 @@ def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
     if ext == "ply":
         data, strips = _ply(data, where)
     if ext == "off":
+        if (m := _OFF_KEYWORD.match(data)) and m[2].upper() in (b"OFF", b"COFF") and not m[2].isupper():
+            data = data[:m.start(2)] + m[2].upper() + data[m.end(2):]  # trimesh knows only OFF and COFF
         if _BINARY_OFF.match(data):
             return _binary_off(data, where)
         _check_off(data, where)
@@ -372,10 +374,11 @@ def _charge_textures(loaded, budget: _Budget) -> None:
         seen.add(id(image))
         (w, h), n = image.size, image.size[0] * image.size[1] * TEXEL_BYTES
         if n > budget.left:
-            name = image.info.get("file_path") or f"its {image.format or ''} texture".replace("  ", " ")
+            name = image.info.get("file_path")
+            name = f"the texture {os.path.basename(str(name))}" if name else f"its {image.format or 'image'} texture"
             setattr(m, key, None)
-            budget.notes.append(f"the texture {os.path.basename(str(name))} is {w}x{h} texels, {n} bytes{_human(n)} "
-                                f"to render, over {budget.limit_text()}")
+            budget.notes.append(f"{name} is {w}x{h} texels, {n} bytes{_human(n)} to render, over "
+                                f"{budget.limit_text()}")
         else:
             budget.take(n, "its textures are")
 
@@ -786,6 +789,7 @@ def _with_faces(loaded, tris: np.ndarray):
 
 # ---- OFF -----------------------------------------------------------------------------------------
 
+_OFF_KEYWORD = re.compile(rb"\A((?:\s*#[^\n]*\n)*\s*)([A-Za-z]*off)(?![A-Za-z])", re.I)  # its header, any case
 _BINARY_OFF = re.compile(rb"\A\s*(ST)?(C)?(N)?(4)?(n)?OFF[ \t]+BINARY[ \t]*\r?\n")
 
 
