@@ -399,3 +399,260 @@ def test_binary_off_is_read(tmp_path):
         f"Error: cannot read mesh {tmp_path}/huge.off: a binary OFF whose header counts 2147483647 vertices and "
         f"1 faces (at least {4 * (3 + 3 * (2 ** 31 - 1) + 2)} bytes) but the file has 12 bytes after its first line "
         "(truncated or corrupt)")
+
+
+# ---- review of issue 12: textures, archives, scenes, glTF and PLY headers ---------------------------
+
+LIMIT_HINT = ("the limit for a mesh's data; raise it with the environment variable SHADE_MAX_UNPACKED=BYTES "
+              "(max_unpacked= in Python)")
+
+
+def png_header(w, h):
+    """A PNG that says it is w x h (its pixel data is cut short): PIL knows its size unread."""
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(bytes(100))) + chunk(b"IEND", b""))
+
+
+def textured_obj(folder, png: bytes, name="t.png"):
+    (folder / name).write_bytes(png)
+    (folder / "t.mtl").write_text(f"newmtl m\nKd 1 1 1\nmap_Kd {name}\n")
+    (folder / "t.obj").write_text("mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\n"
+                                  "f 1/1 2/2 3/3\n")
+    return folder / "t.obj"
+
+
+def test_a_texture_past_the_limit_is_left_out_with_a_note_before_it_is_decoded(tmp_path):
+    # 20000 x 20000 texels would be 9.6 GB as float64: only its size is read; Pillow's bomb check prints nothing
+    obj = textured_obj(tmp_path, png_header(20000, 20000))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m, peak = peak_bytes(lambda: shade.load_mesh(obj))
+    assert m.materials[0].texture is None and m.uv is None and peak < 8 * MB and caught == []
+    assert m.notes == (f"the texture t.png is 20000x20000 texels, 9600000000 bytes (8.94 GiB) to render, over "
+                       f"1073741824 bytes (1 GiB), {LIMIT_HINT}",)
+    # 9500 x 9500 is over Pillow's warning size (89 M pixels): no warning, the same note
+    obj = textured_obj(tmp_path, png_header(9500, 9500))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = shade.load_mesh(obj)
+    assert caught == [] and m.materials[0].texture is None and "9500x9500 texels" in m.notes[0]
+    # a real one: charged at 24 bytes a texel, so a small limit leaves it out; the CLI says so with -v
+    from PIL import Image
+    image = io.BytesIO()
+    Image.new("RGB", (64, 64), (255, 0, 0)).save(image, "PNG")
+    obj = textured_obj(tmp_path, image.getvalue())
+    assert shade.load_mesh(obj).materials[0].texture.shape == (64, 64, 3)
+    m = shade.load_mesh(obj, max_unpacked=50_000)
+    assert m.materials[0].texture is None and m.notes == (
+        f"the texture t.png is 64x64 texels, 98304 bytes (96 KiB) to render, over 50000 bytes (48.8 KiB), {LIMIT_HINT}",)
+    r = CliRunner(env={"SHADE_MAX_UNPACKED": "50000"}).invoke(
+        cli, ["render", str(obj), "-o", str(tmp_path / "x.png"), "--size", "32x24", "-v"])
+    assert r.exit_code == 0 and (f"note: {obj}: the texture t.png is 64x64 texels, 98304 bytes (96 KiB) to render, "
+                                 f"over 50000 bytes (48.8 KiB), {LIMIT_HINT} (rendered without it)") in r.stderr
+
+
+def test_a_gltf_texture_past_the_limit_is_left_out_with_a_note(tmp_path):
+    from PIL import Image
+    mesh = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    mesh.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [0, 1]], image=Image.new("RGB", (64, 64)))
+    mesh.export(tmp_path / "t.glb")
+    assert shade.load_mesh(tmp_path / "t.glb").materials[0].texture is not None
+    m = shade.load_mesh(tmp_path / "t.glb", max_unpacked=50_000)
+    assert m.materials[0].texture is None and m.notes == (
+        f"its PNG texture is 64x64 texels, 98304 bytes (96 KiB) to render, over 50000 bytes (48.8 KiB), {LIMIT_HINT}",)
+
+
+def junk_zip(path, junk=20 * MB, mesh=TRI, extra=()):
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("tri.obj", mesh)
+        for name, text in extra:
+            z.writestr(name, text)
+        with z.open("junk.bin", "w") as f:
+            zeros(f, junk)
+    return path
+
+
+def test_archive_members_that_no_mesh_names_are_never_unpacked(tmp_path):
+    path = junk_zip(tmp_path / "junk.zip", extra=[("m.mtl", "newmtl red\nKd 1 0 0\n")],
+                    mesh="mtllib m.mtl\nusemtl red\n" + TRI)
+    m, peak = peak_bytes(lambda: shade.load_mesh(path, max_unpacked=64 * MB))
+    assert len(m.faces) == 1 and m.materials[0].kd == (1.0, 0.0, 0.0) and peak < 8 * MB
+    tar = tmp_path / "junk.tar.gz"
+    with tarfile.open(tar, "w:gz") as t:
+        info = tarfile.TarInfo("tri.obj")
+        info.size = len(TRI)
+        t.addfile(info, io.BytesIO(TRI.encode()))
+        info = tarfile.TarInfo("junk.bin")
+        info.size = 20 * MB
+        t.addfile(info, Zeros())
+    m, peak = peak_bytes(lambda: shade.load_mesh(tar, max_unpacked=64 * MB))
+    assert len(m.faces) == 1 and peak < 8 * MB  # walked past, not kept
+
+
+def test_a_member_is_read_into_one_buffer(tmp_path):
+    from shade.loaders import _Budget
+    path = junk_zip(tmp_path / "junk.zip")
+    with zipfile.ZipFile(path) as z, z.open("junk.bin") as f:
+        data, peak = peak_bytes(lambda: _Budget(64 * MB).read(f, "x"))
+    assert len(data) == 20 * MB and peak < 20 * MB * 1.4  # not the chunks and their join (2x)
+
+
+def test_an_archive_of_too_many_meshes_is_refused_at_once(tmp_path):
+    path = tmp_path / "many.zip"
+    with zipfile.ZipFile(path, "w") as z:
+        for k in range(1001):
+            z.writestr(f"m{k}.obj", TRI)
+    assert error_line("render", path) == (f"Error: {path} holds 1001 mesh files, over the 1000 an archive may hold; "
+                                          "unpack it and render the meshes you need")
+
+
+def test_a_scene_shares_one_budget_and_reads_hard_links_once(tmp_path, monkeypatch):
+    big = TRI + "#" * (3 * MB) + "\n"  # a 3 MB mesh member (it compresses to a few kB)
+    junk_zip(tmp_path / "a.zip", junk=0, mesh=big)
+    junk_zip(tmp_path / "b.zip", junk=0, mesh=big)
+    os.link(tmp_path / "a.zip", tmp_path / "a2.zip")
+    (tmp_path / "s.toml").write_text('[[meshes]]\nfile = "a.zip"\n[[meshes]]\nfile = "a2.zip"\n')
+    reads = []
+    real = shade.mesh._read
+    monkeypatch.setattr(shade.mesh, "_read", lambda p, **k: reads.append(p) or real(p, **k))
+    monkeypatch.setenv("SHADE_MAX_UNPACKED", str(5 * MB))
+    assert len(shade.scene.load_scene(tmp_path / "s.toml").mesh().faces) == 2 and len(reads) == 1
+    (tmp_path / "s.toml").write_text('[[meshes]]\nfile = "a.zip"\n[[meshes]]\nfile = "b.zip"\n')
+    with pytest.raises(ShadeError) as e:  # each fits in 5 MB; both do not
+        shade.scene.load_scene(tmp_path / "s.toml").mesh()
+    assert str(e.value) == (f"the archive {tmp_path}/b.zip unpacks to more than {5 * MB} bytes (5 MiB), the limit for a "
+                            "mesh's data; if you trust the file, raise it with the environment variable "
+                            "SHADE_MAX_UNPACKED=BYTES (max_unpacked= in Python)")
+
+
+def gltf(path, nodes=None, accessors=(), **changes):
+    """A one-triangle glTF (POSITION, NORMAL, indices in a data: URI) with nodes, extra accessors and
+    changes (key: function of the JSON) of its own."""
+    import base64
+    import json
+    blob = (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes() +
+            np.array([[0, 0, 1]] * 3, np.float32).tobytes() + np.array([0, 1, 2], np.uint32).tobytes())
+    g = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": nodes or [{"mesh": 0}],
+         "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2}]}],
+         "buffers": [{"byteLength": len(blob),
+                      "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+         "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36,
+                          "byteLength": 36}, {"buffer": 0, "byteOffset": 72, "byteLength": 12}],
+         "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0],
+                        "max": [1, 1, 0]}, {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"},
+                       {"bufferView": 2, "componentType": 5125, "count": 3, "type": "SCALAR"}] + list(accessors)}
+    for change in changes.values():
+        change(g)
+    path.write_text(json.dumps(g))
+    return path
+
+
+def test_gltf_accessors_are_charged_before_trimesh_fills_them(tmp_path):
+    path = gltf(tmp_path / "zeros.gltf", accessors=[{"componentType": 5126, "count": 300_000_000, "type": "VEC3"}])
+    assert path.stat().st_size < 1000
+    error, peak = peak_bytes(lambda: shade.load_mesh(path))
+    assert str(error) == (f"{path}: its glTF accessors ask for more than 1073741824 bytes (1 GiB), the limit for a "
+                          "mesh's data; if you trust the file, raise it with the environment variable "
+                          "SHADE_MAX_UNPACKED=BYTES (max_unpacked= in Python)") and peak < 8 * MB
+    sparse = {"componentType": 5126, "count": 3, "type": "VEC3", "sparse": {"count": 100_000_000}}
+    assert "its glTF accessors ask for more than" in str(
+        pytest.raises(ShadeError, shade.load_mesh, gltf(tmp_path / "sparse.gltf", accessors=[sparse])).value)
+    # one view read many times over is charged for each copy past the first
+    views = [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}] * 100
+    assert len(shade.load_mesh(gltf(tmp_path / "views.gltf", accessors=views)).faces) == 1
+    assert "its glTF accessors ask for more than 2000 bytes" in str(pytest.raises(
+        ShadeError, shade.load_mesh, tmp_path / "views.gltf", max_unpacked=2000).value)
+
+
+def test_gltf_node_trees_that_trimesh_cannot_walk_are_one_error(tmp_path):
+    cycle = gltf(tmp_path / "cycle.gltf", nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}])
+    assert error_line("render", cycle) == (f"Error: cannot read mesh {cycle}: its nodes form a cycle (node 0 is its "
+                                           "own ancestor); the glTF is malformed or unsupported")
+    deep = gltf(tmp_path / "deep.gltf", nodes=[{"children": [k + 1]} for k in range(1001)] + [{"mesh": 0}])
+    assert error_line("render", deep) == (f"Error: cannot read mesh {deep}: its nodes are nested more than 1000 "
+                                          "deep; the glTF is malformed or unsupported")
+    many = gltf(tmp_path / "many.gltf", nodes=[{"mesh": 0}] + [{}] * 10_000)
+    assert error_line("render", many) == (f"Error: cannot read mesh {many}: it has 10001 nodes, over the 10000 shade "
+                                          "reads; the glTF is malformed or unsupported")
+    two = gltf(tmp_path / "two.gltf", nodes=[{"children": [1]}, {"mesh": 0}, {"children": [1]}],
+               scenes=lambda g: g.update(scenes=[{"nodes": [0, 2]}]))
+    assert error_line("render", two) == (f"Error: cannot read mesh {two}: node 1 is a child of node 0 and of node 2 "
+                                         "(glTF nodes form trees); the glTF is malformed or unsupported")
+
+
+def test_a_node_scaled_to_zero_renders_flat(tmp_path):
+    # a singular transform with stored normals: the part has zero area (drawn as nothing), no LinAlgError
+    path = gltf(tmp_path / "flat.gltf", nodes=[{"children": [1, 2]}, {"mesh": 0, "scale": [0, 0, 0]},
+                                               {"mesh": 0, "translation": [2, 0, 0]}])
+    m = shade.load_mesh(path, normals="file")
+    assert len(m.faces) == 2 and m.diagnostics["zero_area_faces"] == 1 and np.isfinite(m.vertex_normals).all()
+    r = CliRunner().invoke(cli, ["render", str(path), "-o", str(tmp_path / "x.png"), "--size", "32x24"])
+    assert r.exit_code == 0 and "Traceback" not in r.output
+
+
+@pytest.mark.parametrize("change, reason", [
+    (lambda g: g["bufferViews"][2].update(byteOffset=-4), "bufferView 2's byteOffset is -4, not a whole number of at least 0"),
+    (lambda g: g["buffers"][0].update(uri="data:application/octet-stream;base64,@@@"),
+     "buffer 0 has a data: URI that is not base64 data (data:...;base64,...)"),
+    (lambda g: g["buffers"][0].update(uri="data:nonsense"), "buffer 0 has a data: URI that is not base64 data (data:...;base64,...)"),
+    (lambda g: g["accessors"][0].update(componentType=1),
+     "accessor 0 has componentType 1, which glTF does not have (5120, 5121, 5122, 5123, 5125, 5126)"),
+    (lambda g: g["accessors"][0].update(type="MAT9"),
+     "accessor 0 has type 'MAT9', which glTF does not have (SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3, MAT4)"),
+    (lambda g: g.update(scene=5), "its scene is 5, but the file has 1 scenes"),
+    (lambda g: g["scenes"][0].update(nodes=[7]), "a node of scene 0 is 7, but the file has 1 nodes"),
+    (lambda g: g["nodes"][0].update(mesh=3), "node 0's mesh is 3, but the file has 1 meshes"),
+    (lambda g: g["meshes"][0]["primitives"][0].update(indices=9), "mesh 0's indices accessor is 9, but the file has 3 accessors"),
+])
+def test_malformed_gltf_says_what_is_wrong(tmp_path, change, reason):
+    path = gltf(tmp_path / "bad.gltf", c=change)
+    assert error_line("render", path) == f"Error: cannot read mesh {path}: {reason}; the glTF is malformed or unsupported"
+
+
+PLY_BIN = ("ply\nformat binary_little_endian 1.0\n{extra}element vertex 3\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 1\nproperty list {count} int vertex_indices\nend_header\n")
+
+
+@pytest.mark.parametrize("header, face, reason", [
+    (PLY_BIN.replace("float z", "half z"), struct.pack("<B3i", 3, 0, 1, 2),
+     "its PLY property vertex.z has type 'half', which shade does not read (char, int8, uchar, uint8, short, int16, "
+     "ushort, uint16, int, int32, uint, uint32, int64, uint64, float16, float, float32, double, float64)"),
+    (PLY_BIN.replace("{extra}", "element junk 0\n"), struct.pack("<B3i", 3, 0, 1, 2),  # was: 'prop_pop'
+     "its PLY element 'junk' has no properties; it is not supported"),
+    (PLY_BIN.replace("{extra}", "element junk 2\n"), struct.pack("<B3i", 3, 0, 1, 2),  # was: data type ''
+     "its PLY element 'junk' has no properties; it is not supported"),
+    (PLY_BIN.replace("{count}", "uint"), struct.pack("<I3i", 0xFFFFFFFF, 0, 1, 2),  # was: does not fit into a C int
+     "a binary PLY whose first face row has a vertex_indices list of 4294967295 items, past the end of the file "
+     "(truncated or corrupt)"),
+    (PLY_BIN.replace("{count}", "int"), struct.pack("<i3i", -1, 0, 1, 2),
+     "a binary PLY whose first face row has a vertex_indices list of -1 items, a negative length (truncated or corrupt)"),
+    (PLY_BIN.replace("int vertex_indices", "vertex_indices"), struct.pack("<B3i", 3, 0, 1, 2),
+     "its PLY header has an element or property line that cannot be read (missing words or a count that is not a "
+     "number?)"),
+])
+def test_ply_that_trimesh_cannot_read_says_why(tmp_path, header, face, reason):
+    path = tmp_path / "bad.ply"
+    path.write_bytes(header.replace("{extra}", "").replace("{count}", "uchar").encode() +
+                     struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + face)
+    assert error_line("render", path) == f"Error: cannot read mesh {path}: {reason}"
+
+
+def test_off_headers_in_any_case_are_read(tmp_path):
+    for keyword in ("off", "Off", "coff"):
+        body = "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2" + (" 255 0 0 255" if keyword == "coff" else "") + "\n"
+        if keyword == "coff":
+            body = body.replace("0 0 0\n1 0 0\n0 1 0", "0 0 0 255 0 0 255\n1 0 0 255 0 0 255\n0 1 0 255 0 0 255")
+        (tmp_path / "a.off").write_text(f"# made by hand\n{keyword}\n{body}")
+        assert len(shade.load_mesh(tmp_path / "a.off").faces) == 1, keyword
+
+
+def test_an_index_error_is_called_a_face_index_only_for_faces(tmp_path, monkeypatch):
+    import shade.loaders
+    monkeypatch.setattr(shade.loaders, "_check_gltf", lambda *a: None)  # what trimesh says when nothing checks first
+    path = gltf(tmp_path / "scene.gltf", c=lambda g: g.update(scene=5))
+    line = error_line("render", path)
+    assert line.startswith(f"Error: cannot read mesh {path}: ") and "face" not in line
