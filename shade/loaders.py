@@ -441,6 +441,8 @@ def _check_gltf(data: bytes, ext: str, where: str, budget: _Budget) -> None:
         size(v.get("byteLength"), f"bufferView {k}'s byteLength")
         if "byteStride" in v:
             size(v["byteStride"], f"bufferView {k}'s byteStride", 1)
+    if accessors and "bufferViews" not in header:  # trimesh fails ("... local variable 'access' ...")
+        bad("it has accessors but no bufferViews (add \"bufferViews\": [] for accessors of zeros)")
     asked, on_view = 0, [0] * len(views)  # bytes trimesh makes beyond the buffers' (charged as read)
     for k, a in enumerate(accessors):
         kind, component = a.get("type"), a.get("componentType")
