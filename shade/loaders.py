@@ -706,12 +706,14 @@ def _check_ply_lists(data, fmt, elements, start, where) -> None:
     pos = start
     for name, count, props in elements:
         row = 0
+        if count == 0:
+            continue
         for prop, kind in props:
             if not isinstance(kind, tuple):
                 row += _size(kind)
                 continue
             t, item = (np.dtype(endian + _PLY_TYPES[k]) for k in kind)
-            n = int(np.frombuffer(data, t, 1, pos + row)[0]) if count and pos + row + t.itemsize <= len(data) else 0
+            n = int(np.frombuffer(data, t, 1, pos + row)[0]) if pos + row + t.itemsize <= len(data) else 0
             if n < 0 or pos + row + t.itemsize + n * item.itemsize > len(data):
                 raise ShadeError(f"cannot read mesh {where}: a binary PLY whose first {name} row has a "
                                  f"{prop} list of {n} items, {'a negative length' if n < 0 else 'past the end of the file'} "

@@ -656,3 +656,11 @@ def test_an_index_error_is_called_a_face_index_only_for_faces(tmp_path, monkeypa
     path = gltf(tmp_path / "scene.gltf", c=lambda g: g.update(scene=5))
     line = error_line("render", path)
     assert line.startswith(f"Error: cannot read mesh {path}: ") and "face" not in line
+
+
+def test_a_binary_ply_with_no_face_rows_is_still_a_point_cloud(tmp_path):
+    path = tmp_path / "points.ply"
+    path.write_bytes(PLY_BIN.replace("{extra}", "").replace("{count}", "uchar").replace("face 1", "face 0").encode() +
+                     struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0))
+    assert error_line("render", path) == (f"Error: {path} has no triangle faces (empty, truncated, or a point "
+                                          "cloud?); shade renders triangle meshes")
