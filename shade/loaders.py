@@ -2,8 +2,11 @@
 
 trimesh parses; this module decides what trimesh is given. Only regular files are opened (a
 FIFO or a device as the mesh, an MTL, a texture or a glTF buffer would block or never end),
-archives (.zip, .tar.gz, .tar.bz2, .bz2) are unpacked here under a byte budget, and the
-headers that trimesh would trust are checked against the file's size first. Some files
+archives (.zip, .tar.gz, .tar.bz2, .bz2) are unpacked here under a byte budget (only their mesh
+files, and the companions a mesh names when trimesh asks for them), and the headers that
+trimesh would trust are checked against the file's size first: a glTF's accessors are charged
+to the budget, and so are textures (24 bytes a texel, from the image's size before decoding; one
+past the budget is left out with a note). Some files
 trimesh misreads are rewritten in memory: OBJ relative indices and `1.#IND`-style numbers,
 PLY headers whose lines end in a bare CR, PLY triangle strips, binary OFF.
 """

@@ -62,7 +62,8 @@ class Scene:
     def mesh(self, normals: str = "mean", max_faces: int = MAX_FACES):
         """Every mesh loaded, transformed, with its material over its own, as one shade.Mesh.
         Refuses, before making any shape or copy, more than max_faces faces in all: shapes
-        counted from their specs, each file read once and counted once per [[meshes]] listing it."""
+        counted from their specs, each file read once (by real path, and by device and inode: hard
+        links too) and counted once per [[meshes]] listing it; all the files share one unpack budget."""
         import trimesh
 
         from .mesh import combine, load_mesh

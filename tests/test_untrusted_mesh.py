@@ -570,17 +570,17 @@ def test_gltf_accessors_are_charged_before_trimesh_fills_them(tmp_path):
 
 def test_gltf_node_trees_that_trimesh_cannot_walk_are_one_error(tmp_path):
     cycle = gltf(tmp_path / "cycle.gltf", nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}])
-    assert error_line("render", cycle) == (f"Error: cannot read mesh {cycle}: its nodes form a cycle (node 0 is its "
+    assert error_line("render", cycle, "-o", tmp_path / "x.png") == (f"Error: cannot read mesh {cycle}: its nodes form a cycle (node 0 is its "
                                            "own ancestor); the glTF is malformed or unsupported")
     deep = gltf(tmp_path / "deep.gltf", nodes=[{"children": [k + 1]} for k in range(1001)] + [{"mesh": 0}])
-    assert error_line("render", deep) == (f"Error: cannot read mesh {deep}: its nodes are nested more than 1000 "
+    assert error_line("render", deep, "-o", tmp_path / "x.png") == (f"Error: cannot read mesh {deep}: its nodes are nested more than 1000 "
                                           "deep; the glTF is malformed or unsupported")
     many = gltf(tmp_path / "many.gltf", nodes=[{"mesh": 0}] + [{}] * 10_000)
-    assert error_line("render", many) == (f"Error: cannot read mesh {many}: it has 10001 nodes, over the 10000 shade "
+    assert error_line("render", many, "-o", tmp_path / "x.png") == (f"Error: cannot read mesh {many}: it has 10001 nodes, over the 10000 shade "
                                           "reads; the glTF is malformed or unsupported")
     two = gltf(tmp_path / "two.gltf", nodes=[{"children": [1]}, {"mesh": 0}, {"children": [1]}],
                scenes=lambda g: g.update(scenes=[{"nodes": [0, 2]}]))
-    assert error_line("render", two) == (f"Error: cannot read mesh {two}: node 1 is a child of node 0 and of node 2 "
+    assert error_line("render", two, "-o", tmp_path / "x.png") == (f"Error: cannot read mesh {two}: node 1 is a child of node 0 and of node 2 "
                                          "(glTF nodes form trees); the glTF is malformed or unsupported")
 
 
@@ -654,7 +654,7 @@ def test_an_index_error_is_called_a_face_index_only_for_faces(tmp_path, monkeypa
     import shade.loaders
     monkeypatch.setattr(shade.loaders, "_check_gltf", lambda *a: None)  # what trimesh says when nothing checks first
     path = gltf(tmp_path / "scene.gltf", c=lambda g: g.update(scene=5))
-    line = error_line("render", path)
+    line = error_line("render", path, "-o", tmp_path / "x.png")
     assert line.startswith(f"Error: cannot read mesh {path}: ") and "face" not in line
 
 
