@@ -188,9 +188,7 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None):
                 loaded = _load(data, ext, _resolver(path, budget), path, budget)
     except ShadeError:
         raise
-    except _FaceIndex as exc:
-        raise ShadeError(f"cannot read mesh {path}: a face refers to a vertex the file does not have "
-                         f"({exc.__cause__})") from exc
+
     except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
         raise ShadeError(f"cannot read mesh {path}: {_reason(exc)}") from exc
     finally:
@@ -201,7 +199,7 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None):
 
 
 class _FaceIndex(Exception):
-    """An IndexError of a format whose faces index its vertices (OBJ, OFF, PLY ...)."""
+    """An IndexError of a format whose faces index its vertices (OBJ, OFF, PLY): said as such."""
 
 
 # ---- archives ------------------------------------------------------------------------------------
@@ -313,9 +311,9 @@ def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=ext, resolver=resolver, process=False)
     except IndexError as exc:
-        if ext in ("gltf", "glb"):
+        if ext not in ("obj", "off", "ply"):  # formats whose faces index their vertices
             raise
-        raise _FaceIndex() from exc
+        raise _FaceIndex(f"a face refers to a vertex the file does not have ({exc})") from exc
     _charge_textures(loaded, budget)
     if ext == "obj" and (b"nan" in (low := data.lower()) or b"inf" in low or _has_nonfinite(loaded)):
         _check_obj_vertices(data, where)  # unused vertices too: trimesh drops them

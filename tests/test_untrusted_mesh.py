@@ -664,3 +664,12 @@ def test_a_binary_ply_with_no_face_rows_is_still_a_point_cloud(tmp_path):
                      struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0))
     assert error_line("render", path) == (f"Error: {path} has no triangle faces (empty, truncated, or a point "
                                           "cloud?); shade renders triangle meshes")
+
+
+def test_a_face_index_past_the_vertices_is_said_so_in_an_archive_too(tmp_path):
+    (tmp_path / "f.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    with zipfile.ZipFile(tmp_path / "f.zip", "w") as z:
+        z.write(tmp_path / "f.obj", "f.obj")
+    reason = "a face refers to a vertex the file does not have (index 8 is out of bounds for axis 0 with size 3)"
+    assert error_line("render", tmp_path / "f.obj") == f"Error: cannot read mesh {tmp_path}/f.obj: {reason}"
+    assert error_line("render", tmp_path / "f.zip") == f"Error: cannot read mesh {tmp_path}/f.zip: f.obj in the archive: {reason}"
