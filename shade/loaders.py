@@ -481,6 +481,11 @@ def _check_gltf(data: bytes, ext: str, where: str, budget: _Budget) -> None:
                 index(value, "accessors", f"mesh {k}'s {name} accessor")
             if "indices" in p:
                 index(p["indices"], "accessors", f"mesh {k}'s indices accessor")
+            for name, value in (("POSITION", attributes.get("POSITION")), ("indices", p.get("indices"))):
+                a = None if value is None else accessors[value]
+                if a is not None and "bufferView" not in a and "sparse" not in a and not p.get("extensions"):
+                    bad(f"mesh {k}'s {name} (accessor {value}) has no bufferView, sparse values or extension to "
+                        f"decode it: its {a['count']} items are zeros, which draw nothing")
             if "material" in p:
                 index(p["material"], "materials", f"mesh {k}'s material")
     _check_nodes(header, nodes, bad, index)
