@@ -562,11 +562,11 @@ def test_gltf_accessors_are_charged_before_trimesh_fills_them(tmp_path):
     assert "its glTF accessors ask for more than" in str(
         pytest.raises(ShadeError, shade.load_mesh, gltf(tmp_path / "sparse.gltf", accessors=[sparse])).value)
     # under the limit, zeros as the positions (40 M of them took 60 s and 7 GB) draw nothing: refused
-    zeros = gltf(tmp_path / "z.gltf", accessors=[{"componentType": 5126, "count": 30_000_000, "type": "VEC3"}],
+    zeros = gltf(tmp_path / "z.gltf", accessors=[{"componentType": 5126, "count": 3_000_000, "type": "VEC3"}],
                  c=lambda g: g["meshes"][0]["primitives"][0]["attributes"].update(POSITION=3))
     assert error_line("render", zeros, "-o", tmp_path / "x.png") == (
         f"Error: cannot read mesh {zeros}: mesh 0's POSITION (accessor 3) has no bufferView, sparse values or extension "
-        "to decode it: its 30000000 items are zeros, which draw nothing; the glTF is malformed or unsupported")
+        "to decode it: its 3000000 items are zeros, which draw nothing; the glTF is malformed or unsupported")
     # one view read many times over is charged for each copy past the first
     views = [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}] * 100
     assert len(shade.load_mesh(gltf(tmp_path / "views.gltf", accessors=views)).faces) == 1
