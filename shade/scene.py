@@ -29,6 +29,7 @@ max_pixels and threads are the command line's (or the Python caller's), never th
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
@@ -69,7 +70,7 @@ class Scene:
         from .mesh import combine, load_mesh
         from . import shapes
 
-        files = self._read_files(max_faces)
+        files, notes = self._read_files(max_faces)
         parts = []
         for m in self.meshes:
             key = m["shape"] or m["file"]
@@ -84,13 +85,15 @@ class Scene:
             else:
                 scene.add_geometry(loaded, transform=m["transform"])
             parts.append((load_mesh(scene, normals=normals), m["material"]))
-        return combine(parts, name=os.path.splitext(os.path.basename(self.path))[0])
+        combined = combine(parts, name=os.path.splitext(os.path.basename(self.path))[0])
+        return dataclasses.replace(combined, notes=notes)  # what the loader noticed (a missing .mtl ...)
 
     def render_kwargs(self) -> dict:
         return render_kwargs(self.options)
 
-    def _read_files(self, max_faces: int) -> dict:
-        """Each distinct file of the scene, read once ({path: loaded}), while the faces of every
+    def _read_files(self, max_faces: int) -> tuple[dict, tuple]:
+        """Each distinct file of the scene, read once ({path: loaded}, and the loader's notes on them,
+        each starting with the file's name), while the faces of every
         [[meshes]] are counted against max_faces: the shapes' from their specs first, then each
         file's as it is read, so a scene over the budget stops before the next file or any copy."""
         from . import shapes
@@ -102,8 +105,10 @@ class Scene:
         total = sum(shapes.faces(m["shape"]) for m in self.meshes if m["shape"] is not None)
         self._check_faces(total, max_faces)
         budget = _Budget(max_unpacked())  # one for all the scene's files: the limit is the scene's
-        files, read, same = {}, {}, {}  # read: (loaded, faces) by the file's real path (./a.obj, a link
-        for m in self.meshes:           # to it: once); same: the real path by (device, inode): hard links
+        # read: (loaded, faces) by the file's real path (./a.obj, a link to it: once);
+        # same: the real path by (device, inode), so that hard links are read once too
+        files, read, same, notes = {}, {}, {}, []
+        for m in self.meshes:
             if m["file"] is None:
                 continue
             real = os.path.realpath(m["file"])
@@ -114,12 +119,13 @@ class Scene:
                 except OSError:
                     pass  # _read says what is wrong with it
             if real not in read:
-                loaded, _ = _read(m["file"], budget=budget)
+                loaded, said = _read(m["file"], budget=budget)
                 read[real] = loaded, _count_faces(loaded)
+                notes += [f"{os.path.basename(m['file'])}: {note}" for note in said]
             files[m["file"]] = read[real][0]
             total += read[real][1]
             self._check_faces(total, max_faces)
-        return files
+        return files, tuple(notes)
 
     def _check_faces(self, total: int, max_faces: int) -> None:
         if total > max_faces:

@@ -316,3 +316,12 @@ def test_an_mp4_streams_too(tmp_path, rendered):
     tt.save(out, iter(frames), fps=24)
     assert frames.most <= 2
     assert iio.imread(out).shape == (24, 30, 40, 3)
+
+
+def test_a_scene_keeps_what_the_loader_noticed_in_its_files(tmp_path):
+    (tmp_path / "a.obj").write_text("mtllib nothere.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    path = scene(tmp_path, 'file = "a.obj"', 'file = "a.obj"')  # read once, noted once
+    r = run("render", "--scene", str(path), "--size", "8x6", "-o", str(tmp_path / "o.png"), "-v")
+    assert r.exit_code == 0
+    assert r.stderr.splitlines()[0] == (f"note: {path}: a.obj: unable to load materials from: nothere.mtl "
+                                        "(rendered without it)")
