@@ -196,13 +196,8 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     max_faces = opts.pop("max_faces")  # never from a --from PNG (metadata.PARAMETERS) or a scene (OPTION_KEYS)
     if scene is not None:
         loaded = ctx.meta["scene"].mesh(normals, max_faces)
-    else:
-        from shade import shapes
-
-        if shapes.is_shape(mesh) and not os.path.exists(mesh):  # as load_mesh tells a shape from a file
-            _check_faces(mesh, shapes.faces(mesh), max_faces)  # before it is made
-        loaded = shade.load_mesh(mesh, normals=normals)
-        _check_faces(mesh, len(loaded.faces), max_faces)  # a file: before any rendering
+    else:  # counted before any face is copied: a shape from its spec, a file as trimesh read it
+        loaded = shade.load_mesh(mesh, normals=normals, max_faces=max_faces)
     compile_note((mode,))
     image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
                          **args)
@@ -218,14 +213,6 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     written += image.save_aux(output, aux)
     for path in written:
         click.echo(path)
-
-
-def _check_faces(mesh, faces, max_faces):
-    from shade.errors import ShadeError
-
-    if faces > max_faces:
-        raise ShadeError(f"{mesh} has {faces} faces, over the budget of {max_faces}; raise it (--max-faces {faces}) "
-                         "to render it anyway")
 
 
 NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose",  # outputs: not parameters

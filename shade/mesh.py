@@ -26,6 +26,7 @@ from .loaders import nonfinite_error, read as _read
 NORMALS = ("mean", "area", "angle", "file")
 MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
 MIN_EXTENT = 1e-100     # the camera's squares and cross products must stay normal float64 numbers
+MAX_FACES = 6_000_000   # faces a mesh (or a scene's meshes in all) may have: about 1.6 GB to render
 
 
 @dataclass(frozen=True, eq=False)
@@ -394,17 +395,40 @@ def stem(source) -> str:
     return "".join(c if c.isprintable() else "_" for c in os.path.splitext(os.path.basename(source))[0])
 
 
-def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None) -> Mesh:
+def count_faces(loaded) -> int:
+    """The faces a trimesh object draws: a Scene's geometries once per node that places them (a
+    glTF can place one stored mesh thousands of times)."""
+    import trimesh
+
+    if isinstance(loaded, trimesh.Scene):
+        return sum(len(getattr(loaded.geometry.get(loaded.graph[node][1]), "faces", ()))
+                   for node in loaded.graph.nodes_geometry)
+    return len(getattr(loaded, "faces", ()))
+
+
+def check_faces(source, faces: int, max_faces: int) -> None:
+    """Refuse a mesh of more than max_faces faces (about 280 bytes each to render)."""
+    if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
+        raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
+    if faces > max_faces:
+        raise ShadeError(f"{source} has {faces} faces, over the budget of {max_faces}; raise it (--max-faces {faces}, "
+                         "or max_faces= in Python) to render it anyway")
+
+
+def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None, max_faces: int = MAX_FACES) -> Mesh:
     """Load a mesh file (any format trimesh reads, archives too), a built-in shape ('sphere:3',
     see shapes.py), or take a trimesh.Trimesh/Scene; compute normals. max_unpacked: the bytes an
     archive may unpack to and companion files (MTL, textures, glTF buffers) may add [default:
-    $SHADE_MAX_UNPACKED, else 1 GiB]; only the caller raises it, never the file."""
+    $SHADE_MAX_UNPACKED, else 1 GiB]; max_faces: the faces the mesh may have, counted before any
+    is copied (a shape from its spec, before it is made) [default: MAX_FACES, 6 million]. Only the
+    caller raises either, never the file."""
     name, notes = "mesh", []
-    if isinstance(source, Mesh):
+    if isinstance(source, Mesh):  # already in memory: nothing left to protect
         return source if normals == source.normals else source.with_normals(normals)
     if normals not in NORMALS:
         raise ShadeError(f"unknown normals method {normals!r}; choose one of {', '.join(NORMALS)}")
     if isinstance(source, str) and shapes.is_shape(source) and not os.path.exists(source):
+        check_faces(source, shapes.faces(source), max_faces)
         loaded, path, name = shapes.make(source), source, stem(source)
     elif isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
@@ -413,6 +437,7 @@ def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None) ->
     else:
         loaded = source
         path = "mesh"
+    check_faces(path, count_faces(loaded), max_faces)
     with np.errstate(invalid="ignore", over="ignore"):  # NaN or inf vertices are refused below, quietly
         parts = _parts(loaded)
     if not parts:

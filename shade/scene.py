@@ -38,6 +38,7 @@ import numpy as np
 
 from . import files
 from .errors import ShadeError
+from .mesh import MAX_FACES  # all the meshes of a scene in all, as for one mesh
 
 CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
 MATERIAL_KEYS = ("ka", "kd", "ks", "ns")
@@ -48,7 +49,6 @@ OPTION_KEYS = ("mode", "size", "interp", "normals", "crease", "cull", "backgroun
 COMMAND_LINE_ONLY = {"max_pixels": "--max-pixels", "threads": "--threads"}  # limits and the machine: not a file's
 MAX_SCENE_BYTES = 1 << 20  # a scene lists meshes, it does not hold them: 1 MiB is thousands of [[meshes]]
 MAX_MESHES = 10_000
-MAX_FACES = 6_000_000  # all the meshes of a scene: about 1.6 GB to render (280 bytes a face), like --max-pixels
 
 
 @dataclass(eq=False)
@@ -84,7 +84,7 @@ class Scene:
                     scene.add_geometry(loaded.geometry[name], transform=m["transform"] @ T)
             else:
                 scene.add_geometry(loaded, transform=m["transform"])
-            parts.append((load_mesh(scene, normals=normals), m["material"]))
+            parts.append((load_mesh(scene, normals=normals, max_faces=max_faces), m["material"]))
         combined = combine(parts, name=os.path.splitext(os.path.basename(self.path))[0])
         return dataclasses.replace(combined, notes=notes)  # what the loader noticed (a missing .mtl ...)
 
@@ -98,7 +98,7 @@ class Scene:
         file's as it is read, so a scene over the budget stops before the next file or any copy."""
         from . import shapes
         from .loaders import _Budget, max_unpacked
-        from .mesh import _read
+        from .mesh import _read, count_faces
 
         if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
             raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
@@ -120,7 +120,7 @@ class Scene:
                     pass  # _read says what is wrong with it
             if real not in read:
                 loaded, said = _read(m["file"], budget=budget)
-                read[real] = loaded, _count_faces(loaded)
+                read[real] = loaded, count_faces(loaded)
                 notes += [f"{os.path.basename(m['file'])}: {note}" for note in said]
             files[m["file"]] = read[real][0]
             total += read[real][1]
@@ -131,16 +131,6 @@ class Scene:
         if total > max_faces:
             raise ShadeError(f"scene {self.path}: its [[meshes]] have {total} faces or more, over the budget of "
                              f"{max_faces}; raise it (--max-faces, or mesh(max_faces=)) to render it anyway")
-
-
-def _count_faces(loaded) -> int:
-    """The faces a loaded file draws: a trimesh.Scene's geometries once per node that places them."""
-    import trimesh
-
-    if isinstance(loaded, trimesh.Scene):
-        return sum(len(getattr(loaded.geometry.get(loaded.graph[node][1]), "faces", ()))
-                   for node in loaded.graph.nodes_geometry)
-    return len(getattr(loaded, "faces", ()))
 
 
 def _vec(value, where, n=3):

@@ -233,11 +233,13 @@ def test_cli_cameras_beyond_float64_are_one_line(tmp_path):
 # --- 5. --max-faces holds for every mesh ---------------------------------------------------------------------
 
 def test_max_faces_refuses_a_shape_before_it_is_made(monkeypatch, tmp_path):
-    nothing_loaded(monkeypatch)
+    monkeypatch.setattr(shade, "render", lambda *a, **k: pytest.fail("a mesh was rendered"))
+    monkeypatch.setattr(shapes, "make", lambda spec: pytest.fail(f"{spec} was made"))
     out = tmp_path / "o.png"
     r = run("render", "sphere:9", "--size", "4x4", "--max-faces", "1000", "-o", out)
     assert (r.exit_code, r.stderr) == (1, "Error: sphere:9 has 5242880 faces, over the budget of 1000; raise it "
-                                          "(--max-faces 5242880) to render it anyway\n") and not out.exists()
+                                          "(--max-faces 5242880, or max_faces= in Python) to render it anyway\n")
+    assert not out.exists()
     png = crafted(tmp_path / "s.png", {"size": [4, 4]}, mesh="sphere:9")  # a record's mesh is no different
     r = run("render", "--from", png, "--max-faces", "1000", "-o", out)
     assert r.exit_code == 1 and r.stderr.startswith("Error: sphere:9 has 5242880 faces, over the budget of 1000")
@@ -249,7 +251,8 @@ def test_max_faces_refuses_a_file_before_it_is_rendered(monkeypatch, tmp_path):
     knot = MESHES / "knot.obj"
     r = run("render", knot, "--max-faces", "10", "-o", out)
     assert (r.exit_code, r.stderr) == (1, f"Error: {knot} has {KNOT_FACES} faces, over the budget of 10; raise it "
-                                          f"(--max-faces {KNOT_FACES}) to render it anyway\n") and not out.exists()
+                                          f"(--max-faces {KNOT_FACES}, or max_faces= in Python) to render it anyway\n")
+    assert not out.exists()
     monkeypatch.undo()
     r = run("render", knot, "--max-faces", KNOT_FACES, "--size", "16x12", "-o", out)
     assert r.exit_code == 0 and out.exists()
@@ -286,3 +289,23 @@ def test_a_scene_s_good_values_still_render(tmp_path):
     with Image.open(out) as im:
         assert im.size == (16, 12)
     assert out.read_bytes()[24] == 16  # the IHDR bit depth: the scene's bit_depth = 16
+
+
+def test_a_gltf_placing_one_mesh_many_times_is_counted_before_any_copy(monkeypatch, tmp_path):
+    import trimesh
+
+    import shade.mesh as sm
+
+    scene = trimesh.Scene()
+    cube = trimesh.creation.box()
+    for k in range(100):  # one stored cube (12 faces), placed by 100 nodes: 1200 faces drawn
+        scene.add_geometry(cube, geom_name="cube", node_name=f"n{k}",
+                           transform=trimesh.transformations.translation_matrix((2.0 * k, 0, 0)))
+    glb = tmp_path / "many.glb"
+    glb.write_bytes(scene.export(file_type="glb"))
+    monkeypatch.setattr(sm, "_parts", lambda loaded: pytest.fail("the parts were copied"))
+    with pytest.raises(shade.ShadeError, match=r"many.glb has 1200 faces, over the budget of 1000;"):
+        shade.load_mesh(glb, max_faces=1000)  # the library's default (6 million) holds for every command
+    out = tmp_path / "o.png"
+    r = run("render", glb, "--max-faces", "1000", "-o", out)
+    assert r.exit_code == 1 and r.stderr.startswith(f"Error: {glb} has 1200 faces, over the budget of 1000;")
