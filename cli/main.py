@@ -189,6 +189,8 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     outputs = [("output", output, "-o")] + [(f"the {k} file", p, "-o") for k, p in companions(output, aux).items()]
     check_outputs(inputs, outputs + ([("--depth", depth_out, "--depth")] if depth_out is not None else []))
     check_size(size, opts["max_pixels"], ssaa)
+    if "from_size" in ctx.meta and ctx.get_parameter_source("size") != typed:
+        raise ShadeError(ctx.meta["from_size"])  # a 4x4 PNG must not ask for a 4000x4000 render
     if ctx.get_parameter_source("eye") == typed and ctx.get_parameter_source("fit") == click.core.ParameterSource.DEFAULT_MAP:
         opts["fit"] = None  # an eye typed here replaces the stored auto-framing
     args = pop_render_args(opts)
@@ -225,7 +227,7 @@ def _from_png(ctx, path):
     if path is None:
         return None
     from shade.errors import ShadeError
-    from shade.metadata import recorded
+    from shade.metadata import image_size, recorded
 
     from .info import typed, warn_ignored
 
@@ -236,6 +238,11 @@ def _from_png(ctx, path):
         raise ShadeError(f"--from {exc}") from None
     options = typed(meta["options"], where)
     warn_ignored(where, ignored)
+    own = tuple(image_size(path))  # a record describes its own picture: render() refuses one that does not
+    if "size" in options and tuple(options["size"]) != own:
+        ctx.meta["from_size"] = (f"{where}: its record asks for {options['size'][0]}x{options['size'][1]} but the "
+                                 f"image is {own[0]}x{own[1]}, so the record is not this picture's; give --size to "
+                                 "render it anyway")
     path_ok = meta["mesh_path"] is not None and os.path.isfile(meta["mesh_path"])
     source = {"scene": meta["scene"]} if meta["scene"] else {"mesh": meta["mesh_path"] if path_ok else meta["mesh"]}
     ctx.default_map = {**(ctx.default_map or {}), **options, **source}

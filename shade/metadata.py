@@ -58,6 +58,17 @@ def read_text(path) -> str | None:
     return text
 
 
+def image_size(path) -> tuple[int, int]:
+    """(width, height) of a PNG, from its header: the image data is never decoded."""
+    from PIL import PngImagePlugin
+
+    with open_regular(os.fspath(path), "PNG") as f:
+        try:
+            return PngImagePlugin.PngImageFile(f).size
+        except (SyntaxError, OSError, ValueError, EOFError) as exc:
+            raise ShadeError(f"{os.fspath(path)}: not a readable PNG ({exc})") from None
+
+
 def read(path):
     """The parsed 'shade' text chunk (any JSON value), or None when there is none."""
     text = read_text(path)

@@ -30,12 +30,14 @@ def run(*args):
 
 
 def crafted(path, options, mesh="sphere:1"):
-    """A 4x4 PNG whose 'shade' record renders `mesh` with `options` (over a tiny flat render)."""
+    """A PNG whose 'shade' record renders `mesh` with `options` (over a tiny flat render), of the
+    size its record names, as shade writes them."""
     meta = dict(shade=shade.__version__, command="render", mesh=mesh, mesh_path=mesh, scene=None,
                 options=dict({"mode": "flat", "size": [8, 6]}, **options))
     info = PngImagePlugin.PngInfo()
     info.add_text("shade", json.dumps(meta))
-    Image.fromarray(np.zeros((4, 4, 3), np.uint8)).save(path, "PNG", pnginfo=info)
+    W, H = meta["options"]["size"]
+    Image.fromarray(np.zeros((H, W, 3), np.uint8)).save(path, "PNG", pnginfo=info)
     return path
 
 

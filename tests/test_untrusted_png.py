@@ -34,8 +34,15 @@ def record(options=None, **top):
                      options=dict(SMALL, **(options or {}))), **top)
 
 
-def crafted(path, meta, size=(4, 4)):
-    """A real 4x4 PNG whose 'shade' text chunk holds `meta` (JSON-encoded unless already text)."""
+def crafted(path, meta, size=None):
+    """A real PNG whose 'shade' text chunk holds `meta` (JSON-encoded unless already text), of the
+    size its record names when that is small (as shade writes them), else 4x4."""
+    if size is None:
+        try:
+            size = tuple(meta["options"]["size"])
+            assert len(size) == 2 and all(isinstance(s, int) and 0 < s <= 64 for s in size)
+        except Exception:
+            size = (4, 4)
     info = PngImagePlugin.PngInfo()
     info.add_text("shade", meta if isinstance(meta, str) else json.dumps(meta))
     Image.fromarray(np.zeros((size[1], size[0], 3), np.uint8)).save(path, "PNG", pnginfo=info)
@@ -337,7 +344,7 @@ def test_a_decompression_bomb_is_read_without_decoding(tmp_path):
         Image.open(bomb)
     r = run("info", bomb)
     assert r.exit_code == 0 and r.stdout.splitlines()[0].endswith("render of sphere:1"), r.output
-    r = run("render", "--from", bomb, "-o", tmp_path / "again.png")
+    r = run("render", "--from", bomb, "--size", "8x6", "-o", tmp_path / "again.png")  # its record is 8x6
     assert r.exit_code == 0, r.output
 
 
@@ -393,3 +400,16 @@ def test_a_default_output_name_has_no_control_characters(tmp_path, monkeypatch):
     r = run("render", "--from", crafted(tmp_path / "a.png", record(mesh=str(tmp_path / "ball\n\x1b.obj"),
                                                                   mesh_path=None)))
     assert r.exit_code == 0 and r.stdout == "ball___flat.png\n" and (tmp_path / "ball___flat.png").is_file()
+
+
+def test_a_record_that_is_not_its_picture_s_size_is_refused_unless_size_is_given(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    tiny = crafted(tmp_path / "tiny.png", record(dict(size=[4000, 4000], ssaa=2)), size=(1, 1))
+    _no_work(monkeypatch)  # refused before the mesh is loaded
+    r = run("render", "--from", tiny)
+    assert (r.exit_code, r.stderr) == (1, f"Error: --from {tiny}: its record asks for 4000x4000 but the image is "
+                                          "1x1, so the record is not this picture's; give --size to render it "
+                                          "anyway\n")
+    monkeypatch.undo()
+    r = run("render", "--from", tiny, "--size", "8x6", "--ssaa", "1", "-o", tmp_path / "ok.png")
+    assert r.exit_code == 0 and Image.open(tmp_path / "ok.png").size == (8, 6)
