@@ -33,6 +33,7 @@ MAX_UNPACKED_ENV = "SHADE_MAX_UNPACKED"
 ARCHIVES = ("zip", "tar.gz", "tar.bz2", "bz2")
 CHUNK = 1 << 20
 MAX_ARCHIVE_MESHES = 1000  # mesh files in one archive (each is a trimesh load)
+MAX_ARCHIVE_MEMBERS = 10_000  # headers of a tar archive walked (each a Python object while read)
 MAX_NODES = 10_000  # glTF nodes (trimesh walks their tree once per geometry)
 TEXEL_BYTES = 24  # a texel as the renderer keeps it: RGB float64
 
@@ -220,12 +221,17 @@ class _Members:
             self.archive, self.infos = bz2.BZ2File(io.BytesIO(data)), {os.path.basename(path)[:-4]: None}
         else:
             self.archive, self.infos = tarfile.open(fileobj=io.BytesIO(data), mode="r:" + ext[4:]), {}
-            for info in self.archive:  # walked once (decompressed to be skipped): every byte counts
+            headers = 0
+            while (info := self.archive.next()) is not None:  # walked once (decompressed to be skipped)
+                self.archive.members = []  # tarfile would keep every header; infos keeps the files
+                headers += 1
+                if headers > MAX_ARCHIVE_MEMBERS:
+                    raise ShadeError(f"{path} holds more than {MAX_ARCHIVE_MEMBERS} members, over what an "
+                                     "archive may hold; unpack it and render the meshes you need")
                 budget.take(tarfile.BLOCKSIZE, self.what)  # a header: a stream of empty members is bounded too
                 if info.isfile():
                     budget.take(info.size, self.what)
                     self.infos[info.name] = info
-            self.archive.members = []  # the walk's list of members is not needed again
 
     def read(self, name: str) -> bytes:
         info = self.infos[name]

@@ -679,3 +679,30 @@ def test_a_face_index_past_the_vertices_is_said_so_in_an_archive_too(tmp_path):
     reason = "a face refers to a vertex the file does not have (index 8 is out of bounds for axis 0 with size 3)"
     assert error_line("render", tmp_path / "f.obj") == f"Error: cannot read mesh {tmp_path}/f.obj: {reason}"
     assert error_line("render", tmp_path / "f.zip") == f"Error: cannot read mesh {tmp_path}/f.zip: f.obj in the archive: {reason}"
+
+
+# ---- review 2: tar archives of many headers -------------------------------------------------------
+
+def headers_tar(path, n, last=TRI):
+    """A .tar.bz2 of n empty members (one header each, a few bytes once compressed), then a mesh."""
+    empty = tarfile.TarInfo("a.txt")
+    info = tarfile.TarInfo("tri.obj")
+    info.size = len(last)
+    with bz2.open(path, "wb") as f:
+        f.write(empty.tobuf(format=tarfile.USTAR_FORMAT) * n + info.tobuf(format=tarfile.USTAR_FORMAT))
+        f.write(last.encode().ljust(512, b"\0") + b"\0" * 1024)
+
+
+def test_a_tar_of_too_many_headers_is_refused_and_its_headers_are_not_kept(tmp_path, monkeypatch):
+    from shade import loaders
+
+    monkeypatch.setattr(loaders, "MAX_ARCHIVE_MEMBERS", 1000)
+    path = tmp_path / "many.tar.bz2"
+    headers_tar(path, 1000)
+    error, peak = peak_bytes(lambda: shade.load_mesh(path))
+    assert str(error) == (f"{path} holds more than 1000 members, over what an archive may hold; unpack it and "
+                          "render the meshes you need") and peak < 2 * MB
+    monkeypatch.setattr(loaders, "MAX_ARCHIVE_MEMBERS", 100_000)
+    headers_tar(path, 20_000)  # under the cap: read, without a list of every header on the way
+    mesh, peak = peak_bytes(lambda: shade.load_mesh(path))
+    assert mesh.vertices.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]] and peak < 4 * MB, peak
