@@ -15,6 +15,7 @@ from __future__ import annotations
 import bz2
 import io
 import json
+import math
 import logging
 import os
 import re
@@ -182,6 +183,7 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None):
     try:                                                           # budget instead (_charge_textures)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            warnings.simplefilter("ignore", RuntimeWarning)  # numpy's, of values refused or left out
             data = _regular_bytes(path)
             if ext in ARCHIVES:
                 loaded = _archive(path, data, ext, budget)
@@ -320,6 +322,8 @@ def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
         if ext not in ("obj", "off", "ply"):  # formats whose faces index their vertices
             raise
         raise _FaceIndex(f"a face refers to a vertex the file does not have ({exc})") from exc
+    check_vertices(loaded, where)
+    _check_surfaces(loaded, budget)
     _charge_textures(loaded, budget)
     if ext == "obj" and (b"nan" in (low := data.lower()) or b"inf" in low or _has_nonfinite(loaded)):
         _check_obj_vertices(data, where)  # unused vertices too: trimesh drops them
@@ -329,6 +333,18 @@ def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
         raise ShadeError(f"{where} has {what}, but no triangle could be read from them (unsupported or "
                          "malformed); shade renders triangle meshes")
     return loaded
+
+
+def check_vertices(loaded, where: str) -> None:
+    """Refuse a mesh whose vertices are not rows of 3 coordinates (an OBJ `v 0 0`, a glTF POSITION
+    of another type)."""
+    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
+    for g in geometries:
+        V = getattr(g, "vertices", None)
+        shape = None if V is None else np.shape(V)
+        if shape is not None and (len(shape) != 2 or shape[1] != 3):
+            what = f"of {shape[1]} coordinates" if len(shape) == 2 else "that are not rows of coordinates"
+            raise ShadeError(f"{where} has vertices {what}, not 3 (x y z); shade renders 3-D triangle meshes")
 
 
 def _has_faces(loaded) -> bool:
@@ -365,7 +381,77 @@ def _declared_faces(ext: str, data: bytes) -> str | None:
     return None
 
 
-# ---- textures ------------------------------------------------------------------------------------
+# ---- materials and textures ----------------------------------------------------------------------
+
+MATERIAL_VALUES = {"ka": ("Ka", 3, 0.0, 1e6), "kd": ("Kd", 3, 0.0, 1e6), "ks": ("Ks", 3, 0.0, 1e6),
+                   "ns": ("Ns", 1, 0.0, 1e6), "d": ("d", 1, None, None), "illum": ("illum", 1, None, None)}
+# an MTL key: (its spelling, the numbers it has, least and most value or None)
+
+
+def finite(value, n: int, least: float | None = 0.0, most: float | None = None) -> tuple | None:
+    """The first n numbers of a material value read from a file, or None when it has fewer or
+    one of them is not a finite number (from `least` to `most`, when given)."""
+    try:
+        numbers = [float(x) for x in np.asarray(value, dtype=object).reshape(-1)[:n]]
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if len(numbers) < n or not all(math.isfinite(x) and (least is None or x >= least) and (most is None or x <= most)
+                                   for x in numbers):
+        return None
+    return tuple(numbers)
+
+
+def texture_image(material):
+    """(the key, the texture) of a trimesh material: its PIL image, or None when it has none."""
+    from PIL import Image
+
+    key = "baseColorTexture" if type(material).__name__ == "PBRMaterial" else "image"
+    image = getattr(material, key, None)
+    return key, image if isinstance(image, Image.Image) else None
+
+
+def texture_uv(uv, n: int):
+    """A geometry's uv as (n, 2) float64, or None when it is not n rows of at least 2 finite numbers."""
+    try:
+        uv = np.asarray(uv, np.float64)
+    except (TypeError, ValueError):
+        return None
+    if uv.ndim != 2 or uv.shape[0] != n or uv.shape[1] < 2 or not np.isfinite(uv[:, :2]).all():
+        return None
+    return uv[:, :2]
+
+
+def _check_surfaces(loaded, budget: _Budget) -> None:
+    """Leave out, each with a note, what a file's materials give that cannot be drawn: an MTL
+    value that is not finite numbers (Kd nan, Ns x, Ks -1), a texture that is not an image, a
+    texture whose uv are not pairs of finite numbers."""
+    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
+    for g in geometries:
+        visual = getattr(g, "visual", None)
+        m = getattr(visual, "material", None)
+        if m is None:
+            continue
+        name = f"material {getattr(m, 'name', None) or '(unnamed)'}"
+        kw = getattr(m, "kwargs", None)
+        for key, (spelling, n, least, most) in MATERIAL_VALUES.items():
+            if isinstance(kw, dict) and key in kw and finite(kw[key], n, least, most) is None:
+                what = f"{n} finite numbers" if n > 1 else "a finite number"
+                what += "" if least is None else f" from {least:g} to {most:.0f}"
+                budget.notes.append(f"{name}: its {spelling} {_shown(kw.pop(key))} is not {what}")
+        key, image = texture_image(m)
+        if getattr(m, key, None) is not None and image is None:
+            setattr(m, key, None)
+            budget.notes.append(f"{name}: its texture is not an image")
+        elif image is not None and texture_uv(getattr(visual, "uv", None), len(g.vertices)) is None:
+            setattr(m, key, None)
+            budget.notes.append(f"{name}: its texture has no texture coordinates of 2 finite numbers for "
+                                "each vertex")
+
+
+def _shown(value) -> str:
+    text = " ".join(map(str, np.asarray(value, dtype=object).reshape(-1)))
+    return repr(text if len(text) <= 40 else text[:40] + "...")
+
 
 def _charge_textures(loaded, budget: _Budget) -> None:
     """Charge each texture's texels (as the renderer keeps them, TEXEL_BYTES each) to the budget,
@@ -438,6 +524,22 @@ def _check_gltf(data: bytes, ext: str, where: str, budget: _Budget) -> None:
     accessors, views, nodes = items("accessors"), items("bufferViews"), items("nodes")
     for key in ("buffers", "meshes", "scenes", "images", "materials", "textures"):
         items(key)
+    for k, image in enumerate(header.get("images", [])):
+        if "uri" in image and not isinstance(image["uri"], str):
+            bad(f"image {k}'s uri is {_short(image['uri'])}, not a string")
+    for k, material in enumerate(header.get("materials", [])):
+        pbr = material.get("pbrMetallicRoughness", {})
+        if not isinstance(pbr, dict):
+            bad(f"material {k}'s pbrMetallicRoughness is not an object")
+        for key, entry in [(key, pbr.get(key)) for key in ("baseColorTexture", "metallicRoughnessTexture")] + [
+                (key, material.get(key)) for key in ("normalTexture", "occlusionTexture", "emissiveTexture")]:
+            if entry is not None and not (isinstance(entry, dict) and "index" in entry):
+                bad(f"material {k}'s {key} is {_short(entry)}, not an object with an index")
+            if entry is not None:
+                index(entry["index"], "textures", f"material {k}'s {key} index")
+    for k, texture in enumerate(header.get("textures", [])):
+        if "source" in texture:
+            index(texture["source"], "images", f"texture {k}'s source")
     for k, b in enumerate(header.get("buffers", [])):
         uri = b.get("uri")
         if isinstance(uri, str) and uri.startswith("data:") and not _data_uri(uri):
@@ -489,6 +591,8 @@ def _check_gltf(data: bytes, ext: str, where: str, budget: _Budget) -> None:
                 index(p["indices"], "accessors", f"mesh {k}'s indices accessor")
             for name, value in (("POSITION", attributes.get("POSITION")), ("indices", p.get("indices"))):
                 a = None if value is None else accessors[value]
+                if a is not None and a["type"] != (kind := "VEC3" if name == "POSITION" else "SCALAR"):
+                    bad(f"mesh {k}'s {name} (accessor {value}) has type {a['type']}, not {kind}")
                 if a is not None and "bufferView" not in a and "sparse" not in a and not p.get("extensions"):
                     bad(f"mesh {k}'s {name} (accessor {value}) has no bufferView, sparse values or extension to "
                         f"decode it: its {a['count']} items are zeros, which draw nothing")
@@ -534,6 +638,11 @@ def _check_nodes(header, nodes, bad, index) -> None:
             index(r, "nodes", f"a node of scene {k}")
     if "scene" in header:
         index(header["scene"], "scenes", "its scene")
+
+
+def _short(value) -> str:
+    text = json.dumps(value)
+    return text if len(text) <= 40 else text[:40] + "..."
 
 
 def _whole(value) -> bool:

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import shapes
 from .errors import ShadeError
-from .loaders import nonfinite_error, read as _read
+from .loaders import MATERIAL_VALUES, check_vertices, finite, nonfinite_error, read as _read, texture_image, texture_uv
 
 NORMALS = ("mean", "area", "angle", "file")
 MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
@@ -277,6 +277,8 @@ def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     faces flipped by a mirroring transform so that CCW stays the front)."""
     import trimesh
 
+    check_vertices(loaded, "the mesh")
+
     def stored(m):
         n = m._cache.cache.get("vertex_normals")  # normals read from the file; computed ones are not cached
         return None if n is None or len(n) != len(m.vertices) else np.asarray(n, dtype=np.float64)
@@ -335,19 +337,14 @@ def _surface(g):
     m = getattr(visual, "material", None)
     if m is None:
         return None, None, None
-    image = getattr(m, "baseColorTexture", None) if type(m).__name__ == "PBRMaterial" else getattr(m, "image", None)
-    uv = getattr(visual, "uv", None)
-    texture = None
-    if image is not None and uv is not None and len(uv) == len(g.vertices):
-        texture = np.asarray(image.convert("RGB"), np.float64) / 255.0  # as stored, no sRGB decoding
-        uv = np.asarray(uv, np.float64)[:, :2]
-    else:
-        uv = None
+    image = texture_image(m)[1]  # the loader notes what is left out (loaders._check_surfaces)
+    uv = None if image is None else texture_uv(getattr(visual, "uv", None), len(g.vertices))
+    texture = None if uv is None else np.asarray(image.convert("RGB"), np.float64) / 255.0  # as stored
     if type(m).__name__ == "PBRMaterial":
-        base = np.asarray(m.baseColorFactor if m.baseColorFactor is not None else (255, 255, 255, 255), np.float64)
-        base = base[:3] / (255.0 if base.max() > 1.0 or base.dtype.kind in "ui" else 1.0)
-        metal = float(1.0 if m.metallicFactor is None else m.metallicFactor)
-        rough = float(1.0 if m.roughnessFactor is None else m.roughnessFactor)
+        base = np.asarray(finite(m.baseColorFactor, 3) or (255, 255, 255), np.float64)
+        base = base[:3] / (255.0 if base.max() > 1.0 or np.asarray(m.baseColorFactor).dtype.kind in "ui" else 1.0)
+        metal = (finite(m.metallicFactor, 1) or (1.0,))[0]
+        rough = (finite(m.roughnessFactor, 1) or (1.0,))[0]
         kd = base * (1.0 - 0.5 * metal)  # a metal keeps half its base colour as diffuse: Phong has no
         ks = 0.04 * (1.0 - metal) + base * metal  # environment to reflect, so kd = 0 would draw it black
         ns = min(1024.0, max(1.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0))
@@ -355,18 +352,17 @@ def _surface(g):
                         ns=ns, texture=texture), None, uv
     kw = getattr(m, "kwargs", None) or {}
 
-    def triple(key):
-        v = kw.get(key)
-        return None if v is None else tuple(float(x) for x in np.asarray(v, np.float64).reshape(-1)[:3])
+    def value(key):  # None when absent or not finite numbers (left out: the loader notes it)
+        return None if kw.get(key) is None else finite(kw[key], *MATERIAL_VALUES[key][1:])
 
-    ks = triple("ks")
-    illum = kw.get("illum")
-    if illum is not None and str(np.asarray(illum).reshape(-1)[0]).strip() in ("0", "1"):
+    ks = value("ks")
+    illum = value("illum")
+    if illum is not None and illum[0] in (0.0, 1.0):
         ks = (0.0, 0.0, 0.0)
-    ns = kw.get("ns")
-    d = kw.get("d")  # Tr is not read: exporters disagree on it (MeshLab writes Tr 1 for opaque)
-    d = None if d is None else min(1.0, max(0.0, float(np.asarray(d).reshape(-1)[0])))
-    return Material(ka=triple("ka"), kd=triple("kd"), ks=ks, ns=None if ns is None else float(ns),
+    ns = value("ns")
+    d = value("d")  # Tr is not read: exporters disagree on it (MeshLab writes Tr 1 for opaque)
+    d = None if d is None else min(1.0, max(0.0, d[0]))
+    return Material(ka=value("ka"), kd=value("kd"), ks=ks, ns=None if ns is None else ns[0],
                     texture=texture, d=d), None, uv
 
 

@@ -706,3 +706,111 @@ def test_a_tar_of_too_many_headers_is_refused_and_its_headers_are_not_kept(tmp_p
     headers_tar(path, 20_000)  # under the cap: read, without a list of every header on the way
     mesh, peak = peak_bytes(lambda: shade.load_mesh(path))
     assert mesh.vertices.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]] and peak < 4 * MB, peak
+
+
+# ---- review 2: vertices that are not x y z, textures that are not images, material values -----------
+
+def test_vertices_that_are_not_x_y_z_are_one_error(tmp_path):
+    (tmp_path / "two.obj").write_text("v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert error_line("render", tmp_path / "two.obj", "-o", tmp_path / "x.png") == (
+        f"Error: {tmp_path}/two.obj has vertices of 2 coordinates, not 3 (x y z); shade renders 3-D triangle meshes")
+    flat = trimesh.Trimesh(np.array([[0, 0], [1, 0], [0, 1]], float), [[0, 1, 2]], process=False)
+    assert str(pytest.raises(ShadeError, shade.load_mesh, flat).value) == (
+        "the mesh has vertices of 2 coordinates, not 3 (x y z); shade renders 3-D triangle meshes")
+    for kind, count in (("VEC2", 2), ("VEC4", 4), ("SCALAR", 1)):
+        view = {"buffer": 0, "byteOffset": 0, "byteLength": 4 * 3 * count}
+        path = gltf(tmp_path / f"{kind}.gltf", accessors=[{"bufferView": 3, "componentType": 5126, "count": 3,
+                                                           "type": kind}],
+                    c=lambda g: (g["bufferViews"].append(view),
+                                 g["meshes"][0]["primitives"][0]["attributes"].update(POSITION=3)))
+        assert error_line("render", path, "-o", tmp_path / "x.png") == (
+            f"Error: cannot read mesh {path}: mesh 0's POSITION (accessor 3) has type {kind}, not VEC3; the glTF is "
+            "malformed or unsupported")
+    path = gltf(tmp_path / "i.gltf", c=lambda g: g["accessors"][2].update(type="VEC3", count=1))
+    assert error_line("render", path, "-o", tmp_path / "x.png") == (
+        f"Error: cannot read mesh {path}: mesh 0's indices (accessor 2) has type VEC3, not SCALAR; the glTF is "
+        "malformed or unsupported")
+
+
+def test_gltf_texture_entries_that_are_not_textures_are_one_error(tmp_path):
+    def material(texture):
+        return lambda g: (g.update(materials=[{"pbrMetallicRoughness": {"baseColorTexture": texture}}]),
+                          g["meshes"][0]["primitives"][0].update(material=0))
+    for texture, shown in ((6, "6"), ("", '""'), ({"index": 0}, None)):
+        path = gltf(tmp_path / "t.gltf", c=material(texture))
+        line = error_line("render", path, "-o", tmp_path / "x.png")
+        assert line == (f"Error: cannot read mesh {path}: material 0's baseColorTexture is {shown}, not an object "
+                        "with an index; the glTF is malformed or unsupported" if shown else
+                        f"Error: cannot read mesh {path}: material 0's baseColorTexture index is 0, but the file has "
+                        "0 textures; the glTF is malformed or unsupported")
+    path = gltf(tmp_path / "u.gltf", c=lambda g: g.update(images=[{"uri": True}]))
+    assert error_line("render", path, "-o", tmp_path / "x.png") == (
+        f"Error: cannot read mesh {path}: image 0's uri is true, not a string; the glTF is malformed or unsupported")
+
+
+def test_a_texture_that_is_not_an_image_is_left_out(tmp_path):
+    from shade.mesh import _surface
+
+    m = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    m.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [0, 1]],
+                                             material=trimesh.visual.material.PBRMaterial(baseColorTexture=6))
+    assert _surface(m)[0].texture is None and _surface(m)[2] is None
+    mesh = shade.load_mesh(m)
+    assert mesh.uv is None and mesh.materials[0].texture is None
+
+
+def mtl_obj(folder, mtl, vt="vt 0 0\nvt 1 0\nvt 0 1\n"):
+    (folder / "t.png").write_bytes(T_PNG)
+    (folder / "m.mtl").write_text("newmtl m\n" + mtl)
+    (folder / "m.obj").write_text(f"mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n{vt}usemtl m\nf 1/1 2/2 3/3\n")
+    return folder / "m.obj"
+
+
+def _png():
+    from PIL import Image
+    out = io.BytesIO()
+    Image.new("RGB", (2, 2), (255, 0, 0)).save(out, "PNG")
+    return out.getvalue()
+
+
+T_PNG = _png()
+
+
+def test_material_values_that_are_not_finite_numbers_are_left_out_with_a_note(tmp_path):
+    obj = mtl_obj(tmp_path, "Kd nan nan nan\nKa 1e308 0 0\nKs -1 0 0\nNs inf\nd x\nillum x\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # trimesh's numpy RuntimeWarning (overflow) is not printed
+        mesh = shade.load_mesh(obj)
+    material = mesh.materials[0]
+    assert (material.ka, material.kd, material.ks, material.ns, material.d) == (None, None, None, None, None)
+    assert mesh.notes == (
+        "material m: its Ka '1e+308 0.0 0.0' is not 3 finite numbers from 0 to 1000000",
+        "material m: its Kd 'nan nan nan' is not 3 finite numbers from 0 to 1000000",
+        "material m: its Ks '-1.0 0.0 0.0' is not 3 finite numbers from 0 to 1000000",
+        "material m: its Ns 'inf' is not a finite number from 0 to 1000000",
+        "material m: its d 'x' is not a finite number",
+        "material m: its illum 'x' is not a finite number"), mesh.notes
+    r = CliRunner().invoke(cli, ["render", str(obj), "-o", str(tmp_path / "x.png"), "--size", "8x6", "-v"])
+    assert r.exit_code == 0 and "Traceback" not in r.output and "RuntimeWarning" not in r.output
+    assert f"note: {obj}: material m: its Kd 'nan nan nan' is not 3 finite numbers from 0 to 1000000" in r.stderr
+    # a value an MTL gives in letters (Ns x, Kd a b c) is no traceback either
+    obj = mtl_obj(tmp_path, "Kd a b c\nNs x\n")
+    r = CliRunner().invoke(cli, ["render", str(obj), "-o", str(tmp_path / "x.png"), "--size", "8x6"])
+    assert r.exit_code == 0 and "Traceback" not in r.output and "rror" not in r.output
+
+
+def test_texture_coordinates_of_one_number_drop_the_texture_with_a_note(tmp_path):
+    obj = mtl_obj(tmp_path, "Kd 1 1 1\nmap_Kd t.png\n", vt="vt 0\nvt 1\nvt 0.5\n")
+    mesh = shade.load_mesh(obj)
+    assert mesh.uv is None and mesh.materials[0].texture is None and mesh.materials[0].kd == (1.0, 1.0, 1.0)
+    note = "material m: its texture has no texture coordinates of 2 finite numbers for each vertex"
+    assert mesh.notes == (note,)
+    for mode in ("flat", "gouraud", "phong"):
+        r = CliRunner().invoke(cli, ["render", str(obj), "-o", str(tmp_path / "x.png"), "--size", "8x6", "-v",
+                                     "--mode", mode])
+        assert r.exit_code == 0 and f"note: {obj}: {note} (rendered without it)" in r.stderr
+    good = mtl_obj(tmp_path, "Kd 1 1 1\nmap_Kd t.png\n")
+    textured = shade.load_mesh(good)
+    assert textured.uv.shape == (3, 2) and textured.materials[0].texture is not None and textured.notes == ()
+    bad = mtl_obj(tmp_path, "Kd 1 1 1\nmap_Kd t.png\n", vt="vt 0 nan\nvt 1 0\nvt 0 1\n")
+    assert shade.load_mesh(bad).uv is None
