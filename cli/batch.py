@@ -92,7 +92,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
                 os.makedirs(os.path.dirname(out) or ".", exist_ok=True)  # --name may name subfolders of OUTDIR
                 _atomic_write(out, lambda f, data=data: f.write(data))
             record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
-                          sha256=[b.digest(data) for data in r["images"]])
+                          sha256=[b.digest(data) for data in r["images"]], bytes=[len(data) for data in r["images"]])
             for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
                 click.echo(("\r\033[K" if tty else "") + printable(f"warning: {task.path}: {w}"), err=True)
         else:

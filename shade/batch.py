@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 import signal
+import stat
 import string
 import sys
 import time
@@ -144,12 +145,28 @@ def digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def _same(path: str, want) -> bool:
-    """Whether the file at path (a regular file) holds the bytes whose digest the manifest recorded."""
-    try:
-        return want is not None and digest(read_regular(path, 2**31, "image")) == want
-    except ShadeError:
+def _same(path: str, want, size=None) -> bool:
+    """Whether the file at path holds the bytes whose digest (and size, in newer records) the
+    manifest recorded: a regular file, never a symbolic link, of that size, hashed in chunks."""
+    if want is None:
         return False
+    try:
+        st = os.lstat(path)
+        if not stat.S_ISREG(st.st_mode) or st.st_size != (st.st_size if size is None else size) \
+                or st.st_size > 2**31:
+            return False
+        f = os.fdopen(files.open_own(path, os.O_RDONLY, create=False), "rb")
+    except OSError:
+        return False
+    h = hashlib.sha256()
+    with f:
+        left = os.fstat(f.fileno()).st_size  # never past the size it has (a file that grows is not read on)
+        if left != st.st_size:
+            return False
+        while left > 0 and (chunk := f.read(min(left, 1 << 20))):
+            h.update(chunk)
+            left -= len(chunk)
+    return left == 0 and h.hexdigest() == want
 
 
 def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = False, sheet: str | None = None):
@@ -185,8 +202,9 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
             names[real] = p, m
         r = done.get(os.path.abspath(p))
         fresh = r is not None and r.get("status") == "ok" and r.get("key") == key and all(
-            os.path.exists(o) and os.path.getmtime(o) >= os.path.getmtime(p) and _same(o, want)
-            for (_, o), want in zip(outputs, r.get("sha256") or [None] * len(outputs)))
+            os.path.exists(o) and os.path.getmtime(o) >= os.path.getmtime(p) and _same(o, want, size)
+            for (_, o), want, size in zip(outputs, r.get("sha256") or [None] * len(outputs),
+                                          r.get("bytes") or [None] * len(outputs)))
         if fresh:
             skipped.append(r)
         else:

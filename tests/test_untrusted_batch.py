@@ -472,3 +472,39 @@ def test_the_sheet_shows_the_batch_s_own_images_never_paths_from_the_manifest(tr
         f.write(json.dumps(dict(line, outputs=[str(secret)])) + "\n")
     assert run(*args).exit_code == 0  # the mesh is done (its image holds its bytes): skipped, sheet again
     assert np.array_equal(iio.imread(tmp_path / "sheet.png"), honest)
+
+
+# ---- review 2: a rerun never reads a planted image whole --------------------------------------------
+
+def test_a_rerun_checks_sizes_never_follows_links_and_hashes_in_chunks(tree, tmp_path):
+    import tracemalloc
+
+    out = tmp_path / "out"
+    args = ["batch", tree, "-o", out, "--size", "24x18", "--workers", "0", "-q"]
+    assert run(*args).stdout.startswith("2 ok, 1 failed, 0 skipped")
+    image = out / "cube_phong.png"
+    good, record = image.read_bytes(), records(out)["cube.obj"]
+    assert record["bytes"] == [len(good)]
+    # a link (inside OUTDIR) to a copy of the very bytes is not trusted: redone, and a file again
+    (out / "copy.png").write_bytes(good)
+    image.unlink()
+    image.symlink_to(out / "copy.png")
+    assert run(*args).stdout.startswith("1 ok, 1 failed, 1 skipped")
+    assert not image.is_symlink() and image.read_bytes() == good
+    # a sparse image of another size is refused from its size, unread
+    with open(image, "r+b") as f:
+        f.truncate(1536 << 20)
+    tracemalloc.start()
+    try:
+        t = time.perf_counter()
+        assert not b._same(str(image), record["sha256"][0], record["bytes"][0])
+        assert time.perf_counter() - t < 0.5
+        # a record without sizes (an older shade): read in chunks, never whole
+        with open(image, "r+b") as f:
+            f.truncate(64 << 20)
+        assert not b._same(str(image), record["sha256"][0])
+        assert tracemalloc.get_traced_memory()[1] < 8 << 20
+    finally:
+        tracemalloc.stop()
+    image.write_bytes(good)
+    assert b._same(str(image), record["sha256"][0]) and b._same(str(image), record["sha256"][0], len(good))
