@@ -460,9 +460,8 @@ def _charge_textures(loaded, budget: _Budget) -> None:
     seen = set()
     for g in geometries:
         m = getattr(getattr(g, "visual", None), "material", None)
-        key = "baseColorTexture" if type(m).__name__ == "PBRMaterial" else "image"
-        image = getattr(m, key, None)
-        if image is None or not hasattr(image, "size") or id(image) in seen:
+        key, image = texture_image(m)
+        if image is None or id(image) in seen:
             continue
         seen.add(id(image))
         (w, h), n = image.size, image.size[0] * image.size[1] * TEXEL_BYTES
