@@ -105,8 +105,6 @@ def typed(options: dict, where: str, label=None) -> dict:
     return out
 
 
-
-
 def quote(word: str) -> str:
     """`word` as one shell word: shlex.quote, or $'...' (ANSI-C quoting: bash, zsh, ksh, POSIX
     2024 sh) with \\xHH escapes when it holds characters that are not printable."""

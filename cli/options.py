@@ -123,7 +123,6 @@ surface_options = _stack(
 )
 
 
-
 def _reword(options, **helps):
     """The option group `options` with some helps (by parameter name) worded for another command."""
     def apply(f):

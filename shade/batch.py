@@ -152,8 +152,7 @@ def _same(path: str, want, size=None) -> bool:
         return False
     try:
         st = os.lstat(path)
-        if not stat.S_ISREG(st.st_mode) or st.st_size != (st.st_size if size is None else size) \
-                or st.st_size > 2**31:
+        if not stat.S_ISREG(st.st_mode) or (size is not None and st.st_size != size) or st.st_size > 2**31:
             return False
         f = os.fdopen(files.open_own(path, os.O_RDONLY, create=False), "rb")
     except OSError:
@@ -343,15 +342,14 @@ def _companions(path: str, data: bytes) -> list[str]:
         end = text.find("\n", at)
         return [text[at + 6:end if end >= 0 else None].strip()]
     if ext in (".gltf", ".glb"):
-        try:
-            if ext == ".glb":
-                size = int.from_bytes(data[12:16], "little")
-                data = data[20:20 + size]
-            tree = json.loads(data)
-            return [x["uri"] for key in ("buffers", "images") for x in tree.get(key, [])
-                    if isinstance(x, dict) and isinstance(x.get("uri"), str) and "base64," not in x["uri"]]
-        except (ValueError, AttributeError, TypeError):
+        from .loaders import gltf_json
+
+        tree = gltf_json(data, ext[1:])
+        if tree is None:
             return []  # not readable JSON: the worker's loader says why
+        lists = [tree.get(key) for key in ("buffers", "images")]
+        return [x["uri"] for items in lists if isinstance(items, list) for x in items
+                if isinstance(x, dict) and isinstance(x.get("uri"), str) and "base64," not in x["uri"]]
     return []
 
 
@@ -369,8 +367,10 @@ def _resolve(root: str, name: str) -> str | None:
     '/', or its last part; only inside root), relative to root; None when there is none."""
     from pathlib import Path
 
+    from .loaders import companion_candidates
+
     base = Path(root).resolve()
-    for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
+    for candidate in companion_candidates(name):
         if not candidate:
             continue
         p = (base / candidate).resolve()

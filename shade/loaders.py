@@ -121,6 +121,12 @@ def _regular_bytes(path, budget: _Budget | None = None, label: str = "") -> byte
         return budget.read(f, f"{label or path} is")
 
 
+def companion_candidates(name: str) -> tuple:
+    """The names a companion file `name` (an MTL, a texture, a buffer a mesh names) is looked for
+    under, as trimesh's FilePathResolver tries them: as given, without a leading '/', its last part."""
+    return name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]
+
+
 def _resolver(source: str, budget: _Budget):
     """trimesh's FilePathResolver (companions inside the mesh's folder) that reads only regular
     files and counts their bytes in the budget."""
@@ -128,7 +134,7 @@ def _resolver(source: str, budget: _Budget):
 
     class Resolver(trimesh.resolvers.FilePathResolver):
         def get(self, name: str) -> bytes:
-            for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
+            for candidate in companion_candidates(name):
                 try:
                     path = self.absolute(candidate)
                 except ValueError:
@@ -191,7 +197,6 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None):
                 loaded = _load(data, ext, _resolver(path, budget), path, budget)
     except ShadeError:
         raise
-
     except Exception as exc:  # trimesh raises many types; the user needs the file and the reason
         raise ShadeError(f"cannot read mesh {path}: {_reason(exc)}") from exc
     finally:
@@ -338,8 +343,7 @@ def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
 def check_vertices(loaded, where: str) -> None:
     """Refuse a mesh whose vertices are not rows of 3 coordinates (an OBJ `v 0 0`, a glTF POSITION
     of another type)."""
-    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
-    for g in geometries:
+    for g in _geometries(loaded):
         V = getattr(g, "vertices", None)
         shape = None if V is None else np.shape(V)
         if shape is not None and (len(shape) != 2 or shape[1] != 3):
@@ -347,14 +351,17 @@ def check_vertices(loaded, where: str) -> None:
             raise ShadeError(f"{where} has vertices {what}, not 3 (x y z); shade renders 3-D triangle meshes")
 
 
+def _geometries(loaded):
+    """The geometries of what trimesh loaded: a Scene's, or the one mesh."""
+    return loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
+
+
 def _has_faces(loaded) -> bool:
-    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
-    return any(len(getattr(g, "faces", ())) for g in geometries)
+    return any(len(getattr(g, "faces", ())) for g in _geometries(loaded))
 
 
 def _has_nonfinite(loaded) -> bool:
-    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
-    return any(not np.isfinite(np.asarray(g.vertices)).all() for g in geometries if hasattr(g, "vertices"))
+    return any(not np.isfinite(np.asarray(g.vertices)).all() for g in _geometries(loaded) if hasattr(g, "vertices"))
 
 
 def nonfinite_error(where: str, count: int, first: int) -> ShadeError:
@@ -425,8 +432,7 @@ def _check_surfaces(loaded, budget: _Budget) -> None:
     """Leave out, each with a note, what a file's materials give that cannot be drawn: an MTL
     value that is not finite numbers (Kd nan, Ns x, Ks -1), a texture that is not an image, a
     texture whose uv are not pairs of finite numbers."""
-    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
-    for g in geometries:
+    for g in _geometries(loaded):
         visual = getattr(g, "visual", None)
         m = getattr(visual, "material", None)
         if m is None:
@@ -456,9 +462,8 @@ def _shown(value) -> str:
 def _charge_textures(loaded, budget: _Budget) -> None:
     """Charge each texture's texels (as the renderer keeps them, TEXEL_BYTES each) to the budget,
     from the image's size before it is decoded; a texture over it is dropped with a note."""
-    geometries = loaded.geometry.values() if hasattr(loaded, "geometry") else [loaded]
     seen = set()
-    for g in geometries:
+    for g in _geometries(loaded):
         m = getattr(getattr(g, "visual", None), "material", None)
         key, image = texture_image(m)
         if image is None or id(image) in seen:
@@ -482,7 +487,7 @@ _GLTF_TYPES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 
 MAX_NODE_DEPTH = 1000
 
 
-def _gltf_json(data: bytes, ext: str):
+def gltf_json(data: bytes, ext: str):
     """The JSON of a glTF or GLB, or None when it cannot be parsed (trimesh says why)."""
     if ext == "glb":
         if len(data) < 20 or data[:4] != b"glTF" or data[16:20] != b"JSON":
@@ -499,7 +504,7 @@ def _check_gltf(data: bytes, ext: str, where: str, budget: _Budget) -> None:
     """Refuse a glTF whose JSON trimesh would trust: indices out of range, negative offsets,
     unknown types, broken data: URIs, node trees with cycles or too many nodes; and charge what
     its accessors ask for (trimesh fills one without a bufferView with zeros) to the budget."""
-    header = _gltf_json(data, ext)
+    header = gltf_json(data, ext)
     if header is None:
         return
 
