@@ -16,6 +16,38 @@ SHARED = REPO.parent / "shared" / "meshes"
 needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/meshes is not present")
 
 
+def run(*args):
+    """The `shade` command in this process (click's runner): each argument as text."""
+    from click.testing import CliRunner
+
+    from shade_cli.main import cli
+
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def write_obj(path, vertices, faces):
+    """An OBJ of the vertices and (0-based) faces, at full float64 precision."""
+    with open(path, "w") as f:
+        f.writelines("v %.17g %.17g %.17g\n" % tuple(v) for v in vertices)
+        f.writelines("f %d %d %d\n" % tuple(t) for t in np.asarray(faces) + 1)
+    return path
+
+
+@pytest.fixture
+def tree(tmp_path):
+    """A folder of inputs for shade batch: cube.obj, sub/ball.obj (80 faces), a broken bad.obj and a
+    notes.txt that is not a mesh."""
+    import shutil
+
+    src = tmp_path / "in"
+    (src / "sub").mkdir(parents=True)
+    shutil.copy(MESHES / "cube.obj", src / "cube.obj")
+    shutil.copy(MESHES / "sphere_coarse.obj", src / "sub" / "ball.obj")
+    (src / "bad.obj").write_text("not a mesh\n")
+    (src / "notes.txt").write_text("ignored\n")
+    return src
+
+
 @pytest.fixture(autouse=True)
 def _bugs_raise(monkeypatch):
     """A bug in shade (an exception that is not a ShadeError) reaches the test as itself, not as

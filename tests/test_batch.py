@@ -6,27 +6,10 @@ import shutil
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import shade
 from shade.batch import collect, output_name
-from shade_cli.main import cli
-from conftest import MESHES
-
-
-@pytest.fixture
-def tree(tmp_path):
-    src = tmp_path / "in"
-    (src / "sub").mkdir(parents=True)
-    shutil.copy(MESHES / "cube.obj", src / "cube.obj")
-    shutil.copy(MESHES / "sphere_coarse.obj", src / "sub" / "ball.obj")
-    (src / "bad.obj").write_text("not a mesh\n")
-    (src / "notes.txt").write_text("ignored\n")
-    return src
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
+from conftest import MESHES, run
 
 
 def manifest(out):

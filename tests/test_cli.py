@@ -7,17 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from shade_cli.main import cli
-from conftest import MESHES
+from conftest import MESHES, run
 
 TORUS = str(MESHES / "torus.obj")
 KNOT = str(MESHES / "knot.obj")
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def pixels(tmp_path, *args, mesh=TORUS):

@@ -5,19 +5,15 @@ import shlex
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import shade
 from shade.framebuffer import read_metadata
-from shade_cli.main import cli
+
+from conftest import run
 
 ARGS = ["sphere:2", "--size", "40x30", "--mode", "gouraud", "--eye", "0.123456789,1.1,4", "--target", "0,0,0",
         "--light", "point:2,2,2:1,0.5,0.5", "--light", "headlight:0.25", "--ks", "0.3", "--ssaa", "2", "--two-sided",
         "--overlay", "edges", "--ns", "0", "--crease", "0", "--elevation", "0"]  # zeros must survive too
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 @pytest.mark.parametrize("bits", ["8", "16"])

@@ -8,25 +8,14 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 import trimesh
-from click.testing import CliRunner
 
 import shade
 from shade import ShadeError
-from shade_cli.main import cli
+
+from conftest import run, write_obj
 
 TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 SPHERE = trimesh.creation.icosphere(2)
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
-
-
-def write_obj(path, vertices, faces):
-    with open(path, "w") as f:
-        f.writelines("v %.17g %.17g %.17g\n" % tuple(v) for v in vertices)
-        f.writelines("f %d %d %d\n" % tuple(t) for t in np.asarray(faces) + 1)
-    return path
 
 
 def error_line(*args):

@@ -15,28 +15,12 @@ import time
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import shade
 import shade.batch as b
-from shade_cli.main import cli
-from conftest import MESHES
+from conftest import MESHES, run
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and fork")
-
-
-@pytest.fixture
-def tree(tmp_path):
-    src = tmp_path / "in"
-    (src / "sub").mkdir(parents=True)
-    shutil.copy(MESHES / "cube.obj", src / "cube.obj")
-    shutil.copy(MESHES / "sphere_coarse.obj", src / "sub" / "ball.obj")
-    (src / "bad.obj").write_text("not a mesh\n")
-    return src
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def error_line(r, code=1):

@@ -7,7 +7,6 @@ import warnings
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from PIL import Image, PngImagePlugin
 
 import shade
@@ -16,17 +15,12 @@ from shade import shapes
 from shade.camera import Camera, resolve
 from shade.errors import ShadeError
 from shade.lighting import MAX_LIGHTS, DirectionalLight, pack_lights
-from shade_cli import main as cli_main
-from shade_cli.main import Terminated, cli
+from shade_cli.main import Terminated
 
-from conftest import MESHES
+from conftest import MESHES, run
 
 KNOT_FACES = 6400  # meshes/knot.obj
 BOX = np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def crafted(path, options, mesh="sphere:1"):

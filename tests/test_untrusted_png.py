@@ -11,21 +11,16 @@ import sys
 import numpy as np
 import png as pypng
 import pytest
-from click.testing import CliRunner
 from PIL import Image, PngImagePlugin
 
 import shade
 from shade.metadata import MAX_TEXT, NOT_PARAMETERS, PARAMETERS
 from shade_cli.info import typed
-from shade_cli.main import NOT_RECORDED, cli, render
+from shade_cli.main import NOT_RECORDED, render
 
-from conftest import MESHES
+from conftest import MESHES, run
 
 SMALL = {"mode": "flat", "size": [8, 6]}
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def record(options=None, **top):

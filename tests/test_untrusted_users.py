@@ -9,27 +9,15 @@ import sys
 import numpy as np
 import pytest
 import trimesh
-from click.testing import CliRunner
 
 import shade
 from shade.diagnose import warnings
 from shade_cli.main import cli
-from conftest import MESHES, REPO
+from conftest import MESHES, REPO, run, write_obj
 
 SPHERE = trimesh.creation.icosphere(2)
 INSIDE_OUT = ("the mesh is closed but its faces wind inward (negative volume), so it is lit from inside: the file "
               "is inside out; --two-sided lights it anyway")
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
-
-
-def write_obj(path, vertices, faces):
-    with open(path, "w") as f:
-        f.writelines("v %.17g %.17g %.17g\n" % tuple(v) for v in vertices)
-        f.writelines("f %d %d %d\n" % tuple(t) for t in np.asarray(faces) + 1)
-    return path
 
 
 def back_faces(percent):
