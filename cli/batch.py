@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, compile_note, modes_option, lighting_options, pop_render_args, surface_options
+from .options import build_options, camera_options, compile_note, modes_option, lighting_options, surface_options
 from .params import Size, printable
 
 
@@ -61,8 +61,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
 
     from .main import Terminated, _version
 
-    args = pop_render_args(opts)
-    args.update(size=size, ssaa=ssaa)
+    options = build_options(opts, size=size, ssaa=ssaa)
     paths = b.collect(inputs)
     try:
         os.makedirs(outdir, exist_ok=True)
@@ -73,12 +72,9 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
 
         check_picture(sheet, "--sheet")
     click.get_current_context().call_on_close(b.lock(outdir).close)  # one batch at a time per OUTDIR
-    recorded = {k: v for k, v in click.get_current_context().params.items()
-                if k not in ("inputs", "outdir", "template", "workers", "scheduler", "task_timeout", "force", "sheet",
-                             "quiet", "modes")}
-    tasks, skipped = b.plan(paths, outdir, modes, template, args, force, sheet)
-    for t in tasks:
-        t.metadata = dict(shade=_version(), command="render", options=recorded)
+    tasks, skipped = b.plan(paths, outdir, modes, template, options, force, sheet)
+    for t in tasks:  # each image's record: these options in its mode (run_task); never threads or max_pixels
+        t.metadata = dict(shade=_version(), command="render", options=options.record())
     counts = dict(ok=0, failed=0, skipped=len(skipped))
     manifest = b.open_manifest(outdir)
     tty = sys.stderr.isatty()

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, check_picture, compile_note, modes_option, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import (build_options, camera_options, check_picture, compile_note, modes_option, lighting_options,
+                      overlay_option, surface_options)
 from .params import Size
 
 
@@ -70,9 +71,9 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
         output = f"{stem(mesh)}_compare.png"
     check_picture(output, "-o' / '--output")
     check_output(mesh, output)
-    args = pop_render_args(opts)
+    options = build_options(opts, size=size)
     compile_note(modes)
-    grid = make_grid(mesh, modes=modes, levels=levels, size=size, overlay=overlay, normals=args.pop("normals"),
-                     progress=lambda text: click.echo(text, err=True), **args)
+    grid = make_grid(mesh, modes=modes, levels=levels, size=size, overlay=overlay,
+                     progress=lambda text: click.echo(text, err=True), options=options)
     for path in grid.save(output):
         click.echo(path)

@@ -6,7 +6,7 @@ import os
 
 import click
 
-from .options import (camera_options, check_picture, compile_note, modes_option, pop_render_args,
+from .options import (build_options, camera_options, check_picture, compile_note, modes_option,
                       sphere_lighting_options, sphere_surface_options)
 from .params import Number, Size
 
@@ -96,7 +96,7 @@ def error(levels, modes, size, output, profile_row, profile_level, scale, as_jso
         raise click.UsageError("--profile-level needs --profile ROW")
 
     compile_note(modes)
-    maps = error_maps(levels, modes, size, **pop_render_args(opts))
+    maps = error_maps(levels, modes, size, options=build_options(opts, size=size))
     prof = None if profile_row is None else profile(maps, profile_row, profile_level)  # errors before any write
     picture = heatmap(maps, scale)
     files = [picture.save(output)]

@@ -6,6 +6,7 @@ escaped (`shown`) or is quoted for the shell (`quote`).
 """
 from __future__ import annotations
 
+import dataclasses
 import shlex
 
 import click
@@ -45,7 +46,11 @@ def _cli_value(name: str, value) -> str:
         if not isinstance(value, (list, tuple)) or len(value) != 2:
             raise ValueError(f"{value!r} is not [width, height]")
         return f"{_whole(value[0])}x{_whole(value[1])}"
-    if name == "lights":  # one spec; see params.LightSpec
+    if name == "lights":  # one light, or its recorded spec (shade.options.light_record); see params.LightSpec
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):  # a light object (a scene file's)
+            from shade.options import light_record
+
+            value = light_record(value)
         kinds = {"headlight": 3, "point": 3, "dir": 3, "spot": 6}
         if not isinstance(value, (list, tuple)) or not value or not isinstance(value[0], str) or \
                 kinds.get(value[0]) != len(value):

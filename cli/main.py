@@ -10,7 +10,7 @@ from importlib import metadata
 
 import click
 
-from .options import MODES, camera_options, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
+from .options import MODES, build_options, camera_options, compile_note, lighting_options, overlay_option, surface_options
 from .params import AuxList, Size, printable
 
 
@@ -156,7 +156,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     from shade.errors import ShadeError
     from shade.framebuffer import FORMATS, check_output as check_format, companions
     from shade.mesh import stem
-    from shade.render import check_size
+    from shade.options import OUTPUT_KEYS
 
     ctx = click.get_current_context()
     typed = click.core.ParameterSource.COMMANDLINE
@@ -168,10 +168,6 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         mesh = None
     elif mesh is None:
         raise click.UsageError("Missing argument 'MESH' (a mesh file or a built-in shape such as sphere:3)")
-    metadata = dict(shade=_version(), command="render", mesh=mesh,
-                    mesh_path=mesh and (os.path.abspath(mesh) if os.path.exists(mesh) else mesh),
-                    scene=scene and os.path.abspath(scene),
-                    options={k: v for k, v in ctx.params.items() if k not in NOT_RECORDED})
     if output is None:
         output = f"{stem(mesh or scene)}_{mode}.png"
     ext = os.path.splitext(output)[1].lower()
@@ -188,22 +184,26 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         inputs += [("a mesh of the scene", m["file"]) for m in ctx.meta["scene"].meshes if m["file"]]
     outputs = [("output", output, "-o")] + [(f"the {k} file", p, "-o") for k, p in companions(output, aux).items()]
     check_outputs(inputs, outputs + ([("--depth", depth_out, "--depth")] if depth_out is not None else []))
-    check_size(size, opts["max_pixels"], ssaa)
-    if "from_size" in ctx.meta and ctx.get_parameter_source("size") != typed:
-        raise ShadeError(ctx.meta["from_size"])  # a 4x4 PNG must not ask for a 4000x4000 render
     if ctx.get_parameter_source("eye") == typed and ctx.get_parameter_source("fit") == click.core.ParameterSource.DEFAULT_MAP:
         opts["fit"] = None  # an eye typed here replaces the stored auto-framing
-    args = pop_render_args(opts)
-    normals = args.pop("normals")
+    options = build_options(opts, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else ())
+    if "from_size" in ctx.meta and ctx.get_parameter_source("size") != typed:
+        raise ShadeError(ctx.meta["from_size"])  # a 4x4 PNG must not ask for a 4000x4000 render
+    output_settings = dict(transparent=transparent, bit_depth=bit_depth, gamma=gamma, overlay=overlay,
+                           png_compression=png_compression)
+    assert tuple(output_settings) == OUTPUT_KEYS
+    # the record: the render options (never threads, max_pixels or an output path), then how the picture is written
+    metadata = dict(shade=_version(), command="render", mesh=mesh,
+                    mesh_path=mesh and (os.path.abspath(mesh) if os.path.exists(mesh) else mesh),
+                    scene=scene and os.path.abspath(scene), options={**options.record(), **output_settings})
     max_faces = opts.pop("max_faces")  # never from a --from PNG (metadata.PARAMETERS) or a scene (OPTION_KEYS)
     if scene is not None:
-        loaded = ctx.meta["scene"].mesh(normals, max_faces)
+        loaded = ctx.meta["scene"].mesh(options.normals, max_faces)
     else:  # counted before any face is copied: a shape from its spec, a file as trimesh read it
-        loaded = shade.load_mesh(mesh, normals=normals, max_faces=max_faces)
+        loaded = shade.load_mesh(mesh, normals=options.normals, max_faces=max_faces)
     compile_note((mode,))
-    image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
-                         **args)
-    _report(mesh or scene, loaded, image, args["two_sided"], verbose)
+    image = shade.render(loaded, options, normals=None)  # the mesh has its normals already
+    _report(mesh or scene, loaded, image, options.two_sided, verbose)
     if overlay:
         from shade.views.overlay import overlay as draw_overlay
 
@@ -217,6 +217,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         click.echo(path)
 
 
+# render's parameters that its record (Options.record and the output settings, metadata.PARAMETERS) leaves out
 NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose",  # outputs: not parameters
                 "threads", "max_pixels", "max_faces")  # a machine's and a user's settings, never taken from a file
 

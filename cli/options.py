@@ -1,12 +1,13 @@
-"""Option groups shared by the commands that render (render, compare, trace, error), and the
-one function that turns them into shade.render keyword arguments."""
+"""Option groups shared by the commands that render (render, compare, trace, error, turntable,
+batch), and the one function that turns their values into a shade.Options (build_options).
+The choices and limits are the library's (shade.options), never copies."""
 from __future__ import annotations
 
 import click
+from shade.options import (BYTES_PER_PIXEL, CAMERA_KEYS, CULL, HARD_MAX_PIXELS, INTERP, MAX_PIXELS, MAX_THREADS,
+                           MODES, NORMALS, SPECULAR, VIEWER)
 
 from .params import Atten, Color, LightSpec, Number, Vec3
-
-MODES = ("flat", "gouraud", "phong")
 
 
 class ModeList(click.ParamType):
@@ -92,34 +93,36 @@ lighting_options = _stack(
                       "or material, else 0.8]"),
     click.option("--ks", type=Color(), help="Specular reflectance. [default: the file's material, else 0.5]"),
     click.option("--ns", type=Number(0), help="Specular exponent. [default: the file's material, else 32]"),
-    click.option("--specular", type=click.Choice(("phong", "blinn")), default="phong", show_default=True,
+    click.option("--specular", type=click.Choice(SPECULAR), default=SPECULAR[0], show_default=True,
                  help="phong: max(V.R,0)^ns (the lecture's); blinn: max(N.H,0)^ns (OpenGL fixed function)."),
-    click.option("--viewer", type=click.Choice(("local", "infinite")), default="local", show_default=True,
+    click.option("--viewer", type=click.Choice(VIEWER), default=VIEWER[0], show_default=True,
                  help="local: V = normalize(eye - P); infinite: one constant V (the distant viewer)."),
     click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
 )
 
 surface_options = _stack(
-    click.option("--interp", type=click.Choice(("perspective", "screen")), default="perspective",
+    click.option("--interp", type=click.Choice(INTERP), default=INTERP[0],
                  show_default=True,
                  help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
                       "screen: linear in screen space, the lecture's formulas."),
-    click.option("--normals", type=click.Choice(("mean", "area", "angle", "file")), default="mean",
+    click.option("--normals", type=click.Choice(NORMALS), default=NORMALS[0],
                  show_default=True,
                  help="Vertex normals: mean of the unit face normals (the lecture's), area- or "
                       "angle-weighted, or those stored in the file."),
     click.option("--crease", type=Number(0, 180), default=None, metavar="DEG",
                  help="Keep edges sharper than DEG degrees hard: each vertex is split per group of faces "
                       "whose normals lie within DEG of each other (CAD parts, cubes). [default: all smooth]"),
-    click.option("--cull", type=click.Choice(("none", "back", "front")), default="none", show_default=True,
+    click.option("--cull", type=click.Choice(CULL), default=CULL[0], show_default=True,
                  help="Skip back- or front-facing triangles (CCW = front)."),
     click.option("--background", type=Color(high=1.0), default="0", show_default=True,
                  help="Background colour in [0, 1]."),
-    click.option("--threads", type=click.IntRange(1, 256), default=None,
+    click.option("--threads", type=click.IntRange(1, MAX_THREADS), default=None,
                  help="Render threads. [default: all cores] The pixels are the same for any number."),
-    click.option("--max-pixels", type=click.IntRange(1, 2 ** 42), default=64_000_000, show_default=True,
-                 help="Refuse images larger than this (25 bytes of buffers per pixel: the default cap is "
-                      "about 1.5 GiB; at most 2^42, 100 TiB, more than a 64-bit process can address)."),
+    click.option("--max-pixels", type=click.IntRange(1, HARD_MAX_PIXELS), default=MAX_PIXELS, show_default=True,
+                 help=f"Refuse images larger than this ({BYTES_PER_PIXEL} bytes of buffers per pixel: the default "
+                      f"cap is about {MAX_PIXELS * BYTES_PER_PIXEL / 2**30:.1f} GiB; at most "
+                      f"2^{HARD_MAX_PIXELS.bit_length() - 1}, {HARD_MAX_PIXELS * BYTES_PER_PIXEL / 2**40:.0f} TiB, "
+                      "more than a 64-bit process can address)."),
 )
 
 
@@ -150,7 +153,7 @@ overlay_option = click.option(
     help="Draw over the shaded image (repeatable): edges = the boundary of every visible triangle's "
          "pixels; normals = vertex normals as short lines (yellow), face normals at the centroids (cyan).")
 
-CAMERA = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
+CAMERA = CAMERA_KEYS
 LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
 SURFACE = ("interp", "normals", "crease", "cull", "background", "threads", "max_pixels")
 
@@ -184,16 +187,19 @@ def compile_note(modes) -> None:
                    f"{10 + 10 * len(cold)} s ('shade warmup' compiles them all)", err=True)
 
 
-def pop_render_args(opts: dict) -> dict:
-    """Remove the camera, lighting and surface options from `opts` (a command's keyword
-    arguments) and return them as shade.render keyword arguments (camera=, lights=, material=...)."""
+def build_options(opts: dict, **fields):
+    """The one place the command line makes its shade.Options: remove the camera, lighting and
+    surface options from `opts` (a command's keyword arguments, named as its flags) and make them,
+    with `fields` (mode, size, ssaa, aux: the command's own), one Options (Options.from_record,
+    which gives --atten to every point and spot light). threads and max_pixels are this command
+    line's, never a record's."""
     near, far = opts.get("near"), opts.get("far")
     if near is not None and far is not None and far <= near:
         raise click.BadParameter(f"far ({far:g}) must be greater than near ({near:g})", param_hint="'--far'")
     from shade.lighting import check_lights
-    from shade.scene import render_kwargs
+    from shade.options import MACHINE_KEYS, Options
 
     check_lights(len(opts.get("lights") or ()), "--light")  # before any mesh is loaded
-    out = render_kwargs({k: opts.pop(k) for k in CAMERA + LIGHTING + SURFACE})
-    out.setdefault("normals", "mean")
-    return out
+    values = {k: opts.pop(k) for k in CAMERA + LIGHTING + SURFACE}
+    machine = {k: values.pop(k) for k in MACHINE_KEYS}
+    return Options.from_record(values, **machine, **fields)

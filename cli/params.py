@@ -5,6 +5,8 @@ import math
 
 import click
 
+from shade.options import MAX_SIDE
+
 
 def printable(text) -> str:
     """`text` with every character that is not printable (newlines, ESC and the other C0 and C1
@@ -109,9 +111,6 @@ class Atten(Vec3):
         return v
 
 
-MAX_SIDE = 2 ** 31 - 1  # shade.render.MAX_SIDE (not imported here: `shade --help` loads no library)
-
-
 class Size(click.ParamType):
     """WxH in pixels."""
 
@@ -142,13 +141,27 @@ class Size(click.ParamType):
 
 
 class LightSpec(click.ParamType):
-    """point:x,y,z[:r,g,b] | dir:dx,dy,dz[:r,g,b] | spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] | headlight[:r,g,b]"""
+    """point:x,y,z[:r,g,b] | dir:dx,dy,dz[:r,g,b] | spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] | headlight[:r,g,b]
+    as a PointLight, DirectionalLight, SpotLight or Headlight (its attenuation, --atten, is set
+    where the options are made: shade.options.Options.from_record)."""
 
     name = "KIND:..."
 
     def convert(self, value, param, ctx):
-        if isinstance(value, (tuple, list)):  # already converted, or read back from JSON (--from)
-            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
+        if not isinstance(value, str):  # already a light (a scene file's, a default), or a recorded spec
+            from shade.errors import ShadeError
+            from shade.options import light_from_record
+
+            try:
+                return light_from_record(value)
+            except ShadeError as exc:
+                self.fail(str(exc), param, ctx)
+        from shade.options import light_from_record
+
+        return light_from_record(self._spec(value, param, ctx))
+
+    def _spec(self, value, param, ctx):
+        """The recorded form (shade.options.light_record) of a light's text."""
         kind, _, rest = value.partition(":")
         parts = rest.split(":") if rest else []
         try:

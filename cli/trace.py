@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import click
 
-from .options import LIGHTING, MODES, camera_options, check_picture, lighting_options, pop_render_args, surface_options
+from .options import (LIGHTING, MODES, build_options, camera_options, check_picture, lighting_options,
+                      surface_options)
 from .params import Size, _numbers
 
 
@@ -89,13 +90,14 @@ def trace(mesh, face, xy, intensities, vertex_normals, mode, size, as_json, as_c
         if lit:
             raise click.UsageError(f"--{lit[0].replace('_', '-')} has no effect on given intensities (--I); "
                                    "give normals (--N) to light the triangle")
-    args = pop_render_args(opts)
+    # a face of MESH: the options of shade render; a --xy triangle: the lighting ones only
+    o = build_options(opts, **({} if mesh is None else dict(mode=mode or "gouraud", size=size or (800, 600))))
     if mesh is not None:
         if xy or intensities or vertex_normals:
             raise click.UsageError("give MESH --face N, or a triangle with --xy, not both")
         if face is None:
             raise click.UsageError("which face? add --face N (the index of a face of MESH)")
-        t = trace_face(mesh, face, mode=mode or "gouraud", size=size or (800, 600), **args)
+        t = trace_face(mesh, face, mode=o.mode, size=o.size, options=o)
     else:
         if xy is None:
             raise click.UsageError("give MESH --face N, or a screen triangle with --xy x0,y0,x1,y1,x2,y2")
@@ -107,9 +109,8 @@ def trace(mesh, face, xy, intensities, vertex_normals, mode, size, as_json, as_c
         if bool(intensities) == bool(vertex_normals):
             raise click.UsageError("give the vertex intensities (--I I0,I1,I2) or the normals (--N three times)")
         t = trace_triangle(((xy[0], xy[1]), (xy[2], xy[3]), (xy[4], xy[5])), intensities=intensities,
-                           normals=vertex_normals or None, mode=mode, size=size, lights=args["lights"],
-                           material=args["material"], ambient=args["ambient"], specular=args["specular"],
-                           two_sided=args["two_sided"])
+                           normals=vertex_normals or None, mode=mode, size=size, lights=o.lights,
+                           material=o.material, ambient=o.ambient, specular=o.specular, two_sided=o.two_sided)
     click.echo(t.to_json() if as_json else t.to_csv() if as_csv else t.table(), nl=not as_csv)
     if png:
         click.echo(t.save_png(png, zoom), err=True)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import click
 
-from .options import camera_options, compile_note, lighting_options, modes_option, pop_render_args, surface_options
+from .options import build_options, camera_options, compile_note, lighting_options, modes_option, surface_options
 from .params import Number, Size
 
 
@@ -40,12 +40,11 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
     if not output.lower().endswith(tt.FORMATS):
         raise click.BadParameter(f"{output!r} must end in .gif or .mp4", param_hint="'-o' / '--output'")
     check_output(mesh, output)
-    args = pop_render_args(opts)
-    camera = args.pop("camera")
-    tt.orbit(camera, 1)  # refuse what cannot orbit before the progress bar starts
+    options = build_options(opts, size=size, ssaa=ssaa)
+    tt.orbit(options.camera, 1)  # refuse what cannot orbit before the progress bar starts
     compile_note(modes)
     with click.progressbar(length=frames, label=f"rendering {frames} frames", file=sys.stderr,
                            show_eta=True, show_pos=True) as bar:
-        made = tt.frames(mesh, frames, modes, size, camera, progress=lambda k: bar.update(1), ssaa=ssaa, **args)
+        made = tt.frames(mesh, frames, modes, size, progress=lambda k: bar.update(1), options=options)
         path = tt.save(output, made, fps)
     click.echo(path)

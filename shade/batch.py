@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 from . import files
 from .errors import ShadeError
+from .options import Options
 
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")  # the mesh formats trimesh reads
 MANIFEST = "manifest.jsonl"
@@ -132,13 +133,15 @@ def _separating(template: str, a, b) -> str:
 class Task:
     path: str
     outputs: list          # [(mode, output path)]
-    kwargs: dict           # shade.render keyword arguments (no mode)
-    key: str = ""          # a hash of the options: a rerun with other options redoes the mesh
+    options: Options       # the render options (each mode replaces options.mode)
+    key: str = ""          # Options.key: a rerun with other options or modes redoes the mesh
     metadata: dict = field(default_factory=dict)
 
 
-def options_key(modes, kwargs) -> str:
-    return hashlib.sha256(json.dumps([list(modes), repr(sorted(kwargs.items()))]).encode()).hexdigest()[:16]
+def options_key(modes, options: Options) -> str:
+    """The resume key: a digest of the options' record and the modes (Options.key), the same in
+    every process and Python for equal options."""
+    return options.key(modes)
 
 
 def digest(data: bytes) -> str:
@@ -168,12 +171,12 @@ def _same(path: str, want, size=None) -> bool:
     return left == 0 and h.hexdigest() == want
 
 
-def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = False, sheet: str | None = None):
+def plan(paths, outdir: str, modes, template: str, options: Options, force: bool = False, sheet: str | None = None):
     """(tasks to run, manifest records of the meshes skipped as done). Every output is checked
     here, before any work: inside OUTDIR, none for two meshes, none an input; nor is the --sheet
     one of them, an input or the manifest. A mesh counts as done only when its manifest line says
     so with these options and every image still holds the bytes written then."""
-    key = options_key(modes, kwargs)
+    key = options_key(modes, options)
     root = os.path.realpath(outdir)
     inputs = {os.path.realpath(p): p for p in paths}
     taken = {os.path.join(root, MANIFEST): "the manifest", os.path.join(root, LOCK): "the lock file"}
@@ -207,7 +210,7 @@ def plan(paths, outdir: str, modes, template: str, kwargs: dict, force: bool = F
         if fresh:
             skipped.append(r)
         else:
-            tasks.append(Task(p, outputs, kwargs, key))
+            tasks.append(Task(p, outputs, options, key))
     return tasks, skipped
 
 
@@ -292,7 +295,7 @@ def encode_png(rgb8, metadata: dict | None = None) -> bytes:
     return iio.imwrite("<bytes>", rgb8, extension=".png", compress_level=PNG_COMPRESSION, pnginfo=info)
 
 
-def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None, files: dict | None = None) -> dict:
+def run_task(path: str, modes, options: Options, metadata: dict | None = None, files: dict | None = None) -> dict:
     """In a worker: load, render every mode with one thread, encode; never raise for a bad mesh.
     files: the mesh's bytes and its companions' as bundle() packs them, for a worker that cannot
     read `path` (Dask): they are written to a private temporary folder, loaded from there and
@@ -309,11 +312,11 @@ def run_task(path: str, modes, kwargs: dict, metadata: dict | None = None, files
         if files is not None:
             folder = tempfile.mkdtemp(prefix="shade-task-")
             source = unpack(files, folder)
-        mesh = load_mesh(source or path, normals=kwargs.get("normals") or "mean")
+        mesh = load_mesh(source or path, normals=options.normals or "mean")
         images, said = [], {}
         for m in modes:
-            image = render(mesh, mode=m, **{**kwargs, "threads": 1, "normals": None})
-            said.update(dict.fromkeys(warnings(mesh, image, kwargs.get("two_sided", False))))  # once each
+            image = render(mesh, options, mode=m, threads=1, normals=None)
+            said.update(dict.fromkeys(warnings(mesh, image, options.two_sided)))  # once each
             meta = None if metadata is None else {"mesh_path": os.path.abspath(path), **metadata, "mesh": path,
                                                   "options": dict(metadata.get("options", {}), mode=m)}
             images.append(encode_png(image.to_uint8(threads=1), meta))
@@ -456,9 +459,9 @@ def _init_worker(started=None, parent=None):
         threading.Thread(target=watch, daemon=True).start()
 
 
-def _pool_task(n, path, modes, kwargs, metadata):
+def _pool_task(n, path, modes, options, metadata):
     _started.put((n, os.getpid(), time.monotonic()))
-    return run_task(path, modes, kwargs, metadata)
+    return run_task(path, modes, options, metadata)
 
 
 class _TaskTimeout(BaseException):
@@ -474,7 +477,7 @@ def _in_process(task, timeout):
     interrupts Python code (a hung read, a slow loader), not a kernel, which runs to its end first."""
     import threading
 
-    args = (task.path, [m for m, _ in task.outputs], task.kwargs, task.metadata)
+    args = (task.path, [m for m, _ in task.outputs], task.options, task.metadata)
     if not timeout or not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
         return run_task(*args)
 
@@ -510,7 +513,7 @@ def _round(queue, workers, on_result, timeout) -> list:
             while queue and len(flight) < 2 * workers:
                 task = queue.pop(0)
                 count += 1
-                flight[pool.submit(_pool_task, count, task.path, [m for m, _ in task.outputs], task.kwargs,
+                flight[pool.submit(_pool_task, count, task.path, [m for m, _ in task.outputs], task.options,
                                    task.metadata)] = (count, task)
             due = [running[n][1] + timeout - time.monotonic() for n, _ in flight.values() if n in running] \
                 if timeout else []
@@ -625,7 +628,7 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
                         continue
                     if sum(map(len, files.values())) > 2**20:  # big: sent to a worker apart from the graph
                         files = client.scatter([files], hash=False)[0]
-                    fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.kwargs,
+                    fut = client.submit(run_task, task.path, [m for m, _ in task.outputs], task.options,
                                         dict(task.metadata, mesh_path=os.path.abspath(task.path)), files, pure=False)
                     flight[fut] = (task, time.monotonic(), None)
                     return

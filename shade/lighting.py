@@ -13,10 +13,8 @@ import numpy as np
 from .errors import ShadeError
 from .kernels.lighting import DIRECTIONAL, LIGHT_WIDTH, POINT, SPOT
 
-SPECULAR = ("phong", "blinn")
-VIEWER = ("local", "infinite")
+from .options import AMBIENT as Ia_DEFAULT, SPECULAR, VIEWER  # noqa: F401  (defined once, with the options)
 
-Ia_DEFAULT = (0.2, 0.2, 0.2)
 MAX_LIGHTS = 64  # every light is a term at every pixel (or vertex): the cost is pixels x lights. OpenGL has 8
 
 

@@ -14,16 +14,15 @@ import os
 from . import files
 from .errors import ShadeError
 from .framebuffer import METADATA_KEY
+from .options import MACHINE_KEYS, OUTPUT_KEYS, RECORDED
 
 # The options of `shade render` that a PNG may set: everything that makes the picture, nothing
 # that names a file (-o, --depth, --aux), sets a limit (--max-pixels) or fits a machine (--threads).
-PARAMETERS = ("mode", "size", "ssaa", "transparent", "bit_depth", "gamma", "overlay", "png_compression",
-              "eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho",
-              "lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided",
-              "interp", "normals", "crease", "cull", "background")
+# The render options (shade.options.Options.record) and the output's settings.
+PARAMETERS = RECORDED + OUTPUT_KEYS
 # Recorded by earlier versions and by shade batch, ignored without a word: only the command line
 # sets them (the pixels are the same for any number of threads).
-NOT_PARAMETERS = ("threads", "max_pixels")
+NOT_PARAMETERS = MACHINE_KEYS
 MAX_TEXT = 1 << 20  # bytes of metadata text; shade writes about 1 KB
 
 

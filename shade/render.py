@@ -9,52 +9,11 @@ import numpy as np
 from .camera import Camera, resolve
 from .errors import ShadeError
 from .framebuffer import Image
-from .lighting import (SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, check_lights, default_lights, material_tables,
-                       pack_lights, rgb)
+from .lighting import attach, default_lights, material_tables, pack_lights
 from .mesh import Mesh, load_mesh
-from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
-
-INTERP = ("perspective", "screen")
-CULL = ("none", "back", "front")
-BYTES_PER_PIXEL = 25  # colour 12, depth 4, face id 4, fragment count 4, mask 1
-MAX_PIXELS = 64_000_000  # the default cap: about 1.5 GiB of buffers (an 8000 x 8000 image)
-# The ceiling of any cap: 2^42 pixels x 25 bytes is 100 TiB, near the 128 TiB (2^47 bytes) a 64-bit
-# process can address at all, so a larger image could never be allocated; under it every buffer's
-# byte count stays far inside the int64 that numpy and the kernels index with.
-HARD_MAX_PIXELS = 2 ** 42
-MAX_SIDE = 2 ** 31 - 1  # PNG, Pillow and OpenEXR store a side as a signed 32-bit number
-MAX_THREADS = 256
-MAX_SSAA = 8
-AUX = ("normals",)
-
-
-def _choice(value, choices, name):
-    if value not in choices:
-        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
-    return choices.index(value)
-
-
-def _size(size, max_pixels: int) -> tuple[int, int]:
-    """(W, H) checked: whole, positive, each side at most MAX_SIDE, W H at most max_pixels (itself
-    at most HARD_MAX_PIXELS), so that no buffer is allocated for a size the kernels cannot index."""
-    if isinstance(max_pixels, bool) or not isinstance(max_pixels, (int, np.integer)) or \
-            not 1 <= max_pixels <= HARD_MAX_PIXELS:
-        raise ShadeError(f"max_pixels must be a whole number from 1 to {HARD_MAX_PIXELS} (2^42: 100 TiB of "
-                         f"buffers), got {max_pixels!r}")
-    try:
-        W, H = (int(s) for s in size)
-        ok = (W, H) == tuple(size)
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok or W <= 0 or H <= 0:
-        raise ShadeError(f"size must be two positive whole numbers (W, H), got {size!r}")
-    if max(W, H) > MAX_SIDE:
-        raise ShadeError(f"size {W}x{H}: a side may be at most {MAX_SIDE} pixels (what PNG and Pillow can store)")
-    if W * H > max_pixels:
-        need = W * H * BYTES_PER_PIXEL / 2**30
-        raise ShadeError(f"size {W}x{H} ({W * H} pixels) needs about {need:.1f} GiB of buffers, over the cap of "
-                         f"{max_pixels} pixels; raise the cap (--max-pixels, or max_pixels=) to render it anyway")
-    return W, H
+from .options import (AUX, BYTES_PER_PIXEL, CULL, HARD_MAX_PIXELS, INTERP, MAX_PIXELS, MAX_SIDE, MAX_SSAA,  # noqa: F401
+                      MAX_THREADS, MODES, SPECULAR, VIEWER, Options, _choice, _size)
+from .vertex import Lighting, clip_coordinates, vertex_stage
 
 
 def check_size(size, max_pixels: int = MAX_PIXELS, ssaa: int = 1) -> None:
@@ -77,34 +36,25 @@ class Frame(NamedTuple):
     cull: str
 
 
-def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
-            lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
-            interp: str = "perspective", normals: str | None = None, specular: str = "phong",
-            viewer: str = "local", two_sided: bool = False, cull: str = "none",
-            background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS,
-            crease: float | None = None) -> Frame:
-    """Stages 1 to 4 for render(): validate, load, resolve the camera, light, project and clip."""
+def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
+    """Stages 1 to 4 for render(): load, resolve the camera, light, project and clip, with
+    `options` (an Options, or Options(**kwargs); kwargs override its fields). The frame is
+    options.size times options.ssaa on each side."""
     from .clip import setup
     from .kernels import cores
 
-    mode_id = _choice(mode, MODES, "mode")
-    perspective = _choice(interp, INTERP, "interpolation") == 0
-    blinn = _choice(specular, SPECULAR, "specular model") == 1
-    infinite = _choice(viewer, VIEWER, "viewer") == 1
-    cull_id = _choice(cull, CULL, "cull mode")
-    W, H = _size(size, max_pixels)
-    bg = rgb(background, "background")
-    if max(bg) > 1.0:
-        raise ShadeError(f"background must lie in [0, 1], got {bg}")
-    Ia = np.array(rgb(ambient, "ambient Ia"))
-    mat = (material or Material()).checked()
-    if lights is not None:
-        lights = list(lights)
-        check_lights(len(lights))  # before the mesh is loaded (pack_lights checks it again)
-    if threads is None:
-        threads = cores()
-    if not (isinstance(threads, int) and 1 <= threads <= MAX_THREADS):
-        raise ShadeError(f"threads must be a whole number from 1 to {MAX_THREADS}, got {threads!r}")
+    o = Options.of(options, **kwargs)
+    mode, normals, crease, cull, lights, two_sided = o.mode, o.normals, o.crease, o.cull, o.lights, o.two_sided
+    mode_id = MODES.index(mode)
+    perspective = INTERP.index(o.interp) == 0
+    blinn = SPECULAR.index(o.specular) == 1
+    infinite = VIEWER.index(o.viewer) == 1
+    cull_id = CULL.index(cull)
+    W, H = o.size[0] * o.ssaa, o.size[1] * o.ssaa
+    bg = o.background
+    Ia = np.array(o.ambient)
+    mat = o.material
+    threads = cores() if o.threads is None else o.threads
 
     if not isinstance(mesh, Mesh):
         mesh = load_mesh(mesh, normals=normals or "mean")
@@ -112,7 +62,7 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
         mesh = mesh.with_normals(normals)
     if crease is not None:
         mesh = mesh.with_crease(crease)
-    view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
+    view = resolve(o.camera, mesh.bounds, W, H, mesh.vertices)
     ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo = material_tables(mesh, mat)
     lighting = Lighting(
         lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),
@@ -125,17 +75,14 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
     return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull)
 
 
-def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
-           lights=None, material: Material | None = None, ambient=Ia_DEFAULT,
-           interp: str = "perspective", normals: str | None = None, specular: str = "phong",
-           viewer: str = "local", two_sided: bool = False, cull: str = "none",
-           background=(0.0, 0.0, 0.0), threads: int | None = None, max_pixels: int = MAX_PIXELS,
-           ssaa: int = 1, aux=(), crease: float | None = None) -> Image:
+def render(mesh, options: Options | None = None, **kwargs) -> Image:
     """Render a mesh with flat, Gouraud or Phong shading and return the frame as an Image.
 
     Args:
         mesh: a mesh file path (OBJ, PLY, STL, OFF, GLB/glTF ... anything trimesh reads), a
             built-in shape ('sphere:K', 'torus:NU,NV', 'cube'), a trimesh.Trimesh or a shade.Mesh.
+        options: a shade.options.Options holding every argument below, checked once; None
+            (default) is Options(). The keyword arguments (the names below) replace its fields.
         mode: 'flat' (one intensity per triangle, lit at its centroid with the face normal),
             'gouraud' (lit at the vertices, intensities interpolated) or 'phong' (normals
             interpolated, renormalised and lit at every pixel). Default 'phong'.
@@ -179,14 +126,10 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
     from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
     from .raster import draw
 
-    if not (isinstance(ssaa, int) and 1 <= ssaa <= MAX_SSAA):
-        raise ShadeError(f"ssaa must be a whole number from 1 to {MAX_SSAA} (samples per pixel side), got {ssaa!r}")
-    aux = (aux,) if isinstance(aux, str) else tuple(aux)
-    for a in aux:
-        _choice(a, AUX, "auxiliary buffer")
-    W0, H0 = _size(size, max_pixels)
-    f = prepare(mesh, mode, (W0 * ssaa, H0 * ssaa), camera, lights, material, ambient, interp, normals, specular,
-                viewer, two_sided, cull, background, threads, max_pixels, crease)
+    o = Options.of(options, **kwargs)
+    mode, interp, ssaa, aux = o.mode, o.interp, o.ssaa, o.aux
+    W0, H0 = o.size
+    f = prepare(mesh, o)
     W, H = f.view.width, f.view.height
     try:
         color = np.empty((H, W, 3), dtype=np.float32)

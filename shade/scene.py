@@ -16,9 +16,10 @@
     translate = [1, 0, 0]
     material = { kd = [0.8, 0.2, 0.2] }   # over this mesh's own materials and colours
 
-render_kwargs turns options (named as the render command's) into shade.render's keyword
-arguments; the command line uses the same function, and its options (--ka ... included) override
-everything in the file.
+Scene.options keeps the file's options named as the render command's ([camera] keys at the top
+level, [[lights]] as light objects, atten applying to every point and spot light); Scene.render_options
+makes them one shade.Options through Options.from_record, as the command line does with its own
+flags, which (--ka ... included) override everything in the file.
 
 A scene file is someone else's text, so it is bounded before it costs anything: a regular file
 of at most MAX_SCENE_BYTES (a FIFO or a device is refused, never waited on), at most MAX_MESHES
@@ -39,13 +40,14 @@ import numpy as np
 from . import files
 from .errors import ShadeError
 from .mesh import MAX_FACES  # all the meshes of a scene in all, as for one mesh
+from .options import CAMERA_KEYS, MATERIAL_KEYS, OUTPUT_KEYS, RECORDED, Options
 
-CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
-MATERIAL_KEYS = ("ka", "kd", "ks", "ns")
 LIGHT_KEYS = ("kind", "position", "direction", "Il", "cutoff", "exponent")
 MESH_KEYS = ("file", "shape", "scale", "rotate", "translate", "material")
-OPTION_KEYS = ("mode", "size", "interp", "normals", "crease", "cull", "background", "ssaa",
-               "transparent", "bit_depth", "gamma", "overlay", "atten", "ambient", "specular", "viewer", "two_sided")
+# The render options a scene sets at its top level (the camera's in [camera], the lights in
+# [[lights]], the material in [material]) and the output's settings, but for png_compression
+OPTION_KEYS = tuple(k for k in RECORDED if k not in CAMERA_KEYS + MATERIAL_KEYS + ("lights",)) + \
+    tuple(k for k in OUTPUT_KEYS if k != "png_compression")
 COMMAND_LINE_ONLY = {"max_pixels": "--max-pixels", "threads": "--threads"}  # limits and the machine: not a file's
 MAX_SCENE_BYTES = 1 << 20  # a scene lists meshes, it does not hold them: 1 MiB is thousands of [[meshes]]
 MAX_MESHES = 10_000
@@ -88,8 +90,9 @@ class Scene:
         combined = combine(parts, name=os.path.splitext(os.path.basename(self.path))[0])
         return dataclasses.replace(combined, notes=notes)  # what the loader noticed (a missing .mtl ...)
 
-    def render_kwargs(self) -> dict:
-        return render_kwargs(self.options)
+    def render_options(self, **fields) -> Options:
+        """The scene's options as one shade.Options (Options.from_record), `fields` over them."""
+        return Options.from_record(self.options, **fields)
 
     def _read_files(self, max_faces: int) -> tuple[dict, tuple]:
         """Each distinct file of the scene, read once ({path: loaded}, and the loader's notes on them,
@@ -140,7 +143,7 @@ def _vec(value, where, n=3):
         v = []
     if len(v) not in ((1, n) if n == 3 else (n,)) or not all(math.isfinite(x) for x in v):
         raise ShadeError(f"{where} must be {'one number or ' if n == 3 else ''}{n} numbers, got {value!r}")
-    return v * n if len(v) == 1 else v
+    return tuple(v * n if len(v) == 1 else v)
 
 
 def _unknown(table: dict, allowed, where):
@@ -208,7 +211,7 @@ def _load(path) -> Scene:
         import tomllib
     except ImportError:  # Python 3.10
         import tomli as tomllib
-    from .lighting import Material, check_lights
+    from .lighting import DirectionalLight, Headlight, Material, PointLight, SpotLight, check_lights
 
     path = os.fspath(path)
     text = _read_bytes(path)
@@ -238,15 +241,16 @@ def _load(path) -> Scene:
         kind = light.get("kind")
         Il = _vec(light.get("Il", 1.0), f"{where} Il")
         if kind == "point":
-            lights.append(("point", _vec(light.get("position"), f"{where} position"), Il))
+            lights.append(PointLight(position=_vec(light.get("position"), f"{where} position"), Il=Il))
         elif kind == "dir":
-            lights.append(("dir", _vec(light.get("direction"), f"{where} direction"), Il))
+            lights.append(DirectionalLight(direction=_vec(light.get("direction"), f"{where} direction"), Il=Il))
         elif kind == "spot":
-            lights.append(("spot", _vec(light.get("position"), f"{where} position"), Il,
-                           _vec(light.get("direction"), f"{where} direction"), float(light.get("cutoff", 30.0)),
-                           float(light.get("exponent", 0.0))))
+            lights.append(SpotLight(position=_vec(light.get("position"), f"{where} position"),
+                                    direction=_vec(light.get("direction"), f"{where} direction"),
+                                    cutoff=float(light.get("cutoff", 30.0)), exponent=float(light.get("exponent", 0.0)),
+                                    Il=Il))
         elif kind == "headlight":
-            lights.append(("headlight", None, Il))
+            lights.append(Headlight(Il=Il))
         else:
             raise ShadeError(f"{where}: kind must be point, dir, spot or headlight, got {kind!r}")
     if lights:
@@ -278,38 +282,3 @@ def _load(path) -> Scene:
     if not meshes:
         raise ShadeError(f"{path} has no [[meshes]]; add one with file = \"...\" or shape = \"sphere:3\"")
     return Scene(path, meshes, options)
-
-
-def render_kwargs(options: dict) -> dict:
-    """shade.render keyword arguments from options named as the render command's (eye, fov,
-    lights as --light specs, ka ...); options missing or None take shade.render's defaults, and
-    the options that are not shade.render's (transparent, gamma, bit_depth, overlay) are left out."""
-    from .camera import Camera
-    from .lighting import DirectionalLight, Headlight, Material, PointLight, SpotLight
-
-    o = dict(options)
-    camera = Camera(**{k: o.pop(k) for k in CAMERA_KEYS if o.get(k) is not None})
-    atten = o.pop("atten", None) or (1.0, 0.0, 0.0)
-    lights = None
-    if o.get("lights"):
-        lights = []
-        for spec in o["lights"]:
-            kind, vec, Il = spec[:3]
-            if kind == "headlight":
-                lights.append(Headlight(Il=tuple(Il)))
-            elif kind == "point":
-                lights.append(PointLight(position=tuple(vec), Il=tuple(Il), atten=tuple(atten)))
-            elif kind == "dir":
-                lights.append(DirectionalLight(direction=tuple(vec), Il=tuple(Il)))
-            else:
-                lights.append(SpotLight(position=tuple(vec), direction=tuple(spec[3]), cutoff=spec[4],
-                                        exponent=spec[5], Il=tuple(Il), atten=tuple(atten)))
-    o.pop("lights", None)
-    material = Material(**{k: o.pop(k) for k in MATERIAL_KEYS if k in o})
-    out = dict(camera=camera, lights=lights, material=material)
-    out.update({k: v for k, v in o.items() if v is not None and k in RENDER_KEYS})
-    return out
-
-
-RENDER_KEYS = ("mode", "size", "ambient", "interp", "normals", "specular", "viewer", "two_sided", "cull", "background",
-               "threads", "max_pixels", "ssaa", "crease")  # shade.render's other keyword arguments

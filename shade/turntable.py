@@ -39,20 +39,24 @@ def orbit(camera: Camera | None, frames: int, centre=(0.0, 0.0, 0.0)) -> list[Ca
 
 
 def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera | None = None, progress=None,
-           **render_kwargs):
+           options=None, **render_kwargs):
     """Yield the n frames (uint8 H' x W' x 3, the modes side by side, each labelled beneath like
-    shade compare's cells when there are several) of the orbit."""
+    shade compare's cells when there are several) of the orbit, each rendered with `options` (an
+    Options; render_kwargs, its fields, over it) in each mode, size being each mode's picture's and
+    camera (when given) the one the orbit starts from."""
     from .mesh import load_mesh
-    from .render import MAX_PIXELS, _size, render
+    from .options import Options
+    from .render import render
 
     if not (isinstance(n, int) and 1 <= n <= 10_000):
         raise ShadeError(f"frames must be a whole number from 1 to 10000, got {n!r}")
-    size = _size(size, render_kwargs.get("max_pixels", MAX_PIXELS))  # before the gap between modes is made
-    mesh = load_mesh(mesh, normals=render_kwargs.pop("normals", None) or "mean")
-    crease = render_kwargs.pop("crease", None)
-    if crease is not None:  # once, not per frame
-        mesh = mesh.with_crease(crease)
-    camera = camera or Camera()
+    o = Options.of(options, size=size, **render_kwargs, **({} if camera is None else dict(camera=camera)))
+    size = o.size  # checked before the gap between modes is made
+    mesh = load_mesh(mesh, normals=o.normals or "mean")
+    if o.crease is not None:  # once, not per frame
+        mesh = mesh.with_crease(o.crease)
+    camera = o.camera
+    o = dataclasses.replace(o, normals=None, crease=None)
     up = np.asarray(camera.up, np.float64) / np.linalg.norm(camera.up)
     if camera.eye is None and not np.allclose(np.abs(up), (0.0, 1.0, 0.0)):
         # auto-framing turns about +Y; to turn about another up, frame once and turn that eye
@@ -70,7 +74,7 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
     for k, cam in enumerate(orbit(camera, n, mesh.bounds.mean(axis=0))):
         row = []
         for m, strip in zip(modes, strips):
-            picture = render(mesh, mode=m, size=size, camera=cam, **render_kwargs).to_uint8()
+            picture = render(mesh, o, mode=m, camera=cam).to_uint8()
             row += [picture if strip is None else np.vstack([picture, strip]), gap]
         if progress:
             progress(k)

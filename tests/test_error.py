@@ -24,7 +24,7 @@ def maps():
 
 
 def frame(size, camera=AXIS, **kw):
-    f = prepare("sphere:0", "phong", size, camera=camera, **kw)
+    f = prepare("sphere:0", mode="phong", size=size, camera=camera, **kw)
     return f.view, f.lighting
 
 

@@ -7,7 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 import shade
-from shade.scene import load_scene, render_kwargs, transform
+from shade.scene import load_scene, transform
 from shade_cli.main import cli
 from conftest import MESHES
 
@@ -61,8 +61,9 @@ def test_the_file_parses_into_options_and_meshes(scene_file):
     s = load_scene(scene_file)
     o = s.options
     assert (o["mode"], o["size"], o["ambient"], o["eye"], o["fov"]) == ("gouraud", [48, 36], 0.1, [0, 0, 6], 40)
-    assert o["lights"] == [("dir", [0.0, 0.0, -1.0], [1.0, 0.5, 0.5]),
-                           ("spot", [0.0, 0.0, 3.0], [1.0, 1.0, 1.0], [0.0, 0.0, -1.0], 25.0, 2.0)]
+    assert o["lights"] == [shade.DirectionalLight(direction=(0.0, 0.0, -1.0), Il=(1.0, 0.5, 0.5)),
+                           shade.SpotLight(position=(0.0, 0.0, 3.0), direction=(0.0, 0.0, -1.0), cutoff=25.0,
+                                           exponent=2.0)]
     assert "ks" not in o  # [material] sits under each mesh's own
     assert s.meshes[0]["material"] == shade.Material(kd=(1.0, 0.0, 0.0), ks=(0.0, 0.0, 0.0))
     assert s.meshes[1]["file"] == str(scene_file.parent / "knot.obj")
@@ -73,14 +74,14 @@ def test_the_file_parses_into_options_and_meshes(scene_file):
     assert len(mesh.faces) == 320 + len(knot.faces)
     assert np.allclose(mesh.vertices[162:], (transform([0.2] * 3, (90, 0, 0), (1, 0, 0))[:3, :3] @ knot.vertices.T).T
                        + [1, 0, 0])
-    kw = render_kwargs(o)
-    assert kw["camera"] == shade.Camera(eye=[0, 0, 6], target=[0, 0, 0], fov=40) and kw["mode"] == "gouraud"
-    assert isinstance(kw["lights"][1], shade.SpotLight) and kw["lights"][1].cutoff == 25.0
+    options = s.render_options()
+    assert options.camera == shade.Camera(eye=(0, 0, 6), target=(0, 0, 0), fov=40) and options.mode == "gouraud"
+    assert options.lights == tuple(o["lights"]) and options.size == (48, 36) and options.ambient == (0.1,) * 3
 
 
 def test_each_mesh_has_its_material(scene_file):
     s = load_scene(scene_file)
-    img = shade.render(s.mesh(), **s.render_kwargs())
+    img = shade.render(s.mesh(), s.render_options())
     left = img.color[18, 12]  # the red sphere, lit head-on by Il = (1, .5, .5): kd = (1, 0, 0)
     assert left[1] == left[2] and left[0] > 0.8 and left[1] < 0.2
     assert img.mask[:, 30:].any()  # the knot on the right
@@ -91,13 +92,13 @@ def test_the_cli_renders_the_scene_and_its_options_override_the_file(scene_file,
     r = CliRunner().invoke(cli, ["render", "--scene", str(scene_file), "-o", str(out)])
     assert r.exit_code == 0, r.output
     s = load_scene(scene_file)
-    assert np.array_equal(iio.imread(out), shade.render(s.mesh(), **s.render_kwargs()).to_uint8())
+    assert np.array_equal(iio.imread(out), shade.render(s.mesh(), s.render_options()).to_uint8())
     r = CliRunner().invoke(cli, ["render", "--scene", str(scene_file), "--mode", "flat", "--size", "24x18",
                                  "--kd", "0.5", "-o", str(tmp_path / "b.png")])
     assert r.exit_code == 0
     b = iio.imread(tmp_path / "b.png")
-    want = shade.render(s.mesh(), **dict(s.render_kwargs(), mode="flat", size=(24, 18),
-                                         material=shade.Material(kd=0.5))).to_uint8()
+    want = shade.render(s.mesh(), s.render_options(), mode="flat", size=(24, 18),
+                        material=shade.Material(kd=0.5)).to_uint8()
     assert b.shape == (18, 24, 3) and np.array_equal(b, want)
     r = CliRunner().invoke(cli, ["render", "--from", str(out), "-o", str(tmp_path / "c.png")])
     assert r.exit_code == 0 and np.array_equal(iio.imread(tmp_path / "c.png"), iio.imread(out))
@@ -131,6 +132,6 @@ def test_scene_errors_name_the_file_and_what_is_wrong(tmp_path, text, message):
 
 def test_the_example_scene_in_the_repo_renders():
     s = load_scene(MESHES / "scene.toml")
-    img = shade.render(s.mesh(), **dict(s.render_kwargs(), size=(64, 48), ssaa=1))
+    img = shade.render(s.mesh(), s.render_options(size=(64, 48), ssaa=1))
     assert img.mask.mean() > 0.3 and len(s.meshes) == 3
     assert math.isclose(s.options["ambient"], 0.15)

@@ -18,6 +18,7 @@ import pytest
 
 import shade
 import shade.batch as b
+from shade.options import Options
 from conftest import MESHES, run
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and fork")
@@ -49,9 +50,9 @@ def test_a_sheet_on_an_image_of_the_batch_is_refused_before_any_work(tree, tmp_p
                              "choose another name")
     assert pngs(out) == [] and not (out / "manifest.jsonl").exists()  # nothing rendered
     with pytest.raises(shade.ShadeError, match="is an input; choose another name"):
-        b.plan([str(tree / "cube.obj")], str(out), ["flat"], "{stem}.png", {}, sheet=str(tree / "cube.obj"))
+        b.plan([str(tree / "cube.obj")], str(out), ["flat"], "{stem}.png", Options(), sheet=str(tree / "cube.obj"))
     with pytest.raises(shade.ShadeError, match="is the manifest; choose another name"):
-        b.plan([str(tree / "cube.obj")], str(out), ["flat"], "{stem}.png", {}, sheet=str(out / "manifest.jsonl"))
+        b.plan([str(tree / "cube.obj")], str(out), ["flat"], "{stem}.png", Options(), sheet=str(out / "manifest.jsonl"))
 
 
 def test_a_rerun_does_not_trust_an_image_that_was_replaced(tree, tmp_path):
@@ -373,14 +374,14 @@ def test_a_dask_task_past_its_time_limit_is_recorded_and_the_others_wait_their_t
     """One worker thread: the hung task's neighbours wait behind it, and their clocks start only
     when the worker starts them. (An in-process cluster, so the workers run the patched task.)"""
     distributed = pytest.importorskip("distributed")
-    assert b.run_task(str(tree / "cube.obj"), ["flat"], dict(size=(24, 18)))["status"] == "ok"  # kernels loaded
+    assert b.run_task(str(tree / "cube.obj"), ["flat"], Options(size=(24, 18)))["status"] == "ok"  # kernels loaded
     monkeypatch.setattr(b, "real_run_task", b.run_task, raising=False)
     monkeypatch.setattr(b, "run_task", lambda path, *args: time.sleep(4) if path.endswith("ball.obj") else
                         b.real_run_task(path, *args))
     for k in range(2):
         shutil.copy(MESHES / "cube.obj", tree / "sub" / f"z{k}.obj")  # after ball.obj: they wait behind it
     paths = b.collect([tree])
-    tasks, _ = b.plan(paths, str(tmp_path / "out"), ["flat"], "{stem}.png", dict(size=(24, 18)))
+    tasks, _ = b.plan(paths, str(tmp_path / "out"), ["flat"], "{stem}.png", Options(size=(24, 18)))
     got = {}
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as c:
         b.run_dask(tasks, c.scheduler_address, lambda task, r: got.setdefault(os.path.basename(task.path), r),
@@ -401,13 +402,13 @@ def test_a_gltf_task_carries_its_buffers_and_renders_where_the_files_are_gone(tm
         buffer["uri"] = f"bin/{buffer['uri']}"  # in a subfolder
         (src / buffer["uri"]).write_bytes(files[f"gltf_buffer_{k}.bin"])
     (src / "ball.gltf").write_text(json.dumps(tree))
-    want = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None)
+    want = b.run_task(str(src / "ball.gltf"), ["gouraud"], Options(size=(32, 24)), None)
     shipped = b.bundle(str(src / "ball.gltf"))
     assert sorted(shipped) == ["ball.gltf", "bin/gltf_buffer_0.bin", "bin/gltf_buffer_1.bin"]
     shutil.move(src, tmp_path / "moved")  # what the worker gets is all it has
-    got = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None, shipped)
+    got = b.run_task(str(src / "ball.gltf"), ["gouraud"], Options(size=(32, 24)), None, shipped)
     assert got["status"] == "ok" and got["triangles"] == want["triangles"] == 80 and got["images"] == want["images"]
-    broken = b.run_task(str(src / "ball.gltf"), ["gouraud"], dict(size=(32, 24)), None, {"ball.gltf": b"{}"})
+    broken = b.run_task(str(src / "ball.gltf"), ["gouraud"], Options(size=(32, 24)), None, {"ball.gltf": b"{}"})
     assert broken["status"] == "failed" and str(src / "ball.gltf") in broken["error"]  # the client's name
     assert "shade-task-" not in broken["error"]
 

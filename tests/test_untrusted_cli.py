@@ -15,6 +15,7 @@ from shade import shapes
 from shade.camera import Camera, resolve
 from shade.errors import ShadeError
 from shade.lighting import MAX_LIGHTS, DirectionalLight, pack_lights
+from shade.options import Options
 from shade_cli.main import Terminated
 
 from conftest import MESHES, run
@@ -123,16 +124,16 @@ def test_a_duplicate_name_suggests_only_fields_that_separate(tmp_path):
     ]
     for template, meshes, modes, advice in cases:
         with pytest.raises(ShadeError) as e:
-            b.plan([str(m) for m in meshes], str(out), modes, template, {})
+            b.plan([str(m) for m in meshes], str(out), modes, template, Options())
         assert str(e.value).endswith("; " + advice), (template, str(e.value))
     with pytest.raises(ShadeError) as e:
-        b.plan([str(a)], str(out), ["flat", "phong"], "{parent}/{stem}.png", {})
+        b.plan([str(a)], str(out), ["flat", "phong"], "{parent}/{stem}.png", Options())
     assert str(e.value) == (f"--name '{{parent}}/{{stem}}.png' gives {out}/a/cube.png for {a} in both flat and "
                             "phong; add {mode} to it")
     (tmp_path / "c" / "a").mkdir(parents=True)
     shutil.copy(MESHES / "cube.obj", tmp_path / "c" / "a" / "cube.obj")
     with pytest.raises(ShadeError) as e:  # same stem, same folder name, same mode: no field separates them
-        b.plan([str(a), str(tmp_path / "c" / "a" / "cube.obj")], str(out), ["flat"], "{parent}_{stem}_{mode}.png", {})
+        b.plan([str(a), str(tmp_path / "c" / "a" / "cube.obj")], str(out), ["flat"], "{parent}_{stem}_{mode}.png", Options())
     assert str(e.value).endswith("; rename one of the meshes or render them to different OUTDIRs")
 
 

@@ -15,6 +15,7 @@ from PIL import Image, PngImagePlugin
 
 import shade
 from shade.metadata import MAX_TEXT, NOT_PARAMETERS, PARAMETERS
+from shade.options import Options
 from shade_cli.info import typed
 from shade_cli.main import NOT_RECORDED, render
 
@@ -132,13 +133,14 @@ def test_only_the_command_line_raises_the_cap_and_sets_threads(tmp_path, monkeyp
     crafted(tmp_path / "it.png", record(dict(size=[20, 10], max_pixels=10**10, threads=256)))
     seen = []
     real = shade.render
-    monkeypatch.setattr(shade, "render", lambda *a, **k: seen.append(k) or real(*a, **k))
+    # what render is given: its options (shade.render(mesh, options, **fields))
+    monkeypatch.setattr(shade, "render", lambda *a, **k: seen.append(Options.of(*a[1:], **k)) or real(*a, **k))
     assert run("render", "--from", "it.png", "-o", "a.png").exit_code == 0
-    assert (seen[-1].get("threads"), seen[-1]["max_pixels"]) == (None, 64_000_000)
+    assert (seen[-1].threads, seen[-1].max_pixels) == (None, 64_000_000)
     r = run("render", "--from", "it.png", "--max-pixels", "150", "-o", "b.png")
     assert r.exit_code == 1 and "(200 pixels)" in r.stderr and "over the cap of 150 pixels" in r.stderr
     assert run("render", "--from", "it.png", "--max-pixels", "200", "--threads", "2", "-o", "c.png").exit_code == 0
-    assert (seen[-1]["threads"], seen[-1]["max_pixels"]) == (2, 200)
+    assert (seen[-1].threads, seen[-1].max_pixels) == (2, 200)
     assert "threads" not in shade.framebuffer.read_metadata(tmp_path / "c.png")["options"]
 
 

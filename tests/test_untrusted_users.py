@@ -1,5 +1,6 @@
 """Issue 12, first use: dark pictures say why (14), the cold-cache note (16), the library's
 surface (17), help and README that agree with the program (18)."""
+import dataclasses
 import inspect
 import json
 import os
@@ -12,6 +13,7 @@ import trimesh
 
 import shade
 from shade.diagnose import warnings
+from shade.options import Options
 from shade_cli.main import cli
 from conftest import MESHES, REPO, run, write_obj
 
@@ -114,10 +116,12 @@ def test_render_docstring_lists_every_argument():
     doc = inspect.getdoc(shade.render)
     lines = doc.splitlines()
     assert max(map(len, lines)) <= 100
-    for name, p in inspect.signature(shade.render).parameters.items():
+    assert list(inspect.signature(shade.render).parameters) == ["mesh", "options", "kwargs"]
+    fields = {f.name: f.default for f in dataclasses.fields(Options)}  # what the keyword arguments may name
+    for name, default in dict(mesh=inspect.Parameter.empty, options=None, **fields).items():
         entry = [i for i, line in enumerate(lines) if line.startswith(f"    {name}: ")]
         assert len(entry) == 1, name
-        if p.default is not inspect.Parameter.empty:  # each says its default
+        if default is not inspect.Parameter.empty:  # each says its default
             text = " ".join(lines[entry[0]:entry[0] + 6])
             assert "efault" in text, name
     for kept in ("box-filters", "N x N", "sub-pixels", "Mesh.with_crease", "max(V.R, 0)^ns", "Nv interpolated"):

@@ -15,6 +15,7 @@ the default lights follow the camera, so they match too.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
@@ -22,10 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import shapes
-from ..camera import Camera, resolve
+from ..camera import resolve
 from ..errors import ShadeError
 from ..mesh import Mesh, load_mesh
-from ..vertex import MODES
+from ..options import MODES, Options
 
 MAX_FACES = 5_000_000  # Loop subdivision refuses to go past this many faces
 GAP = 4                 # pixels between cells and around the grid
@@ -185,13 +186,14 @@ def label_strips(labels, width: int, height: int) -> list[np.ndarray]:
     return [_strip(label, width, font, pitch, lines) for label in labels]
 
 
-def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), camera: Camera | None = None,
-            normals: str | None = None, progress=None, **render_kwargs) -> Grid:
+def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), progress=None,
+            options: Options | None = None, **render_kwargs) -> Grid:
     """The grid of `modes` (columns) x tessellation `levels` (rows) of `mesh` (a path, built-in
     shape spec, trimesh object or shade.Mesh); `size` is each cell's W x H. Every cell is
-    shade.render(level mesh, mode, size, the one camera, **render_kwargs), overlaid with
-    `overlay` ('edges', 'normals'). `progress(text)`, if given, hears about each level and cell."""
-    from ..render import MAX_PIXELS, _size, render
+    shade.render(level mesh, options, mode, size, the one camera), overlaid with `overlay`
+    ('edges', 'normals'); render_kwargs (camera, normals, lights ...) replace fields of `options`.
+    `progress(text)`, if given, hears about each level and cell."""
+    from ..render import render
     from .overlay import OVERLAYS, overlay as draw_overlay
 
     modes, levels = parse_modes(modes), parse_levels(levels)
@@ -199,11 +201,13 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
     for k in kinds:
         if k not in OVERLAYS:
             raise ShadeError(f"unknown overlay {k!r}; choose from {', '.join(OVERLAYS)}")
-    W, H = _size(size, render_kwargs.get("max_pixels", MAX_PIXELS))
+    o = Options.of(options, size=size, **render_kwargs)
+    W, H = o.size
     say = progress or (lambda text: None)
 
-    base = mesh if isinstance(mesh, Mesh) and normals is None else load_mesh(mesh, normals=normals or "mean")
-    view = resolve(camera or Camera(), base.bounds, W, H, base.vertices)
+    base = mesh if isinstance(mesh, Mesh) and o.normals is None else load_mesh(mesh, normals=o.normals or "mean")
+    o = dataclasses.replace(o, normals=None)  # the level meshes keep their own
+    view = resolve(o.camera, base.bounds, W, H, base.vertices)
     fixed = view.camera()
 
     meshes, made = [], []
@@ -224,10 +228,10 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
         for c, mode in enumerate(modes):
             label = labels[r * cols + c]
             say(f"cell {len(cells) + 1}/{rows * cols}: {label} (level {f:g})")
-            image = render(m, mode=mode, size=(W, H), camera=fixed, **render_kwargs)
+            image = render(m, o, mode=mode, camera=fixed)
             if kinds:
                 image = draw_overlay(image, m, kinds)
-            rgb8 = image.to_uint8(render_kwargs.get("threads"))
+            rgb8 = image.to_uint8(o.threads)
             x, y = GAP + c * (W + GAP), GAP + r * (H + strip_h + GAP)
             picture[y:y + H, x:x + W] = rgb8
             picture[y + H:y + H + strip_h, x:x + W] = strips[r * cols + c]

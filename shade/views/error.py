@@ -18,6 +18,7 @@ the eye sees Mach bands.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -27,7 +28,8 @@ from ..camera import Camera, resolve
 from ..errors import ShadeError
 from ..framebuffer import Image, write_picture
 from ..shapes import MAX_SPHERE
-from ..vertex import MODES, Lighting
+from ..options import MODES, Options
+from ..vertex import Lighting
 
 # A box whose half diagonal is 1: auto-framing (DESIGN, stage 2) then frames the unit ball itself
 UNIT_BALL = np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]) / math.sqrt(3.0)
@@ -165,32 +167,33 @@ def _modes(modes) -> tuple:
 def fixed_camera(camera: Camera | None, size, max_pixels: int | None = None) -> Camera:
     """The camera resolved once, framed on the unit ball, as an explicit Camera (eye, target, up,
     fov, near, far) that every level then sees unchanged."""
-    from ..render import MAX_PIXELS, _size
+    from ..options import MAX_PIXELS, _size
 
     W, H = _size(size, max_pixels or MAX_PIXELS)
     v = resolve(camera or Camera(), UNIT_BALL, W, H)
     return v.camera()
 
 
-def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwargs) -> ErrorMaps:
+def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), options: Options | None = None,
+               **render_kwargs) -> ErrorMaps:
     """Render sphere:K for each level K in each mode and compare with exact_sphere (module docstring).
 
-    render_kwargs are shade.render's (camera, lights, material, ambient, interp, normals, specular,
-    viewer, two_sided, cull, background, threads, max_pixels). A camera without an eye is framed on
-    the unit ball once, so every level sees the same view and the same lights."""
+    `options` (an Options) and render_kwargs (its fields, over it: camera, lights, material,
+    ambient, interp, normals, specular, viewer, two_sided, cull, background, threads, max_pixels)
+    are shade.render's; size is each cell's. A camera without an eye is framed on the unit ball
+    once, so every level sees the same view and the same lights."""
     from ..render import prepare
 
     levels, modes = _levels(levels), _modes(modes)
     for key in ("mesh", "mode", "size"):
         if key in render_kwargs:
             raise ShadeError(f"error_maps sets {key} itself; pass levels=, modes= and size= instead")
-    kw = dict(render_kwargs)
-    cam = kw.get("camera")
-    if cam is not None and (cam.ortho or cam.fit is not None):
+    o = Options.of(options, size=size, **render_kwargs)
+    if o.camera.ortho or o.camera.fit is not None:
         raise ShadeError("shade error casts perspective rays and frames the unit sphere itself; drop --ortho and --fit")
-    kw["camera"] = fixed_camera(kw.pop("camera", None), size, kw.get("max_pixels"))
-    normals = kw.pop("normals", None) or "mean"
-    frame = prepare("sphere:0", modes[0], size, **kw)  # validates everything; the view and the lights
+    normals = o.normals or "mean"
+    o = dataclasses.replace(o, camera=fixed_camera(o.camera, size, o.max_pixels), normals=None)
+    frame = prepare("sphere:0", o, mode=modes[0])  # the view and the lights
     exact, hit = exact_sphere(frame.view, frame.lighting, threads=frame.threads)
     W, H = frame.view.width, frame.view.height
     if not hit.any():
@@ -198,7 +201,7 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwarg
                          "--fov, --near and --far")
     out = ErrorMaps(levels, modes, frame.view, frame.lighting, exact, hit)
     try:
-        _fill(out, levels, modes, size, normals, kw)
+        _fill(out, levels, modes, normals, o)
     except MemoryError:
         raise ShadeError(f"not enough memory for {len(levels) * len(modes)} cells of {W}x{H} (about "
                          f"{len(levels) * len(modes) * W * H * 80 >> 20} MiB); choose a smaller --size or fewer "
@@ -206,7 +209,7 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), **render_kwarg
     return out
 
 
-def _fill(out, levels, modes, size, normals, kw) -> None:
+def _fill(out, levels, modes, normals, options) -> None:
     """error_maps' cells: render each level in each mode and compare with out.exact."""
     from ..mesh import load_mesh
     from ..render import render
@@ -215,7 +218,7 @@ def _fill(out, levels, modes, size, normals, kw) -> None:
     for k in levels:
         mesh = load_mesh(f"sphere:{k}", normals=normals)
         for m in modes:
-            image = render(mesh, mode=m, size=size, **kw)
+            image = render(mesh, options, mode=m)
             both = image.mask & hit
             diff = image.color.astype(np.float64) - exact
             error = np.where(both, np.abs(diff).max(axis=-1), 0.0)

@@ -335,16 +335,19 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title
                  attrs=_attrs(mode_name, K))
 
 
-def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwargs) -> Trace:
-    """Trace face `face` of `mesh` as shade.render(mesh, mode, size, **render_kwargs) draws it."""
-    from ..render import INTERP, prepare
+def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), options=None, **render_kwargs) -> Trace:
+    """Trace face `face` of `mesh` as shade.render(mesh, options, mode=mode, size=size,
+    **render_kwargs) draws it."""
+    from ..options import Options
+    from ..render import prepare
 
-    f = prepare(mesh, mode=mode, size=size, **{**render_kwargs, "threads": render_kwargs.get("threads") or 1})
+    o = Options.of(options, mode=mode, size=size, **render_kwargs)
+    f = prepare(mesh, o, threads=o.threads or 1)
     nf = len(f.mesh.faces)
     if not (isinstance(face, (int, np.integer)) and 0 <= face < nf):
         raise ShadeError(f"face must be a face index from 0 to {nf - 1} ({f.mesh.name} has {nf} faces), "
                          f"got {face!r}")
-    interp = render_kwargs.get("interp", INTERP[0])
+    interp = o.interp
     title = (f"trace of face {face} of {f.mesh.name} ({nf} faces): {mode}, {interp} interpolation, "
              f"{f.view.width}x{f.view.height} image")
     cp = f.setup.clip_of[face]

@@ -1,0 +1,316 @@
+"""Render options: every setting of one render, parsed once at the edge into one frozen Options.
+
+shade.render(mesh, mode=..., size=..., ...) builds one; the command line builds one from its
+flags (cli/options.py build_options) and a scene file from its keys (Scene.render_options), both
+through Options.from_record, so there is one place where names become fields. Options validates
+every field when it is made (and again on dataclasses.replace), with one-line ShadeError messages;
+the pipeline (render.prepare) takes it as it is and never sees a string it has to check.
+
+The record (Options.record) is the same options named as `shade render`'s flags, as JSON values:
+what a PNG carries (beside the output's own settings, OUTPUT_KEYS) and what shade batch hashes
+for its resume key (Options.key). It never holds threads or max_pixels (MACHINE_KEYS): a machine's
+and a user's settings, which no file may choose. Options.from_record reads it back.
+
+This module loads nothing but the standard library and shade.errors (Camera, Material, the lights
+and numpy are imported when an Options is made): the command line imports its names for --help.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import numbers
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from .errors import ShadeError
+
+if TYPE_CHECKING:
+    from .camera import Camera
+
+MODES = ("flat", "gouraud", "phong")
+INTERP = ("perspective", "screen")
+NORMALS = ("mean", "area", "angle", "file")
+SPECULAR = ("phong", "blinn")
+VIEWER = ("local", "infinite")
+CULL = ("none", "back", "front")
+AUX = ("normals",)
+AMBIENT = (0.2, 0.2, 0.2)  # Ia when none is given
+ATTEN = (1.0, 0.0, 0.0)    # a0, a1, a2 when none is given: fatt = 1
+BYTES_PER_PIXEL = 25  # colour 12, depth 4, face id 4, fragment count 4, mask 1
+MAX_PIXELS = 64_000_000  # the default cap: about 1.5 GiB of buffers (an 8000 x 8000 image)
+# The ceiling of any cap: 2^42 pixels x 25 bytes is 100 TiB, near the 128 TiB (2^47 bytes) a 64-bit
+# process can address at all, so a larger image could never be allocated; under it every buffer's
+# byte count stays far inside the int64 that numpy and the kernels index with.
+HARD_MAX_PIXELS = 2 ** 42
+MAX_SIDE = 2 ** 31 - 1  # PNG, Pillow and OpenEXR store a side as a signed 32-bit number
+MAX_THREADS = 256
+MAX_SSAA = 8
+
+# The record's names: those of `shade render`'s flags (and of a scene file's keys)
+CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
+MATERIAL_KEYS = ("ka", "kd", "ks", "ns")
+RECORDED = ("mode", "size", "ssaa") + CAMERA_KEYS + ("lights", "atten", "ambient") + MATERIAL_KEYS + (
+    "specular", "viewer", "two_sided", "interp", "normals", "crease", "cull", "background")
+# How the picture is encoded and what is drawn over it afterwards: the output's settings, not
+# render options; shade render records them beside the record so that --from writes the same file.
+OUTPUT_KEYS = ("transparent", "bit_depth", "gamma", "overlay", "png_compression")
+MACHINE_KEYS = ("threads", "max_pixels")  # never recorded, never taken from a record or a scene file
+
+
+def _choice(value, choices, name):
+    if value not in choices:
+        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
+    return choices.index(value)
+
+
+def _size(size, max_pixels: int) -> tuple[int, int]:
+    """(W, H) checked: whole, positive, each side at most MAX_SIDE, W H at most max_pixels (itself
+    at most HARD_MAX_PIXELS), so that no buffer is allocated for a size the kernels cannot index."""
+    if isinstance(max_pixels, bool) or not isinstance(max_pixels, numbers.Integral) or \
+            not 1 <= max_pixels <= HARD_MAX_PIXELS:
+        raise ShadeError(f"max_pixels must be a whole number from 1 to {HARD_MAX_PIXELS} (2^42: 100 TiB of "
+                         f"buffers), got {max_pixels!r}")
+    try:
+        W, H = (int(s) for s in size)
+        ok = (W, H) == tuple(size)
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or W <= 0 or H <= 0:
+        raise ShadeError(f"size must be two positive whole numbers (W, H), got {size!r}")
+    if max(W, H) > MAX_SIDE:
+        raise ShadeError(f"size {W}x{H}: a side may be at most {MAX_SIDE} pixels (what PNG and Pillow can store)")
+    if W * H > max_pixels:
+        need = W * H * BYTES_PER_PIXEL / 2**30
+        raise ShadeError(f"size {W}x{H} ({W * H} pixels) needs about {need:.1f} GiB of buffers, over the cap of "
+                         f"{max_pixels} pixels; raise the cap (--max-pixels, or max_pixels=) to render it anyway")
+    return W, H
+
+
+@dataclass(frozen=True)
+class Options:
+    """Every option of one render, checked. The fields are shade.render's keyword arguments (see
+    its docstring for what each does); camera None becomes Camera(), material None Material(),
+    lights a tuple (None: the default light), size (W, H), ambient and background (r, g, b)."""
+
+    mode: str = "phong"
+    size: tuple = (800, 600)
+    camera: Camera | None = None
+    lights: tuple | None = None   # DirectionalLight, PointLight, SpotLight, Headlight
+    material: object = None       # shade.Material
+    ambient: tuple = AMBIENT
+    interp: str = "perspective"
+    normals: str | None = None    # None: a shade.Mesh keeps its own, a file is loaded with 'mean'
+    specular: str = "phong"
+    viewer: str = "local"
+    two_sided: bool = False
+    cull: str = "none"
+    background: tuple = (0.0, 0.0, 0.0)
+    threads: int | None = None    # None: every core
+    max_pixels: int = MAX_PIXELS
+    ssaa: int = 1
+    aux: tuple = ()
+    crease: float | None = None
+
+    def __post_init__(self):
+        from .camera import Camera
+        from .lighting import Material, check_lights, rgb
+
+        def put(name, value):
+            object.__setattr__(self, name, value)
+
+        if not (isinstance(self.ssaa, int) and 1 <= self.ssaa <= MAX_SSAA):
+            raise ShadeError(f"ssaa must be a whole number from 1 to {MAX_SSAA} (samples per pixel side), "
+                             f"got {self.ssaa!r}")
+        put("aux", (self.aux,) if isinstance(self.aux, str) else tuple(self.aux))
+        for a in self.aux:
+            _choice(a, AUX, "auxiliary buffer")
+        W, H = _size(self.size, self.max_pixels)
+        put("size", (W, H))
+        _choice(self.mode, MODES, "mode")
+        _choice(self.interp, INTERP, "interpolation")
+        _choice(self.specular, SPECULAR, "specular model")
+        _choice(self.viewer, VIEWER, "viewer")
+        _choice(self.cull, CULL, "cull mode")
+        _size((W * self.ssaa, H * self.ssaa), self.max_pixels)  # the cap counts every sample
+        bg = rgb(self.background, "background")
+        if max(bg) > 1.0:
+            raise ShadeError(f"background must lie in [0, 1], got {bg}")
+        put("background", bg)
+        put("ambient", rgb(self.ambient, "ambient Ia"))
+        put("material", (self.material or Material()).checked())
+        if self.lights is not None:
+            put("lights", tuple(self.lights))
+            check_lights(len(self.lights))  # before any mesh is loaded (pack_lights checks it again)
+        if self.threads is not None and not (isinstance(self.threads, int) and 1 <= self.threads <= MAX_THREADS):
+            raise ShadeError(f"threads must be a whole number from 1 to {MAX_THREADS}, got {self.threads!r}")
+        if self.normals is not None:
+            _choice(self.normals, NORMALS, "normals method")
+        if self.camera is None:
+            put("camera", Camera())
+        elif not isinstance(self.camera, Camera):
+            raise ShadeError(f"camera must be a shade.Camera, got {self.camera!r}")
+        else:
+            put("camera", _plain(self.camera))
+        put("two_sided", bool(self.two_sided))
+
+    @classmethod
+    def of(cls, options: "Options | None" = None, **fields) -> "Options":
+        """`options` (default Options()) with `fields` replaced: what shade.render(mesh, options,
+        **kwargs) renders. An unknown field name is a TypeError, as for any function."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        for name in fields:
+            if name not in names:
+                raise TypeError(f"unknown render option {name!r}; the options are {', '.join(sorted(names))}")
+        if options is None:
+            return cls(**fields)
+        if not isinstance(options, cls):
+            raise TypeError(f"options must be a shade.Options, got {type(options).__name__}")
+        return dataclasses.replace(options, **fields) if fields else options
+
+    def record(self) -> dict:
+        """The options named as `shade render`'s flags, as JSON values (RECORDED, every key, None
+        where unset): camera fields (eye ... ortho) at the top level, lights as recorded specs
+        (light_record) with one atten for all, the material as ka, kd, ks, ns. Never threads,
+        max_pixels or aux. A ShadeError for what the flags cannot say (textures, opacity,
+        ortho_height, lights=() or point lights with different attenuations)."""
+        c, m = self.camera, self.material
+        if c.ortho_height is not None:
+            raise ShadeError("Camera.ortho_height has no flag of shade render, so it cannot be recorded")
+        if m.texture is not None or m.d is not None:
+            raise ShadeError("a material's texture or opacity has no flag of shade render, so it cannot be recorded")
+        attens = {tuple(_floats(l.atten)) for l in self.lights or () if hasattr(l, "atten")}
+        if len(attens) > 1:
+            raise ShadeError("lights with different attenuations cannot be recorded as one --atten")
+        if self.lights == ():
+            raise ShadeError("lights=() (no light at all) cannot be recorded: no --light means the default light")
+        camera = dict(eye=_floats(c.eye), target=_floats(c.target), up=_floats(c.up), fov=float(c.fov),
+                      near=_float(c.near), far=_float(c.far), azimuth=float(c.azimuth),
+                      elevation=float(c.elevation), fit=_float(c.fit), ortho=bool(c.ortho))
+        out = dict(mode=self.mode, size=list(self.size), ssaa=self.ssaa, **camera,
+                   lights=[light_record(l) for l in self.lights or ()], atten=list(attens.pop() if attens else ATTEN),
+                   ambient=list(self.ambient), ka=_floats(m.ka), kd=_floats(m.kd), ks=_floats(m.ks),
+                   ns=_float(m.ns), specular=self.specular, viewer=self.viewer, two_sided=self.two_sided,
+                   interp=self.interp, normals=self.normals, crease=_float(self.crease), cull=self.cull,
+                   background=list(self.background))
+        assert tuple(out) == RECORDED
+        return out
+
+    @classmethod
+    def from_record(cls, record: dict, **fields) -> "Options":
+        """Options from `record`, named as `shade render`'s flags (a PNG's record, a scene file's
+        keys, the command line's values): camera keys make the Camera, ka ... ns the Material,
+        lights (recorded specs or light objects) the lights, with atten given to every point and
+        spot light. Keys missing or None keep the defaults; OUTPUT_KEYS are not render options and
+        MACHINE_KEYS never come from a record: both are left out. `fields` (Options field names:
+        threads, max_pixels, aux, or any other) are set as given, over the record."""
+        from .camera import Camera
+        from .lighting import Material
+
+        r = {k: v for k, v in record.items() if v is not None and k not in OUTPUT_KEYS + MACHINE_KEYS}
+        unknown = sorted(set(r) - set(RECORDED))
+        if unknown:
+            raise ShadeError(f"unknown recorded option {unknown[0]!r}; the options are {', '.join(RECORDED)}")
+        try:
+            camera = {k: r.pop(k) for k in CAMERA_KEYS if k in r}
+            for k in ("eye", "target", "up"):
+                if k in camera:
+                    camera[k] = tuple(_floats(camera[k]))
+            for k in ("fov", "near", "far", "azimuth", "elevation", "fit"):
+                if k in camera:
+                    camera[k] = float(camera[k])
+            if "ortho" in camera:
+                camera["ortho"] = bool(camera["ortho"])
+            atten = tuple(_floats(r.pop("atten", ATTEN)))
+            specs = r.pop("lights", None)
+            lights = None if not specs else tuple(_attenuated(light_from_record(s), atten) for s in specs)
+            material = Material(**{k: r.pop(k) for k in MATERIAL_KEYS if k in r})
+        except ShadeError:
+            raise
+        except (TypeError, ValueError) as exc:
+            raise ShadeError(f"recorded options: {exc}") from None
+        return cls(**{**dict(camera=Camera(**camera), lights=lights, material=material), **r, **fields})
+
+    def key(self, modes=()) -> str:
+        """A digest of the record and `modes`: the same for equal options in any process and any
+        Python (canonical JSON: sorted keys, floats as repr writes them), different when any
+        recorded option differs. threads and max_pixels do not change the pixels, so not the key."""
+        text = json.dumps([list(modes), self.record()], sort_keys=True, separators=(",", ":"), allow_nan=False)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _plain(camera):
+    """The camera with its numbers as floats and its vectors as tuples of floats, so that equal
+    cameras compare equal (eye=[0, 0, 4] and eye=(0.0, 0.0, 4.0)); what is not a number is left
+    for camera.resolve to refuse with its own message."""
+    changes = {}
+    for f in dataclasses.fields(camera):
+        v = getattr(camera, f.name)
+        if isinstance(v, numbers.Real) and not isinstance(v, bool):
+            changes[f.name] = float(v)
+        elif isinstance(v, (list, tuple)) and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in v):
+            changes[f.name] = tuple(float(x) for x in v)
+    return dataclasses.replace(camera, **changes)
+
+
+def _float(x):
+    return None if x is None else float(x)
+
+
+def _floats(v):
+    """None, or a vector (a number for grey) as a list of floats."""
+    import numpy as np
+
+    if v is None:
+        return None
+    return [float(x) for x in np.asarray(v, dtype=np.float64).reshape(-1)]
+
+
+def _colour(v):
+    c = _floats(v)
+    return c * 3 if len(c) == 1 else c
+
+
+def light_record(light) -> list:
+    """A light as shade records it (the form --light's text gives, before the dataclass):
+    ['point', position, Il], ['dir', direction, Il], ['spot', position, Il, direction, cutoff,
+    exponent] or ['headlight', None, Il], every vector a list of floats. The attenuation is not
+    part of it: the record has one atten for all (Options.record)."""
+    from .lighting import DirectionalLight, Headlight, PointLight, SpotLight
+
+    if isinstance(light, Headlight):
+        return ["headlight", None, _colour(light.Il)]
+    if isinstance(light, DirectionalLight):
+        return ["dir", _floats(light.direction), _colour(light.Il)]
+    if isinstance(light, SpotLight):
+        return ["spot", _floats(light.position), _colour(light.Il), _floats(light.direction), float(light.cutoff),
+                float(light.exponent)]
+    if isinstance(light, PointLight):
+        return ["point", _floats(light.position), _colour(light.Il)]
+    raise ShadeError(f"not a light: {light!r}")
+
+
+def light_from_record(spec):
+    """The light a recorded spec (light_record's form; lists or tuples) stands for; a light
+    object is returned as it is."""
+    from .lighting import DirectionalLight, Headlight, PointLight, SpotLight
+
+    if isinstance(spec, (DirectionalLight, PointLight, SpotLight, Headlight)):
+        return spec
+    sizes = {"headlight": 3, "point": 3, "dir": 3, "spot": 6}
+    if not isinstance(spec, (list, tuple)) or not spec or not isinstance(spec[0], str) or \
+            sizes.get(spec[0]) != len(spec):
+        raise ShadeError(f"{spec!r} is not a light as shade records one")
+    kind, vec, Il = spec[0], spec[1], tuple(_colour(spec[2]))
+    if kind == "headlight":
+        return Headlight(Il=Il)
+    if kind == "dir":
+        return DirectionalLight(direction=tuple(_floats(vec)), Il=Il)
+    if kind == "point":
+        return PointLight(position=tuple(_floats(vec)), Il=Il)
+    return SpotLight(position=tuple(_floats(vec)), direction=tuple(_floats(spec[3])), cutoff=float(spec[4]),
+                     exponent=float(spec[5]), Il=Il)
+
+
+def _attenuated(light, atten):
+    return dataclasses.replace(light, atten=atten) if hasattr(light, "atten") else light
