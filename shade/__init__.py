@@ -14,13 +14,13 @@ __version__ = "0.1.0"
 NAMES = {
     "Camera": "camera", "ShadeError": "errors", "Image": "framebuffer",
     "DirectionalLight": "lighting", "Headlight": "lighting", "Material": "lighting", "PointLight": "lighting",
-    "SpotLight": "lighting", "Mesh": "mesh", "load_mesh": "mesh", "prepare": "render", "render": "render",
-    "warmup": "render",
+    "SpotLight": "lighting", "Mesh": "mesh", "load_mesh": "mesh", "Options": "options", "prepare": "render",
+    "render": "render", "warmup": "render",
 }
 __all__ = sorted(NAMES) + ["__version__"]
 
 SUBMODULES = ("batch", "camera", "clip", "diagnose", "errors", "files", "framebuffer", "kernels", "lighting",
-              "loaders", "mesh", "metadata", "raster", "scene", "shapes", "turntable", "vertex", "views")
+              "loaders", "mesh", "metadata", "options", "raster", "scene", "shapes", "turntable", "vertex", "views")
 
 
 def __getattr__(name):

@@ -94,6 +94,11 @@ class Scene:
         """The scene's options as one shade.Options (Options.from_record), `fields` over them."""
         return Options.from_record(self.options, **fields)
 
+    def render_kwargs(self) -> dict:
+        """render_options() as shade.render's keyword arguments: shade.render(scene.mesh(), **these)."""
+        o = self.render_options()
+        return {f.name: getattr(o, f.name) for f in dataclasses.fields(o)}
+
     def _read_files(self, max_faces: int) -> tuple[dict, tuple]:
         """Each distinct file of the scene, read once ({path: loaded}, and the loader's notes on them,
         each starting with the file's name), while the faces of every

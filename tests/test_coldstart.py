@@ -29,9 +29,12 @@ def test_help_and_version_load_neither_numba_nor_trimesh(tmp_path):
             "args = [['--help'], ['--version']] + [[c, '--help'] for c in sorted(cli.commands)]; "
             "r = [CliRunner().invoke(cli, a) for a in args]; "
             "assert all(x.exit_code == 0 for x in r), [x.output for x in r]; print(len(args)); "
-            "print(sorted(m for m in ('numba', 'trimesh', 'shade') if m in sys.modules))")
-    count, loaded = _heavy(code, tmp_path)
+            "print(sorted(m for m in ('numba', 'trimesh', 'numpy') if m in sys.modules)); "
+            "print(sorted(m for m in sys.modules if m.startswith('shade.')))")
+    count, loaded, library = _heavy(code, tmp_path)
     assert int(count) == 2 + 8 and loaded == "[]"  # render trace compare error info turntable batch warmup
+    # the options' choices and limits, which the flags and their help show: the library's own (shade.options)
+    assert library == "['shade.errors', 'shade.options']"
 
 
 def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tmp_path):

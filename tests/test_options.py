@@ -176,6 +176,7 @@ def test_a_scene_file_and_the_command_line_make_the_same_options(tmp_path, monke
     o = s.render_options()
     assert o == Options(mode="flat", size=(40, 30), ambient=0.1, camera=shade.Camera(eye=(0.0, 1.0, 4.0), fov=40.0),
                         lights=[shade.PointLight((2.0, 2.0, 2.0), (1.0, 0.5, 0.5), (1.0, 0.5, 0.0)), shade.Headlight()])
+    assert Options(**s.render_kwargs()) == o and shade.Options is Options  # the README's shade.render(mesh, **kw)
     # [material] lies under each mesh's own, so it is the scene's meshes' (Scene.mesh), not an option
     assert s.meshes[0]["material"] == shade.Material(ks=(0.3, 0.3, 0.3))
     seen = []
