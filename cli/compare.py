@@ -61,7 +61,7 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
     cannot move it), and the same lights. The camera and lighting options are those of
     'shade render'. Prints the path written on stdout; a note per level and per cell on stderr.
     """
-    from shade.mesh import stem
+    from shade.loaders import stem
     from shade.views.compare import compare as make_grid
 
     from .main import check_output

@@ -155,7 +155,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     import shade
     from shade.errors import ShadeError
     from shade.framebuffer import FORMATS, check_output as check_format, companions
-    from shade.mesh import stem
+    from shade.loaders import stem
     from shade.render import check_size
 
     ctx = click.get_current_context()

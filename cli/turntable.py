@@ -31,7 +31,7 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
     import sys
 
     from shade import turntable as tt
-    from shade.mesh import stem
+    from shade.loaders import stem
 
     from .main import check_output
 

@@ -1,5 +1,7 @@
-"""Reading mesh files that other people made, for pipeline stage 1 (shade.mesh).
+"""Reading mesh files that other people made, for pipeline stage 1 (shade.mesh builds the Mesh).
 
+load() turns a source (a file, a built-in shape, a trimesh object) into checked arrays: the
+Part of each mesh it holds (vertices, faces, stored normals, material, colours, uv), joined.
 trimesh parses; this module decides what trimesh is given. Only regular files are opened (a
 FIFO or a device as the mesh, an MTL, a texture or a glTF buffer would block or never end),
 archives (.zip, .tar.gz, .tar.bz2, .bz2) are unpacked here under a byte budget (only their mesh
@@ -23,9 +25,11 @@ import stat
 import tarfile
 import warnings
 import zipfile
+from typing import NamedTuple
 
 import numpy as np
 
+from . import shapes
 from .errors import ShadeError
 from .files import NotRegular, open_regular
 
@@ -37,6 +41,9 @@ MAX_ARCHIVE_MESHES = 1000  # mesh files in one archive (each is a trimesh load)
 MAX_ARCHIVE_MEMBERS = 10_000  # headers of a tar archive walked (each a Python object while read)
 MAX_NODES = 10_000  # glTF nodes (trimesh walks their tree once per geometry)
 TEXEL_BYTES = 24  # a texel as the renderer keeps it: RGB float64
+MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
+MIN_EXTENT = 1e-100     # the camera's squares and cross products must stay normal float64 numbers
+MAX_FACES = 6_000_000   # faces a mesh (or a scene's meshes in all) may have: about 1.6 GB to render
 
 # trimesh reports missing companions only in its debug log; these are the ones a user should see
 _LOG_NOTES = ("unable to load materials", "failed to load image", "not loaded")
@@ -208,6 +215,180 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None):
 
 class _FaceIndex(Exception):
     """An IndexError of a format whose faces index its vertices (OBJ, OFF, PLY): said as such."""
+
+
+# ---- what trimesh loaded, as the parts of one mesh -----------------------------------------------
+
+class Part(NamedTuple):
+    """One triangle mesh of what a file holds (a Scene has one per node that places a geometry)."""
+
+    vertices: np.ndarray        # (n, 3) float64, the node's transform applied
+    faces: np.ndarray           # (m, 3) int64, CCW = front (flipped back by a mirroring transform)
+    normals: np.ndarray | None  # (n, 3) unit normals stored in the file, transformed, or None
+    material: object            # the lighting.Material the file gives, or None
+    kd: np.ndarray | None       # (n, 3) vertex colours, or None; face colours become one vertex per corner
+    uv: np.ndarray | None       # (n, 2) texture coordinates, when the material has a texture
+
+
+class Loaded(NamedTuple):
+    """A mesh source read and checked, its parts joined (not yet welded: see mesh.load_mesh)."""
+
+    path: str                          # what error messages name: the path, the shape spec or "mesh"
+    name: str                          # Mesh.name: the file's stem ("mesh" for a trimesh object)
+    notes: tuple                       # what the reading noticed (a missing .mtl or texture ...)
+    vertices: np.ndarray               # (n, 3) float64, finite, within MAX_COORDINATE
+    faces: np.ndarray                  # (m, 3) int64 into vertices
+    normals: np.ndarray | None         # (n, 3) stored in the file, when every part has them
+    materials: tuple                   # one per part when any part has a material or colours, else ()
+    face_material: np.ndarray | None   # (m,) int64 into materials
+    vertex_material: np.ndarray | None  # (n,) float64 material of each vertex, for the weld
+    kd: np.ndarray | None              # (n, 3) colours, where any part has them
+    uv: np.ndarray | None              # (n, 2), where any part is textured
+
+
+def load(source, limit: int | None = None, max_faces: int = MAX_FACES) -> Loaded:
+    """Read a mesh file (any format trimesh reads, archives too), make a built-in shape
+    ('sphere:3', see shapes.py), or take a trimesh.Trimesh/Scene; refuse more than max_faces
+    faces before any is copied, then gather its parts and check their vertices. `limit`: see
+    max_unpacked()."""
+    name, notes = "mesh", []
+    if isinstance(source, str) and shapes.is_shape(source) and not os.path.exists(source):
+        check_faces(source, shapes.faces(source), max_faces)
+        loaded, path, name = shapes.make(source), source, stem(source)
+    elif isinstance(source, (str, os.PathLike)):
+        path = os.fspath(source)
+        name = stem(path)
+        loaded, notes = read(path, limit)
+    else:
+        loaded = source
+        path = "mesh"
+    check_faces(path, count_faces(loaded), max_faces)
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN or inf vertices are refused below, quietly
+        parts = parts_of(loaded)
+    if not parts:
+        raise ShadeError(f"{path} has no triangle faces (empty, truncated, or a point cloud?); "
+                         "shade renders triangle meshes")
+    for p in parts:
+        if p.faces.size and (p.faces.min() < 0 or p.faces.max() >= len(p.vertices)):
+            raise ShadeError(f"{path}: faces index vertices that do not exist (only {len(p.vertices)} vertices)")
+    offsets = np.cumsum([0] + [len(p.vertices) for p in parts])
+    vertices = np.concatenate([p.vertices for p in parts])
+    faces = np.concatenate([p.faces + o for p, o in zip(parts, offsets)])
+    stored = None if any(p.normals is None for p in parts) else np.concatenate([p.normals for p in parts])
+    materials, face_material, vmat, colours = _materials(parts)
+    uv = None
+    if any(p.uv is not None for p in parts):  # textures: vertices split along UV seams
+        uv = np.concatenate([p.uv if p.uv is not None else np.zeros((len(p.vertices), 2)) for p in parts])
+    finite_rows = np.isfinite(vertices).all(axis=1)
+    if not finite_rows.all():
+        bad = np.flatnonzero(~finite_rows)
+        raise nonfinite_error(path, len(bad), int(bad[0]) + 1)  # numbered from 1 in the file's order
+    if np.abs(vertices).max() > MAX_COORDINATE:
+        raise ShadeError(f"{path}: coordinates reach {np.abs(vertices).max():.3g}; shade handles up to "
+                         f"{MAX_COORDINATE:g}: scale the mesh down")
+    extent = float(np.ptp(vertices, axis=0).max())
+    if 0.0 < extent < MIN_EXTENT:
+        raise ShadeError(f"{path}: the mesh is only {extent:.3g} across; shade handles sizes from {MIN_EXTENT:g}: "
+                         "scale the mesh up")
+    return Loaded(path, name, tuple(notes), vertices, faces, stored, materials, face_material, vmat, colours, uv)
+
+
+def parts_of(loaded) -> list[Part]:
+    """The Part of every triangle mesh in `loaded`, a Trimesh or a Scene whose node transforms
+    are applied (normals by the inverse transpose, faces flipped by a mirroring transform so that
+    CCW stays the front)."""
+    import trimesh
+
+    from .mesh import _normalize_rows
+
+    check_vertices(loaded, "the mesh")
+
+    def stored(m):
+        n = m._cache.cache.get("vertex_normals")  # normals read from the file; computed ones are not cached
+        return None if n is None or len(n) != len(m.vertices) else np.asarray(n, dtype=np.float64)
+
+    def part(g, V, F, N):
+        material, kd, uv = _surface(g)
+        if kd is not None and len(kd) == len(F):  # face colours: one vertex per corner, welded again later
+            V, N, kd = V[F.ravel()], None if N is None else N[F.ravel()], np.repeat(kd, 3, axis=0)
+            F = np.arange(3 * len(F)).reshape(-1, 3)
+        return Part(V, F, N, material, kd, uv)
+
+    if isinstance(loaded, trimesh.Trimesh):
+        return [part(loaded, np.asarray(loaded.vertices, np.float64), np.asarray(loaded.faces, np.int64),
+                     stored(loaded))]
+    if not isinstance(loaded, trimesh.Scene):
+        return []
+    parts = []
+    for node in loaded.graph.nodes_geometry:
+        T, name = loaded.graph[node]
+        g = loaded.geometry.get(name)
+        if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
+            continue
+        A, t = np.asarray(T[:3, :3], np.float64), np.asarray(T[:3, 3], np.float64)
+        V = np.asarray(g.vertices, np.float64) @ A.T + t
+        F = np.asarray(g.faces, np.int64)
+        N = stored(g)
+        if N is not None:  # (A^-T n) as rows; a singular A (a scale of 0) squashes the part flat: its
+            try:               # faces have zero area, and the pseudo-inverse keeps its normals finite
+                inverse = np.linalg.inv(A)
+            except np.linalg.LinAlgError:
+                inverse = np.linalg.pinv(A)
+            N = _normalize_rows(N @ inverse)
+        if np.linalg.det(A) < 0:
+            F = F[:, ::-1]
+        parts.append(part(g, V, F, N))
+    return parts
+
+
+def _materials(parts: list[Part]):
+    """(materials, face_material, per-vertex material id for the weld, per-vertex colours) of the
+    parts: one material per part that has one; colours where any part has them (the others get
+    their material's kd, else DEFAULT_MATERIAL's)."""
+    from .lighting import DEFAULT_MATERIAL, Material
+
+    if all(p.material is None for p in parts) and all(p.kd is None for p in parts):
+        return (), None, None, None
+    materials = tuple(p.material or Material() for p in parts)
+    face_material = np.concatenate([np.full(len(p.faces), k, np.int64) for k, p in enumerate(parts)])
+    vmat = np.concatenate([np.full(len(p.vertices), k, np.float64) for k, p in enumerate(parts)])
+    colours = None
+    if any(p.kd is not None for p in parts):
+        colours = np.concatenate([p.kd if p.kd is not None else
+                                  np.tile(m.over(DEFAULT_MATERIAL).kd, (len(p.vertices), 1))
+                                  for p, m in zip(parts, materials)])
+    return materials, face_material, vmat, colours
+
+
+def stem(source) -> str:
+    """A file name stem for a mesh path or a built-in shape spec ('torus:32,16' -> 'torus-32-16'):
+    what default output names start with, so characters that are not printable (a name a PNG
+    record or a folder can hold) become '_'."""
+    source = os.fspath(source)
+    if shapes.is_shape(source) and not os.path.exists(source):
+        return re.sub(r"[:,]", "-", source)
+    return "".join(c if c.isprintable() else "_" for c in os.path.splitext(os.path.basename(source))[0])
+
+
+def count_faces(loaded) -> int:
+    """The faces a trimesh object draws: a Scene's geometries once per node that places them (a
+    glTF can place one stored mesh thousands of times)."""
+    import trimesh
+
+    if isinstance(loaded, trimesh.Scene):
+        return sum(len(getattr(loaded.geometry.get(loaded.graph[node][1]), "faces", ()))
+                   for node in loaded.graph.nodes_geometry)
+    return len(getattr(loaded, "faces", ()))
+
+
+def check_faces(source, faces: int, max_faces: int) -> None:
+    """Refuse a mesh of more than max_faces faces (about 280 bytes each to render)."""
+    if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
+        raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
+    if faces > max_faces:
+        raise ShadeError(f"{source} has {faces} faces, over the budget of {max_faces}; raise it (--max-faces {faces}, "
+                         "or max_faces= in Python) to render it anyway")
+
 
 
 # ---- archives ------------------------------------------------------------------------------------
@@ -426,6 +607,56 @@ def texture_uv(uv, n: int):
     if uv.ndim != 2 or uv.shape[0] != n or uv.shape[1] < 2 or not np.isfinite(uv[:, :2]).all():
         return None
     return uv[:, :2]
+
+
+def _surface(g):
+    """(Material or None, kd per vertex or per face or None, uv or None) of a trimesh geometry.
+
+    OBJ/MTL: Ka, Kd, Ks, Ns as the file gives them; illum 0 and 1 (no highlight) give ks = 0.
+    glTF PBR (metallic-roughness; both 1 when absent, as glTF says), approximated:
+    kd = base (1 - metallic / 2), ka = kd, ks = 0.04 (1 - metallic) + base metallic,
+    ns = 2 / roughness^4 - 2 (the Blinn-Phong exponent of the same highlight width, alpha =
+    roughness^2), from 1 to 1024. Colours (PLY, OBJ, glTF) are
+    taken as stored, c / 255, with no sRGB decoding; so are textures (map_Kd, the glTF base-colour
+    texture), which come with the geometry's uv."""
+    from .lighting import Material
+
+    visual = getattr(g, "visual", None)
+    kind = getattr(visual, "kind", None)
+    if kind in ("vertex", "face"):
+        c = visual.vertex_colors if kind == "vertex" else visual.face_colors
+        return None, np.asarray(c, np.float64)[:, :3] / 255.0, None
+    m = getattr(visual, "material", None)
+    if m is None:
+        return None, None, None
+    image = texture_image(m)[1]  # the loader notes what is left out (loaders._check_surfaces)
+    uv = None if image is None else texture_uv(getattr(visual, "uv", None), len(g.vertices))
+    texture = None if uv is None else np.asarray(image.convert("RGB"), np.float64) / 255.0  # as stored
+    if type(m).__name__ == "PBRMaterial":
+        base = np.asarray(finite(m.baseColorFactor, 3) or (255, 255, 255), np.float64)
+        base = base[:3] / (255.0 if base.max() > 1.0 or np.asarray(m.baseColorFactor).dtype.kind in "ui" else 1.0)
+        metal = (finite(m.metallicFactor, 1) or (1.0,))[0]
+        rough = (finite(m.roughnessFactor, 1) or (1.0,))[0]
+        kd = base * (1.0 - 0.5 * metal)  # a metal keeps half its base colour as diffuse: Phong has no
+        ks = 0.04 * (1.0 - metal) + base * metal  # environment to reflect, so kd = 0 would draw it black
+        ns = min(1024.0, max(1.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0))
+        return Material(ka=tuple(map(float, kd)), kd=tuple(map(float, kd)), ks=tuple(map(float, ks)),
+                        ns=ns, texture=texture), None, uv
+    kw = getattr(m, "kwargs", None) or {}
+
+    def value(key):  # None when absent or not finite numbers (left out: the loader notes it)
+        return None if kw.get(key) is None else finite(kw[key], *MATERIAL_VALUES[key][1:])
+
+    ks = value("ks")
+    illum = value("illum")
+    if illum is not None and illum[0] in (0.0, 1.0):
+        ks = (0.0, 0.0, 0.0)
+    ns = value("ns")
+    d = value("d")  # Tr is not read: exporters disagree on it (MeshLab writes Tr 1 for opaque)
+    d = None if d is None else min(1.0, max(0.0, d[0]))
+    return Material(ka=value("ka"), kd=value("kd"), ks=ks, ns=None if ns is None else ns[0],
+                    texture=texture, d=d), None, uv
+
 
 
 def _check_surfaces(loaded, budget: _Budget) -> None:

@@ -1,4 +1,5 @@
-"""Pipeline stage 1, the mesh: load with trimesh, face normals, vertex normals.
+"""Pipeline stage 1, the mesh: face normals, vertex normals, creases, diagnostics, welding.
+(Reading files, shapes and trimesh objects is shade.loaders'; load_mesh joins the two.)
 
 Face normal (CCW = front):  Nf = normalize((v1 - v0) x (v2 - v0)); zero for a zero-area face.
 Vertex normal, by method:
@@ -13,20 +14,15 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import os
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import shapes
+from . import loaders
 from .errors import ShadeError
-from .loaders import MATERIAL_VALUES, check_vertices, finite, nonfinite_error, read as _read, texture_image, texture_uv
+from .loaders import MAX_FACES  # the budget load_mesh checks (scene.py counts a scene's against it too)
 
 NORMALS = ("mean", "area", "angle", "file")
-MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
-MIN_EXTENT = 1e-100     # the camera's squares and cross products must stay normal float64 numbers
-MAX_FACES = 6_000_000   # faces a mesh (or a scene's meshes in all) may have: about 1.6 GB to render
 
 
 @dataclass(frozen=True, eq=False)
@@ -272,101 +268,6 @@ def vertex_normals(vertices, faces, method="mean", file_normals=None, ids=None) 
     return out
 
 
-def _parts(loaded) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
-    """(vertices, faces, normals stored in the file or None) of every triangle mesh in `loaded`,
-    a Trimesh or a Scene whose node transforms are applied (normals by the inverse transpose,
-    faces flipped by a mirroring transform so that CCW stays the front)."""
-    import trimesh
-
-    check_vertices(loaded, "the mesh")
-
-    def stored(m):
-        n = m._cache.cache.get("vertex_normals")  # normals read from the file; computed ones are not cached
-        return None if n is None or len(n) != len(m.vertices) else np.asarray(n, dtype=np.float64)
-
-    def part(g, V, F, N):
-        material, kd, uv = _surface(g)
-        if kd is not None and len(kd) == len(F):  # face colours: one vertex per corner, welded again later
-            V, N, kd = V[F.ravel()], None if N is None else N[F.ravel()], np.repeat(kd, 3, axis=0)
-            F = np.arange(3 * len(F)).reshape(-1, 3)
-        return V, F, N, material, kd, uv
-
-    if isinstance(loaded, trimesh.Trimesh):
-        return [part(loaded, np.asarray(loaded.vertices, np.float64), np.asarray(loaded.faces, np.int64),
-                     stored(loaded))]
-    if not isinstance(loaded, trimesh.Scene):
-        return []
-    parts = []
-    for node in loaded.graph.nodes_geometry:
-        T, name = loaded.graph[node]
-        g = loaded.geometry.get(name)
-        if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
-            continue
-        A, t = np.asarray(T[:3, :3], np.float64), np.asarray(T[:3, 3], np.float64)
-        V = np.asarray(g.vertices, np.float64) @ A.T + t
-        F = np.asarray(g.faces, np.int64)
-        N = stored(g)
-        if N is not None:  # (A^-T n) as rows; a singular A (a scale of 0) squashes the part flat: its
-            try:               # faces have zero area, and the pseudo-inverse keeps its normals finite
-                inverse = np.linalg.inv(A)
-            except np.linalg.LinAlgError:
-                inverse = np.linalg.pinv(A)
-            N = _normalize_rows(N @ inverse)
-        if np.linalg.det(A) < 0:
-            F = F[:, ::-1]
-        parts.append(part(g, V, F, N))
-    return parts
-
-
-def _surface(g):
-    """(Material or None, kd per vertex or per face or None, uv or None) of a trimesh geometry.
-
-    OBJ/MTL: Ka, Kd, Ks, Ns as the file gives them; illum 0 and 1 (no highlight) give ks = 0.
-    glTF PBR (metallic-roughness; both 1 when absent, as glTF says), approximated:
-    kd = base (1 - metallic / 2), ka = kd, ks = 0.04 (1 - metallic) + base metallic,
-    ns = 2 / roughness^4 - 2 (the Blinn-Phong exponent of the same highlight width, alpha =
-    roughness^2), from 1 to 1024. Colours (PLY, OBJ, glTF) are
-    taken as stored, c / 255, with no sRGB decoding; so are textures (map_Kd, the glTF base-colour
-    texture), which come with the geometry's uv."""
-    from .lighting import Material
-
-    visual = getattr(g, "visual", None)
-    kind = getattr(visual, "kind", None)
-    if kind in ("vertex", "face"):
-        c = visual.vertex_colors if kind == "vertex" else visual.face_colors
-        return None, np.asarray(c, np.float64)[:, :3] / 255.0, None
-    m = getattr(visual, "material", None)
-    if m is None:
-        return None, None, None
-    image = texture_image(m)[1]  # the loader notes what is left out (loaders._check_surfaces)
-    uv = None if image is None else texture_uv(getattr(visual, "uv", None), len(g.vertices))
-    texture = None if uv is None else np.asarray(image.convert("RGB"), np.float64) / 255.0  # as stored
-    if type(m).__name__ == "PBRMaterial":
-        base = np.asarray(finite(m.baseColorFactor, 3) or (255, 255, 255), np.float64)
-        base = base[:3] / (255.0 if base.max() > 1.0 or np.asarray(m.baseColorFactor).dtype.kind in "ui" else 1.0)
-        metal = (finite(m.metallicFactor, 1) or (1.0,))[0]
-        rough = (finite(m.roughnessFactor, 1) or (1.0,))[0]
-        kd = base * (1.0 - 0.5 * metal)  # a metal keeps half its base colour as diffuse: Phong has no
-        ks = 0.04 * (1.0 - metal) + base * metal  # environment to reflect, so kd = 0 would draw it black
-        ns = min(1024.0, max(1.0, 2.0 / max(rough, 1e-3) ** 4 - 2.0))
-        return Material(ka=tuple(map(float, kd)), kd=tuple(map(float, kd)), ks=tuple(map(float, ks)),
-                        ns=ns, texture=texture), None, uv
-    kw = getattr(m, "kwargs", None) or {}
-
-    def value(key):  # None when absent or not finite numbers (left out: the loader notes it)
-        return None if kw.get(key) is None else finite(kw[key], *MATERIAL_VALUES[key][1:])
-
-    ks = value("ks")
-    illum = value("illum")
-    if illum is not None and illum[0] in (0.0, 1.0):
-        ks = (0.0, 0.0, 0.0)
-    ns = value("ns")
-    d = value("d")  # Tr is not read: exporters disagree on it (MeshLab writes Tr 1 for opaque)
-    d = None if d is None else min(1.0, max(0.0, d[0]))
-    return Material(ka=value("ka"), kd=value("kd"), ks=ks, ns=None if ns is None else ns[0],
-                    texture=texture, d=d), None, uv
-
-
 def _weld(V, F, *attrs):
     """Merge vertices with bit-identical positions and attributes (file normals, material,
     colours; None = absent): any scale, no tolerance. Vertices keep the order of their first
@@ -381,117 +282,31 @@ def _weld(V, F, *attrs):
     return (V[keep], rank[inverse.ravel()][F], *(None if a is None else a[keep] for a in attrs))
 
 
-def stem(source) -> str:
-    """A file name stem for a mesh path or a built-in shape spec ('torus:32,16' -> 'torus-32-16'):
-    what default output names start with, so characters that are not printable (a name a PNG
-    record or a folder can hold) become '_'."""
-    source = os.fspath(source)
-    if shapes.is_shape(source) and not os.path.exists(source):
-        return re.sub(r"[:,]", "-", source)
-    return "".join(c if c.isprintable() else "_" for c in os.path.splitext(os.path.basename(source))[0])
-
-
-def count_faces(loaded) -> int:
-    """The faces a trimesh object draws: a Scene's geometries once per node that places them (a
-    glTF can place one stored mesh thousands of times)."""
-    import trimesh
-
-    if isinstance(loaded, trimesh.Scene):
-        return sum(len(getattr(loaded.geometry.get(loaded.graph[node][1]), "faces", ()))
-                   for node in loaded.graph.nodes_geometry)
-    return len(getattr(loaded, "faces", ()))
-
-
-def check_faces(source, faces: int, max_faces: int) -> None:
-    """Refuse a mesh of more than max_faces faces (about 280 bytes each to render)."""
-    if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
-        raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
-    if faces > max_faces:
-        raise ShadeError(f"{source} has {faces} faces, over the budget of {max_faces}; raise it (--max-faces {faces}, "
-                         "or max_faces= in Python) to render it anyway")
-
-
 def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None, max_faces: int = MAX_FACES) -> Mesh:
     """Load a mesh file (any format trimesh reads, archives too), a built-in shape ('sphere:3',
     see shapes.py), or take a trimesh.Trimesh/Scene; compute normals. max_unpacked: the bytes an
     archive may unpack to and companion files (MTL, textures, glTF buffers) may add [default:
     $SHADE_MAX_UNPACKED, else 1 GiB]; max_faces: the faces the mesh may have, counted before any
     is copied (a shape from its spec, before it is made) [default: MAX_FACES, 6 million]. Only the
-    caller raises either, never the file."""
-    name, notes = "mesh", []
+    caller raises either, never the file. The reading is loaders.load's; the geometry is here."""
     if isinstance(source, Mesh):  # already in memory: nothing left to protect
         return source if normals == source.normals else source.with_normals(normals)
     if normals not in NORMALS:
         raise ShadeError(f"unknown normals method {normals!r}; choose one of {', '.join(NORMALS)}")
-    if isinstance(source, str) and shapes.is_shape(source) and not os.path.exists(source):
-        check_faces(source, shapes.faces(source), max_faces)
-        loaded, path, name = shapes.make(source), source, stem(source)
-    elif isinstance(source, (str, os.PathLike)):
-        path = os.fspath(source)
-        name = stem(path)
-        loaded, notes = _read(path, max_unpacked)
-    else:
-        loaded = source
-        path = "mesh"
-    check_faces(path, count_faces(loaded), max_faces)
-    with np.errstate(invalid="ignore", over="ignore"):  # NaN or inf vertices are refused below, quietly
-        parts = _parts(loaded)
-    if not parts:
-        raise ShadeError(f"{path} has no triangle faces (empty, truncated, or a point cloud?); "
-                         "shade renders triangle meshes")
-    for V, F, *_ in parts:
-        if F.size and (F.min() < 0 or F.max() >= len(V)):
-            raise ShadeError(f"{path}: faces index vertices that do not exist (only {len(V)} vertices)")
-    offsets = np.cumsum([0] + [len(p[0]) for p in parts])
-    vertices = np.concatenate([p[0] for p in parts])
-    faces = np.concatenate([p[1] + o for p, o in zip(parts, offsets)])
-    stored = None if any(p[2] is None for p in parts) else np.concatenate([p[2] for p in parts])
-    materials, face_material, vmat, colours = _materials(parts)
-    uv = None
-    if any(p[5] is not None for p in parts):  # textures: vertices split along UV seams
-        uv = np.concatenate([p[5] if p[5] is not None else np.zeros((len(p[0]), 2)) for p in parts])
-    finite = np.isfinite(vertices).all(axis=1)
-    if not finite.all():
-        bad = np.flatnonzero(~finite)
-        raise nonfinite_error(path, len(bad), int(bad[0]) + 1)  # numbered from 1 in the file's order
-    if np.abs(vertices).max() > MAX_COORDINATE:
-        raise ShadeError(f"{path}: coordinates reach {np.abs(vertices).max():.3g}; shade handles up to "
-                         f"{MAX_COORDINATE:g}: scale the mesh down")
-    extent = float(np.ptp(vertices, axis=0).max())
-    if 0.0 < extent < MIN_EXTENT:
-        raise ShadeError(f"{path}: the mesh is only {extent:.3g} across; shade handles sizes from {MIN_EXTENT:g}: "
-                         "scale the mesh up")
+    s = loaders.load(source, max_unpacked, max_faces)
+    if normals == "file" and s.normals is None:
+        raise ShadeError(f"{s.path} stores no vertex normals; use --normals mean, area or angle")
     # Merge vertices that share a position (and normal, when the file has normals), so that
     # a triangle soup such as STL gets shared vertices and smooth normals.
     # (Vertices that differ only in texture coordinates are merged, unless a material is textured:
     # then smooth normals have no seams along UV seams, but a textured mesh splits there.)
-    vertices, faces, stored, vmat, colours, uv = _weld(vertices, faces, stored, vmat, colours, uv)
+    vertices, faces, stored, vmat, colours, uv = _weld(s.vertices, s.faces, s.normals, s.vertex_material, s.kd, s.uv)
     vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
-    if normals == "file" and stored is None:
-        raise ShadeError(f"{path} stores no vertex normals; use --normals mean, area or angle")
     ids = None
     if vmat is not None or uv is not None:  # split for materials, colours or uv: normals go by position
         ids = _weld(vertices, np.arange(len(vertices)), stored)[1]
     Nf, _ = face_normals(vertices, faces)
     Nv = vertex_normals(vertices, faces, normals, stored, ids=ids)
-    return Mesh(vertices, faces, Nf, Nv, name=name, normals=normals, notes=tuple(notes), materials=materials,
-                face_material=face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
+    return Mesh(vertices, faces, Nf, Nv, name=s.name, normals=normals, notes=s.notes, materials=s.materials,
+                face_material=s.face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
                 uv=None if uv is None else np.ascontiguousarray(uv), position_id=ids)
-
-
-def _materials(parts):
-    """(materials, face_material, per-vertex material id for the weld, per-vertex colours) of the
-    parts: one material per part that has one; colours where any part has them (the others get
-    their material's kd, else DEFAULT_MATERIAL's)."""
-    from .lighting import DEFAULT_MATERIAL, Material
-
-    if all(p[3] is None for p in parts) and all(p[4] is None for p in parts):
-        return (), None, None, None
-    materials = tuple(p[3] or Material() for p in parts)
-    face_material = np.concatenate([np.full(len(p[1]), k, np.int64) for k, p in enumerate(parts)])
-    vmat = np.concatenate([np.full(len(p[0]), k, np.float64) for k, p in enumerate(parts)])
-    colours = None
-    if any(p[4] is not None for p in parts):
-        colours = np.concatenate([p[4] if p[4] is not None else
-                                  np.tile(m.over(DEFAULT_MATERIAL).kd, (len(p[0]), 1)) for p, m in zip(parts, materials)])
-    return materials, face_material, vmat, colours

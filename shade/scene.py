@@ -97,8 +97,7 @@ class Scene:
         [[meshes]] are counted against max_faces: the shapes' from their specs first, then each
         file's as it is read, so a scene over the budget stops before the next file or any copy."""
         from . import shapes
-        from .loaders import _Budget, max_unpacked
-        from .mesh import _read, count_faces
+        from .loaders import _Budget, count_faces, max_unpacked, read as _read
 
         if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
             raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")

@@ -6,7 +6,7 @@ import trimesh
 from click.testing import CliRunner
 
 import shade
-from shade.mesh import _surface
+from shade.loaders import _surface
 from shade_cli.main import cli
 from conftest import SHARED, needs_shared
 

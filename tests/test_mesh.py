@@ -135,7 +135,7 @@ def test_built_in_shapes_are_closed_outward_and_exact(spec, faces):
 
 
 def test_built_in_shape_specs_levels_and_errors(tmp_path, monkeypatch):
-    from shade.mesh import stem
+    from shade.loaders import stem
     from shade.shapes import scaled
 
     assert stem("torus:32,16") == "torus-32-16" and stem("sphere") == "sphere" and stem("a/b.obj") == "b"

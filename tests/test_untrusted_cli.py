@@ -290,7 +290,7 @@ def test_a_scene_s_good_values_still_render(tmp_path):
 def test_a_gltf_placing_one_mesh_many_times_is_counted_before_any_copy(monkeypatch, tmp_path):
     import trimesh
 
-    import shade.mesh as sm
+    import shade.loaders as sl
 
     scene = trimesh.Scene()
     cube = trimesh.creation.box()
@@ -299,7 +299,7 @@ def test_a_gltf_placing_one_mesh_many_times_is_counted_before_any_copy(monkeypat
                            transform=trimesh.transformations.translation_matrix((2.0 * k, 0, 0)))
     glb = tmp_path / "many.glb"
     glb.write_bytes(scene.export(file_type="glb"))
-    monkeypatch.setattr(sm, "_parts", lambda loaded: pytest.fail("the parts were copied"))
+    monkeypatch.setattr(sl, "parts_of", lambda loaded: pytest.fail("the parts were copied"))
     with pytest.raises(shade.ShadeError, match=r"many.glb has 1200 faces, over the budget of 1000;"):
         shade.load_mesh(glb, max_faces=1000)  # the library's default (6 million) holds for every command
     out = tmp_path / "o.png"

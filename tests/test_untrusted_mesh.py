@@ -517,8 +517,8 @@ def test_a_scene_shares_one_budget_and_reads_hard_links_once(tmp_path, monkeypat
     os.link(tmp_path / "a.zip", tmp_path / "a2.zip")
     (tmp_path / "s.toml").write_text('[[meshes]]\nfile = "a.zip"\n[[meshes]]\nfile = "a2.zip"\n')
     reads = []
-    real = shade.mesh._read
-    monkeypatch.setattr(shade.mesh, "_read", lambda p, **k: reads.append(p) or real(p, **k))
+    real = shade.loaders.read
+    monkeypatch.setattr(shade.loaders, "read", lambda p, **k: reads.append(p) or real(p, **k))
     monkeypatch.setenv("SHADE_MAX_UNPACKED", str(5 * MB))
     assert len(shade.scene.load_scene(tmp_path / "s.toml").mesh().faces) == 2 and len(reads) == 1
     (tmp_path / "s.toml").write_text('[[meshes]]\nfile = "a.zip"\n[[meshes]]\nfile = "b.zip"\n')
@@ -749,7 +749,7 @@ def test_gltf_texture_entries_that_are_not_textures_are_one_error(tmp_path):
 
 
 def test_a_texture_that_is_not_an_image_is_left_out(tmp_path):
-    from shade.mesh import _surface
+    from shade.loaders import _surface
 
     m = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
     m.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [0, 1]],

@@ -10,7 +10,7 @@ from click.testing import CliRunner
 from PIL import Image
 
 import shade
-import shade.mesh
+import shade.loaders
 from shade import scene as scene_mod
 from shade import shapes
 from shade import turntable as tt
@@ -104,8 +104,8 @@ def test_a_file_listed_many_times_is_read_once_and_counted_each_time(tmp_path, m
     for k in range(3):
         (tmp_path / f"copy{k}.obj").write_bytes((MESHES / "knot.obj").read_bytes())
     reads = []
-    real = shade.mesh._read
-    monkeypatch.setattr(shade.mesh, "_read", lambda p, **k: reads.append(p) or real(p, **k))
+    real = shade.loaders.read
+    monkeypatch.setattr(shade.loaders, "read", lambda p, **k: reads.append(p) or real(p, **k))
     moves = [f"translate = [{k}, 0, 0]" for k in range(3)]
     os.symlink(tmp_path / "knot.obj", tmp_path / "link.obj")
     same = load_scene(scene(tmp_path, *[f'file = "{name}"\n{t}' for name, t in zip(("knot.obj", "./knot.obj",
@@ -128,8 +128,8 @@ def test_the_budget_stops_before_the_next_file_is_read(tmp_path, monkeypatch):
     for name in ("a.obj", "b.obj"):
         (tmp_path / name).write_bytes((MESHES / "knot.obj").read_bytes())
     reads = []
-    real = shade.mesh._read
-    monkeypatch.setattr(shade.mesh, "_read", lambda p, **k: reads.append(p) or real(p, **k))
+    real = shade.loaders.read
+    monkeypatch.setattr(shade.loaders, "read", lambda p, **k: reads.append(p) or real(p, **k))
     s = load_scene(scene(tmp_path, 'file = "a.obj"', 'file = "b.obj"'))
     with pytest.raises(shade.ShadeError, match="over the budget of 100;"):
         s.mesh(max_faces=100)
