@@ -228,8 +228,9 @@ def _corner_angles(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 def vertex_normals(vertices, faces, method="mean", file_normals=None, ids=None) -> np.ndarray:
     """Unit vertex normals by `method` (see module docstring); zero sums fall back to a face normal.
-    With ids (Mesh.position_id), the sums run over every vertex of the same id, so vertices split
-    for materials, colours or uv keep one smooth normal."""
+    Method 'file' needs file_normals, the (n, 3) normals stored in the file. With ids
+    (Mesh.position_id), the sums run over every vertex of the same id, so vertices split for
+    materials, colours or uv keep one smooth normal."""
     if method not in NORMALS:
         raise ShadeError(f"unknown normals method {method!r}; choose one of {', '.join(NORMALS)}")
     if ids is not None and method != "file":
@@ -238,9 +239,7 @@ def vertex_normals(vertices, faces, method="mean", file_normals=None, ids=None) 
         return vertex_normals(vertices[first], ids[faces], method)[ids]
     unit, cross = face_normals(vertices, faces)
     n = len(vertices)
-    if method == "file":
-        if file_normals is None:
-            raise ShadeError("the mesh file stores no vertex normals; use --normals mean, area or angle")
+    if method == "file":  # load_mesh refuses a file without normals before it gets here
         summed = np.asarray(file_normals, dtype=np.float64)
     else:
         if method == "mean":

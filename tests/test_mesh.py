@@ -59,8 +59,12 @@ def test_file_normals_are_read_and_required():
     stored = shade.load_mesh(MESHES / "knot.obj", normals="file")
     mean = shade.load_mesh(MESHES / "knot.obj")
     assert np.abs(stored.vertex_normals - mean.vertex_normals).max() > 1e-3
-    with pytest.raises(ShadeError, match="stores no vertex normals"):
-        shade.load_mesh(MESHES / "cube.obj", normals="file")
+    # the one check, where it can fire: a file, a shape or a trimesh object without stored normals
+    cube = trimesh.creation.box()
+    for source, name in ((MESHES / "cube.obj", str(MESHES / "cube.obj")), (cube, "mesh")):
+        with pytest.raises(ShadeError) as e:
+            shade.load_mesh(source, normals="file")
+        assert str(e.value) == f"{name} stores no vertex normals; use --normals mean, area or angle"
 
 
 def test_load_errors_say_what_is_wrong(tmp_path):
