@@ -69,6 +69,24 @@ def test_obj_mtl_materials_per_face(two):
         assert np.allclose(img.color[10, 30], expected(b.ka, b.kd, b.ks), atol=1e-6), mode
 
 
+def test_a_multi_material_obj_is_read_as_one_named_part_per_material(two):
+    from shade import loaders
+
+    parts = loaders.parts_of(loaders.read(str(two))[0])
+    assert all(isinstance(p, loaders.Part) for p in parts) and len(parts) == 2
+    a, b = sorted(parts, key=lambda p: p.vertices[:, 0].min())  # the left square, then the right
+    assert a.vertices[a.faces].mean(axis=1)[:, 0].max() < 0 < b.vertices[b.faces].mean(axis=1)[:, 0].min()
+    assert (a.material.kd, b.material.kd) == ((0.8, 0.1, 0.1), (0.1, 0.1, 0.9))
+    for p in parts:  # each part's own 4 vertices (the border shared by both) and 2 faces; nothing else stored
+        assert p.vertices.shape == (4, 3) and p.faces.shape == (2, 3) and p.normals is None and p.kd is None
+        assert p.uv is None
+    joined = loaders.load(two)  # the parts joined: a face's material is its part's
+    assert (joined.name, joined.path, len(joined.vertices), len(joined.materials)) == ("two", str(two), 8, 2)
+    left = joined.vertices[joined.faces].mean(axis=1)[:, 0] < 0
+    assert [joined.materials[k].kd for k in joined.face_material] == [(0.8, 0.1, 0.1) if x else (0.1, 0.1, 0.9)
+                                                                       for x in left]
+
+
 def test_options_override_the_file_field_by_field(two):
     img = shade.render(two, mode="phong", material=shade.Material(ks=(0, 0, 0)), **HEAD_ON)
     assert np.allclose(img.color[10, 10], expected((0.5, 0.25, 0), (0.8, 0.1, 0.1), 0), atol=1e-6)  # file ka, kd
