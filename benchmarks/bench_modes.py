@@ -127,6 +127,8 @@ def peak_memory(level: int, size) -> dict:
     """Peak resident memory of a Phong render of an icosphere at `size`: freed heap is returned
     to the system and the high-water mark reset (/proc/self/clear_refs) after loading, then the
     mark is read after rendering."""
+    from shade.render import BYTES_PER_PIXEL  # the output buffers a pixel costs, as render() counts them
+
     code = f"""
 import re, trimesh, shade
 def status(key):
@@ -146,7 +148,7 @@ print(base, status("VmHWM"), mesh / 2 ** 20)
     base, peak, mesh = (float(v) for v in out.split())
     return {"faces": 20 * 4 ** level, "size": list(size), "rss_before_render_MiB": base, "rss_peak_MiB": peak,
             "render_extra_MiB": peak - base, "mesh_arrays_MiB": mesh,
-            "framebuffer_MiB": size[0] * size[1] * (12 + 4 + 4 + 4) / 2 ** 20}
+            "framebuffer_MiB": size[0] * size[1] * BYTES_PER_PIXEL / 2 ** 20}
 
 
 def big_triangles_rate(runs: int) -> dict:
