@@ -1,4 +1,6 @@
-"""Resolve kernel: the float colour buffer to 8-bit, floor(255 I + 0.5) after clamping to [0, 1]."""
+"""Resolve kernels: the N x N supersampling box filter (downsample) and the 8-bit quantisation
+(quantize), floor(255 I + 0.5) after clamping to [0, 1]. The 16-bit PNG's floor(65535 C + 0.5)
+and the sRGB encoding are numpy, in framebuffer.py (Image.to_uint16, Image.encoded)."""
 import numpy as np
 from . import jit
 
