@@ -230,23 +230,23 @@ class Part(NamedTuple):
     uv: np.ndarray | None       # (n, 2) texture coordinates, when the material has a texture
 
 
-class Loaded(NamedTuple):
-    """A mesh source read and checked, its parts joined (not yet welded: see mesh.load_mesh)."""
+class MeshData(NamedTuple):
+    """A mesh source read and checked, its parts joined into arrays (welded by mesh.load_mesh)."""
 
-    path: str                          # what error messages name: the path, the shape spec or "mesh"
-    name: str                          # Mesh.name: the file's stem ("mesh" for a trimesh object)
-    notes: tuple                       # what the reading noticed (a missing .mtl or texture ...)
-    vertices: np.ndarray               # (n, 3) float64, finite, within MAX_COORDINATE
-    faces: np.ndarray                  # (m, 3) int64 into vertices
-    normals: np.ndarray | None         # (n, 3) stored in the file, when every part has them
-    materials: tuple                   # one per part when any part has a material or colours, else ()
-    face_material: np.ndarray | None   # (m,) int64 into materials
+    path: str                           # what error messages name: the path, the shape spec or "mesh"
+    name: str                           # Mesh.name: the file's stem ("mesh" for a trimesh object)
+    notes: tuple                        # what the reading noticed (a missing .mtl or texture ...)
+    vertices: np.ndarray                # (n, 3) float64, finite, within MAX_COORDINATE
+    faces: np.ndarray                   # (m, 3) int64 into vertices
+    normals: np.ndarray | None          # (n, 3) stored in the file, when every part has them
+    materials: tuple                    # one per part when any part has a material or colours, else ()
+    face_material: np.ndarray | None    # (m,) int64 into materials
     vertex_material: np.ndarray | None  # (n,) float64 material of each vertex, for the weld
-    kd: np.ndarray | None              # (n, 3) colours, where any part has them
-    uv: np.ndarray | None              # (n, 2), where any part is textured
+    kd: np.ndarray | None               # (n, 3) colours, where any part has them
+    uv: np.ndarray | None               # (n, 2), where any part is textured
 
 
-def load(source, limit: int | None = None, max_faces: int = MAX_FACES) -> Loaded:
+def load(source, limit: int | None = None, max_faces: int = MAX_FACES) -> MeshData:
     """Read a mesh file (any format trimesh reads, archives too), make a built-in shape
     ('sphere:3', see shapes.py), or take a trimesh.Trimesh/Scene; refuse more than max_faces
     faces before any is copied, then gather its parts and check their vertices. `limit`: see
@@ -290,7 +290,7 @@ def load(source, limit: int | None = None, max_faces: int = MAX_FACES) -> Loaded
     if 0.0 < extent < MIN_EXTENT:
         raise ShadeError(f"{path}: the mesh is only {extent:.3g} across; shade handles sizes from {MIN_EXTENT:g}: "
                          "scale the mesh up")
-    return Loaded(path, name, tuple(notes), vertices, faces, stored, materials, face_material, vmat, colours, uv)
+    return MeshData(path, name, tuple(notes), vertices, faces, stored, materials, face_material, vmat, colours, uv)
 
 
 def parts_of(loaded) -> list[Part]:

@@ -292,20 +292,21 @@ def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None, ma
         return source if normals == source.normals else source.with_normals(normals)
     if normals not in NORMALS:
         raise ShadeError(f"unknown normals method {normals!r}; choose one of {', '.join(NORMALS)}")
-    s = loaders.load(source, max_unpacked, max_faces)
-    if normals == "file" and s.normals is None:
-        raise ShadeError(f"{s.path} stores no vertex normals; use --normals mean, area or angle")
+    data = loaders.load(source, max_unpacked, max_faces)
+    if normals == "file" and data.normals is None:
+        raise ShadeError(f"{data.path} stores no vertex normals; use --normals mean, area or angle")
     # Merge vertices that share a position (and normal, when the file has normals), so that
-    # a triangle soup such as STL gets shared vertices and smooth normals.
-    # (Vertices that differ only in texture coordinates are merged, unless a material is textured:
-    # then smooth normals have no seams along UV seams, but a textured mesh splits there.)
-    vertices, faces, stored, vmat, colours, uv = _weld(s.vertices, s.faces, s.normals, s.vertex_material, s.kd, s.uv)
+    # a triangle soup such as STL gets shared vertices and smooth normals. Vertices of different
+    # materials, colours or (when a material is textured) uv stay apart; their normals are still
+    # summed by position (ids), so smooth normals have no seams along UV seams or material borders.
+    vertices, faces, stored, vmat, colours, uv = _weld(data.vertices, data.faces, data.normals,
+                                                       data.vertex_material, data.kd, data.uv)
     vertices, faces = np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
     ids = None
     if vmat is not None or uv is not None:  # split for materials, colours or uv: normals go by position
         ids = _weld(vertices, np.arange(len(vertices)), stored)[1]
     Nf, _ = face_normals(vertices, faces)
     Nv = vertex_normals(vertices, faces, normals, stored, ids=ids)
-    return Mesh(vertices, faces, Nf, Nv, name=s.name, normals=normals, notes=s.notes, materials=s.materials,
-                face_material=s.face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
+    return Mesh(vertices, faces, Nf, Nv, name=data.name, normals=normals, notes=data.notes, materials=data.materials,
+                face_material=data.face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
                 uv=None if uv is None else np.ascontiguousarray(uv), position_id=ids)
