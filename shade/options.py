@@ -27,6 +27,7 @@ from .errors import ShadeError
 
 if TYPE_CHECKING:
     from .camera import Camera
+    from .lighting import Material
 
 MODES = ("flat", "gouraud", "phong")
 INTERP = ("perspective", "screen")
@@ -97,7 +98,7 @@ class Options:
     size: tuple = (800, 600)
     camera: Camera | None = None
     lights: tuple | None = None   # DirectionalLight, PointLight, SpotLight, Headlight
-    material: object = None       # shade.Material
+    material: Material | None = None
     ambient: tuple = AMBIENT
     interp: str = "perspective"
     normals: str | None = None    # None: a shade.Mesh keeps its own, a file is loaded with 'mean'

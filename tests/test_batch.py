@@ -62,6 +62,26 @@ def test_a_rerun_skips_exactly_the_finished_meshes(tree, tmp_path):
     assert r.exit_code == 0 and r.stdout.startswith("0 ok, 0 failed, 2 skipped")
 
 
+def test_the_resume_key_is_the_options_digest_and_ignores_what_does_not_change_the_pixels(tree, tmp_path):
+    from shade.options import Options
+
+    out = tmp_path / "out"
+    args = ["batch", tree, "-o", out, "--size", "24x18", "--workers", "0", "-q", "--light", "point:1,2,3:1"]
+    assert run(*args).stdout.startswith("2 ok, 1 failed, 0 skipped")
+    want = Options(size=(24, 18), normals="mean", lights=[shade.PointLight((1, 2, 3))]).key(("phong",))
+    assert {m["key"] for m in manifest(out)} == {want}
+    # the same options, written otherwise or on another machine (threads, the cap): nothing to redo
+    same = ["--light", "point:1.0,2,3:1,1,1", "--atten", "1,0,0", "--threads", "3", "--max-pixels", "100000"]
+    assert run(*args[:-2], *same).stdout.startswith("0 ok, 1 failed, 2 skipped")
+    assert run(*args, "--ks", "0.1").stdout.startswith("2 ok, 1 failed, 0 skipped")  # other options: all again
+    meta = shade.framebuffer.read_metadata(out / "cube_phong.png")
+    assert meta["options"] == dict(Options(size=(24, 18), normals="mean", lights=[shade.PointLight((1, 2, 3))],
+                                           material=shade.Material(ks=0.1)).record())
+    again = tmp_path / "again.png"
+    assert run("render", "--from", out / "cube_phong.png", "-o", again).exit_code == 0
+    assert np.array_equal(iio.imread(again), iio.imread(out / "cube_phong.png"))
+
+
 def test_names_that_collide_are_refused(tree, tmp_path):
     shutil.copy(tree / "cube.obj", tree / "sub" / "cube.obj")
     r = run("batch", tree, "-o", tmp_path / "out", "--workers", "0")

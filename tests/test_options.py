@@ -45,6 +45,7 @@ def test_options_are_frozen_and_replace_checks_again():
     with pytest.raises(shade.ShadeError, match="unknown mode 'toon'"):
         dataclasses.replace(o, mode="toon")
     assert Options.of(o, mode="flat") == Options(mode="flat") and Options.of(o) is o
+    assert {Options(**RICH): "a"}[Options(**dict(RICH, lights=list(RICH["lights"])))] == "a"  # hashable, a key
     with pytest.raises(TypeError, match="unknown render option 'colour'"):
         Options.of(None, colour=1)
     with pytest.raises(TypeError, match="unknown render option 'colour'"):
