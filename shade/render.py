@@ -12,8 +12,8 @@ from .framebuffer import Image
 from .lighting import attach, default_lights, material_tables, pack_lights
 from .mesh import Mesh, load_mesh
 from .options import (AUX, BYTES_PER_PIXEL, CULL, HARD_MAX_PIXELS, INTERP, MAX_PIXELS, MAX_SIDE, MAX_SSAA,  # noqa: F401
-                      MAX_THREADS, MODES, SPECULAR, VIEWER, Options, _choice, _size)
-from .vertex import Lighting, clip_coordinates, vertex_stage
+                      MAX_THREADS, SPECULAR, VIEWER, Options, _choice, _size)
+from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
 
 
 def check_size(size, max_pixels: int = MAX_PIXELS, ssaa: int = 1) -> None:
@@ -44,7 +44,8 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     from .kernels import cores
 
     o = Options.of(options, **kwargs)
-    mode, normals, crease, cull, lights, two_sided = o.mode, o.normals, o.crease, o.cull, o.lights, o.two_sided
+    mode, normals, crease, cull, camera, lights, two_sided = o.mode, o.normals, o.crease, o.cull, o.camera, o.lights, \
+        o.two_sided
     mode_id = MODES.index(mode)
     perspective = INTERP.index(o.interp) == 0
     blinn = SPECULAR.index(o.specular) == 1
@@ -62,7 +63,7 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
         mesh = mesh.with_normals(normals)
     if crease is not None:
         mesh = mesh.with_crease(crease)
-    view = resolve(o.camera, mesh.bounds, W, H, mesh.vertices)
+    view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
     ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo = material_tables(mesh, mat)
     lighting = Lighting(
         lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),

@@ -195,3 +195,14 @@ def test_the_options_module_loads_no_heavy_module():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
+
+
+def test_the_choices_the_pipeline_still_names_are_the_options():
+    # shade/vertex.py and shade/mesh.py keep their own tuples (files other work rewrites); they must
+    # not drift from the one the options are checked against
+    from shade import lighting, mesh, options, vertex
+    from shade.render import CULL, MAX_PIXELS  # the module's names (shade.render is the function)
+
+    assert vertex.MODES == options.MODES and mesh.NORMALS == options.NORMALS
+    assert lighting.SPECULAR is options.SPECULAR and lighting.VIEWER is options.VIEWER
+    assert MAX_PIXELS is options.MAX_PIXELS and CULL is options.CULL
