@@ -213,15 +213,7 @@ class Options:
         if unknown:
             raise ShadeError(f"unknown recorded option {unknown[0]!r}; the options are {', '.join(RECORDED)}")
         try:
-            camera = {k: r.pop(k) for k in CAMERA_KEYS if k in r}
-            for k in ("eye", "target", "up"):
-                if k in camera:
-                    camera[k] = tuple(_floats(camera[k]))
-            for k in ("fov", "near", "far", "azimuth", "elevation", "fit"):
-                if k in camera:
-                    camera[k] = float(camera[k])
-            if "ortho" in camera:
-                camera["ortho"] = bool(camera["ortho"])
+            camera = {k: r.pop(k) for k in CAMERA_KEYS if k in r}  # plain floats and tuples once made (_plain)
             atten = tuple(_floats(r.pop("atten", ATTEN)))
             specs = r.pop("lights", None)
             lights = None if not specs else tuple(_attenuated(light_from_record(s), atten) for s in specs)
