@@ -13,14 +13,44 @@ from shade_cli.main import cli
 from conftest import MESHES
 
 
-def test_help_and_version_load_neither_numba_nor_trimesh():
-    code = ("import sys; from click.testing import CliRunner; from shade_cli.main import cli; "
-            "r = [CliRunner().invoke(cli, a) for a in (['--help'], ['--version'], ['render', '--help'])]; "
-            "assert all(x.exit_code == 0 for x in r); print(sorted(m for m in ('numba', 'trimesh', 'shade') "
-            "if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+def _heavy(code, tmp_path):
+    """Run `code` in a fresh interpreter outside the checkout (so the installed shade is the one
+    imported); it prints what it finds, and this returns its stdout's lines."""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "[]"
+    return out.stdout.splitlines()
+
+
+LOADED = "print(sorted(m for m in ('numba', 'trimesh') if m in sys.modules))"
+
+
+def test_help_and_version_load_neither_numba_nor_trimesh(tmp_path):
+    code = ("import sys; from click.testing import CliRunner; from shade_cli.main import cli; "
+            "args = [['--help'], ['--version']] + [[c, '--help'] for c in sorted(cli.commands)]; "
+            "r = [CliRunner().invoke(cli, a) for a in args]; "
+            "assert all(x.exit_code == 0 for x in r), [x.output for x in r]; print(len(args)); "
+            "print(sorted(m for m in ('numba', 'trimesh', 'shade') if m in sys.modules))")
+    count, loaded = _heavy(code, tmp_path)
+    assert int(count) == 2 + 8 and loaded == "[]"  # render trace compare error info turntable batch warmup
+
+
+def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tmp_path):
+    code = (f"import sys, shade; {LOADED}; print(sorted(m for m in sys.modules if m.startswith('shade.'))); "
+            f"shade.ShadeError, shade.Camera; {LOADED}; "
+            "from shade import render, prepare, load_mesh; "
+            "print(render is shade.render and render.__module__ == 'shade.render', sorted(shade.__all__) == "
+            "sorted(n for n in dir(shade) if n in shade.__all__)); "
+            "from shade.render import warmup; print(callable(shade.render) and shade.warmup is warmup); "
+            "shade.render(shade.load_mesh('cube'), size=(8, 6)); " + LOADED)
+    assert _heavy(code, tmp_path) == ["[]", "[]", "[]", "True True", "True", "['numba', 'trimesh']"]
+
+
+def test_the_function_render_wins_over_its_module(tmp_path):
+    # importing the module shade.render first (its names, or `import shade.render`) still leaves
+    # shade.render the function, as when __init__ imported it eagerly
+    code = ("import sys, shade.render; from shade.render import check_size; "
+            "print(shade.render is sys.modules['shade.render'].render, 'render' in dir(shade))")
+    assert _heavy(code, tmp_path) == ["True True"]
 
 
 def test_warmup_reports_every_mode():
