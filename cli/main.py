@@ -322,10 +322,14 @@ def _report(path, mesh, image, two_sided, verbose):
 
 @cli.command()
 def warmup():
-    """Compile every kernel now (about 40 s, once), so that no render waits for the compiler.
+    """Compile every kernel now (about a minute, once), so that no command waits for the compiler.
 
-    The compiled kernels are kept in a per-user cache folder named by a hash of the kernel
-    sources (~/.cache/shade, or NUMBA_CACHE_DIR when set). Reports the time on stderr.
+    Renders tiny meshes in every mode and attribute layout (plain, textured, vertex colours),
+    with the normal map and supersampling, resolves them to 8 bits, traces a face in each mode
+    and lights the exact sphere of 'shade error'; compare, turntable and batch run the same
+    kernels. The compiled kernels are kept in a per-user cache folder named by a hash of the
+    kernel sources (~/.cache/shade, or NUMBA_CACHE_DIR when set). Reports the time of each step
+    on stderr.
     """
     import time
 
@@ -333,7 +337,7 @@ def warmup():
 
     t = time.perf_counter()
     times = shade.warmup()
-    parts = ", ".join(f"{k} {times[k]:.1f} s" for k in ("flat", "gouraud", "phong", "resolve", "normal map"))
+    parts = ", ".join(f"{k} {v:.1f} s" for k, v in times.items() if k != "cache")
     click.echo(f"kernels ready in {time.perf_counter() - t:.1f} s ({parts}); cache: {times['cache']}", err=True)
 
 

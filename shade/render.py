@@ -285,32 +285,77 @@ def cold_kernels(modes=MODES) -> tuple[str, ...]:
     return tuple(out)
 
 
-def warmup() -> dict:
-    """Compile (or load from Numba's cache) every kernel a render uses; return seconds per step.
+def warmup_meshes() -> dict:
+    """Small meshes of every attribute layout a render can draw, each a tetrahedron whose apex lies
+    behind warmup's camera (so both the triangle and the clipped-polygon paths run): 'plain',
+    'textured' (uv and a 2 x 2 texture), 'colours' (vertex colours: kd varies within faces) and
+    'textured colours' (both, as a scene of a textured and a coloured mesh gives)."""
+    import trimesh
+    from PIL import Image as PILImage
 
-    A tetrahedron whose apex lies behind the camera exercises the triangle and the clipped
-    polygon paths in each mode, the 8-bit resolve and the normal map (--aux normals).
+    from .mesh import combine
+
+    V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 3]]
+    F = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]
+    colours = trimesh.Trimesh(V, F, vertex_colors=[[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255],
+                                                   [255, 255, 0, 255]], process=False)
+    textured = trimesh.Trimesh(V, F, process=False)
+    texture = PILImage.fromarray(np.array([[[255, 0, 0], [0, 255, 0]], [[0, 0, 255], [255, 255, 255]]], np.uint8))
+    textured.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [0, 1], [1, 1]], image=texture)
+    out = {"plain": load_mesh(trimesh.Trimesh(V, F, process=False)), "textured": load_mesh(textured),
+           "colours": load_mesh(colours)}
+    out["textured colours"] = combine([(out["textured"], Material()), (out["colours"], Material())])
+    return out
+
+
+WARMUP_CAMERA = Camera(eye=(0.3, 0.3, 1.5), target=(0.3, 0.3, 0), near=0.1, far=10)
+
+
+def warmup() -> dict:
+    """Compile (or load from Numba's cache) every kernel a command can run; return the seconds each
+    step took, and the cache folder under 'cache'.
+
+    Steps: each mode renders every attribute layout (warmup_meshes) alone, with the normal map
+    (aux normals) and supersampled (ssaa 2, its box filter); 'resolve' quantises to 8 bits from
+    the linear and the sRGB-encoded image; 'trace' traces a face in each mode and two screen
+    triangles (shade trace); 'error' lights the exact sphere (shade error). What the other
+    commands draw (compare, turntable, batch, overlays) runs these same kernels.
     """
     import time
 
-    import trimesh
-
     from .kernels.raster import DRAW
+    from .views.error import error_maps
+    from .views.trace import trace, trace_triangle
 
-    tet = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 3]], [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
-                          process=False)
-    camera = Camera(eye=(0.3, 0.3, 1.5), target=(0.3, 0.3, 0), near=0.1, far=10)
-    mesh = load_mesh(tet)
     times = {}
-    for mode in MODES:
+
+    def step(name, work):
         t = time.perf_counter()
-        image = render(mesh, mode=mode, size=(16, 12), camera=camera)
-        times[mode] = time.perf_counter() - t
-    t = time.perf_counter()
-    image.to_uint8()
-    times["resolve"] = time.perf_counter() - t
-    t = time.perf_counter()
-    render(mesh, mode="phong", size=(16, 12), camera=camera, aux=("normals",))
-    times["normal map"] = time.perf_counter() - t
+        work()
+        times[name] = times.get(name, 0.0) + time.perf_counter() - t
+
+    meshes = warmup_meshes()
+    image = None
+    for mode in MODES:
+        def draw(mode=mode):
+            nonlocal image
+            for mesh in meshes.values():
+                image = render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA)
+                render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA, aux=("normals",))
+                render(mesh, mode=mode, size=(8, 6), camera=WARMUP_CAMERA, ssaa=2, aux=("normals",))
+        step(mode, draw)
+    step("resolve", lambda: (image.to_uint8(), image.to_uint8(gamma="srgb"), image.to_uint8(transparent=True)))
+
+    def traces():
+        for mode in MODES:
+            for mesh in meshes.values():
+                trace(mesh, 0, mode, size=(16, 12), camera=WARMUP_CAMERA)
+        xy = ((1.0, 1.0), (9.0, 2.0), (4.0, 8.0))
+        for mode in ("flat", "gouraud"):
+            trace_triangle(xy, intensities=(0.2, 0.5, 0.9), mode=mode)
+        for mode in MODES:
+            trace_triangle(xy, normals=((0, 0, 1), (0.3, 0, 1), (0, 0.3, 1)), mode=mode)
+    step("trace", traces)
+    step("error", lambda: error_maps(levels=(0,), size=(8, 6)))
     times["cache"] = DRAW[0].stats.cache_path
     return times

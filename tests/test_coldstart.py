@@ -1,6 +1,7 @@
 """Cold start: the command line loads no heavy module for --help, kernels warm up on demand,
 the JIT cache falls back to a per-user folder, PNG compression is the user's choice."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -53,10 +54,12 @@ def test_the_function_render_wins_over_its_module(tmp_path):
     assert _heavy(code, tmp_path) == ["True True"]
 
 
-def test_warmup_reports_every_mode():
+def test_warmup_reports_every_step():
     r = CliRunner().invoke(cli, ["warmup"])
     assert r.exit_code == 0 and r.stdout == ""
-    assert r.stderr.startswith("kernels ready in ") and "phong" in r.stderr and "cache: " in r.stderr
+    head, steps, cache = re.fullmatch(r"(kernels ready in [0-9.]+ s) \((.*)\); cache: (.*)\n", r.stderr).groups()
+    assert [s.rsplit(" ", 2)[0] for s in steps.split(", ")] == ["flat", "gouraud", "phong", "resolve", "trace", "error"]
+    assert os.path.isdir(cache)
 
 
 def test_png_compression_changes_the_file_not_the_pixels(tmp_path):

@@ -1,0 +1,124 @@
+"""shade warmup compiles every kernel a command can run: afterwards no render, trace, error map,
+comparison, turntable or batch of any mode and attribute layout compiles anything more."""
+import subprocess
+import sys
+
+from conftest import MESHES
+
+# Runs in a fresh interpreter with an empty Numba cache: warmup, then everything a user can reach.
+SCRIPT = r'''
+import importlib, json, pkgutil, sys
+from pathlib import Path
+
+import numpy as np
+from click.testing import CliRunner
+from numba.core import event
+from numba.core.dispatcher import Dispatcher
+
+import shade
+import shade.kernels
+
+meshes, out = Path(sys.argv[1]), Path(sys.argv[2])
+
+
+def compiled():
+    """(where, signature) of every kernel signature compiled or loaded so far: the dispatchers in
+    shade.kernels.* modules, also inside their dicts, lists and tuples (DRAW, TRACE ...)."""
+    found = set()
+
+    def walk(where, value, depth):
+        if isinstance(value, Dispatcher):
+            found.update((where, str(sig)) for sig in value.signatures)
+        elif depth < 3 and isinstance(value, dict):
+            for k, v in list(value.items()):
+                walk(f"{where}[{k!r}]", v, depth + 1)
+        elif depth < 3 and isinstance(value, (list, tuple)):
+            for i, v in enumerate(value):
+                walk(f"{where}[{i}]", v, depth + 1)
+
+    for info in pkgutil.iter_modules(shade.kernels.__path__):
+        module = importlib.import_module(f"shade.kernels.{info.name}")
+        for name, value in list(vars(module).items()):
+            walk(f"{module.__name__}.{name}", value, 0)
+    return found
+
+
+times = shade.warmup()
+warm = compiled()
+assert warm, "warmup compiled nothing that this test can see"
+print(json.dumps({"kernels": len(warm), "steps": sorted(times)}))
+
+def cli(*args):
+    r = CliRunner().invoke(__import__("shade_cli.main", fromlist=["cli"]).cli, [str(a) for a in args])
+    assert r.exit_code == 0, (args, r.output, r.exception)
+
+
+with event.install_recorder("numba:compile") as recorder:
+    import trimesh
+    from PIL import Image as PILImage
+
+    from shade import Camera, DirectionalLight, Headlight, Material, PointLight, SpotLight, load_mesh, render
+    from shade.scene import load_scene
+    from shade.turntable import frames
+    from shade.views.compare import compare
+    from shade.views.error import error_maps
+    from shade.views.overlay import overlay
+    from shade.views.trace import trace, trace_triangle
+
+    coloured = trimesh.creation.icosphere(1)
+    coloured.visual.vertex_colors = (np.random.default_rng(1).random((len(coloured.vertices), 4)) * 255).astype(np.uint8)
+    coloured.export(out / "coloured.ply")
+    sources = {"shape": "sphere:1", "cube": "cube", "obj": meshes / "knot.obj", "textured": meshes / "checker_cube.obj",
+               "materials": meshes / "room.obj", "coloured": out / "coloured.ply", "trimesh": coloured}
+    loaded = {k: load_mesh(v) for k, v in sources.items()}
+    loaded["scene"] = load_scene(meshes / "scene.toml").mesh("mean")
+    lights = [PointLight((3, 3, 3)), DirectionalLight(), SpotLight((0, 0, 5), cutoff=40, exponent=2), Headlight()]
+    variants = [dict(), dict(ssaa=2, aux=("normals",)), dict(ssaa=3), dict(aux="normals"), dict(interp="screen"),
+                dict(cull="back", two_sided=True, specular="blinn", viewer="infinite"), dict(lights=lights),
+                dict(camera=Camera(ortho=True, fit=0.05)), dict(threads=1), dict(threads=3, crease=30.0),
+                dict(material=Material(kd=(0.2, 0.5, 0.9))), dict(camera=Camera(eye=(0, 0, 0.5), near=0.1))]
+    for name, mesh in loaded.items():
+        for mode in ("flat", "gouraud", "phong"):
+            for kw in variants:
+                image = render(mesh, mode=mode, size=(24, 18), **kw)
+            image = render(mesh, mode=mode, size=(24, 18))
+            image.to_uint8(), image.to_uint8(gamma="srgb"), image.to_uint8(transparent=True, threads=1)
+            image.to_uint16(gamma="srgb")
+            overlay(image, mesh, ("edges", "normals"))
+            trace(mesh, int(np.argmax(np.bincount(image.face[image.face >= 0]))), mode, size=(24, 18))
+    trace_triangle(((1, 1), (9, 2), (4, 8)), intensities=(0.1, 0.5, 0.9), mode="flat")
+    trace_triangle(((1.2, 0.7), (7.6, 3.1), (2.9, 6.4)), normals=((0, 0, 1), (0.6, 0, 0.8), (0, 0.6, 0.8)),
+                   mode="gouraud", two_sided=True)
+    error_maps(levels=(1, 2), size=(20, 15), normals="file")
+    compare("sphere:1", levels=(1, 0.5), size=(24, 18), overlay=("edges",))
+    list(frames(loaded["textured"], 2, modes=("flat", "phong"), size=(16, 12), ssaa=2))
+    cli("render", "sphere:2", "-o", out / "a.png", "--size", "20x15", "--ssaa", "2", "--aux", "normals,faceid",
+        "--overlay", "edges", "--bit-depth", "16", "--gamma", "srgb", "--transparent", "--depth", out / "d.png")
+    cli("render", "--scene", meshes / "scene.toml", "-o", out / "s.jpg", "--size", "20x15")
+    cli("trace", "--xy", "1.2,0.7,7.6,3.1,2.9,6.4", "--I", "0.2,0.9,0.5", "--png", out / "t.png")
+    cli("trace", "sphere:1", "--face", "0", "--mode", "phong", "--size", "16x12", "--csv")
+    cli("error", "--levels", "1", "--size", "16x12", "-o", out / "e.png", "--profile", "4")
+    cli("compare", meshes / "checker_cube.obj", "--size", "16x12", "-o", out / "c.png")
+    cli("turntable", "cube", "--frames", "2", "--size", "16x12", "-o", out / "spin.gif", "--modes", "flat,phong")
+    cli("batch", meshes / "cube.obj", meshes / "checker_cube.obj", "-o", out / "batch", "--workers", "0",
+        "--size", "16x12", "--mode", "flat,gouraud,phong", "--sheet", out / "sheet.png")
+
+print(json.dumps({"new": sorted(map(list, compiled() - warm)),
+                  "compiled": sorted({str(e.data["dispatcher"].py_func.__qualname__) + str(e.data["args"])
+                                      for _, e in recorder.buffer if e.is_start})}))
+'''
+
+
+def test_nothing_compiles_after_warmup(tmp_path):
+    import json
+    import os
+
+    (tmp_path / "script.py").write_text(SCRIPT)
+    (tmp_path / "out").mkdir()
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "script.py", str(MESHES), str(tmp_path / "out")], capture_output=True,
+                       text=True, env=env, cwd=tmp_path, timeout=900)
+    assert p.returncode == 0, p.stderr[-3000:]
+    first, last = (json.loads(line) for line in p.stdout.splitlines()[-2:])
+    assert first["steps"] == ["cache", "error", "flat", "gouraud", "phong", "resolve", "trace"]
+    assert last == {"new": [], "compiled": []}
