@@ -4,6 +4,7 @@ from __future__ import annotations
 import click
 
 from .options import camera_options, compile_note, modes_option, lighting_options, pop_render_args, surface_options
+from .app import Terminated, version
 from .params import Size, printable
 
 
@@ -55,11 +56,9 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     import time
 
     from shade import batch as b
-    from shade.framebuffer import _atomic_write
+    from shade.files import atomic_write
     from shade.errors import ShadeError
     from shade.kernels import cores
-
-    from .main import Terminated, _version
 
     args = pop_render_args(opts)
     args.update(size=size, ssaa=ssaa)
@@ -78,7 +77,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
                              "quiet", "modes")}
     tasks, skipped = b.plan(paths, outdir, modes, template, args, force, sheet)
     for t in tasks:
-        t.metadata = dict(shade=_version(), command="render", options=recorded)
+        t.metadata = dict(shade=version(), command="render", options=recorded)
     counts = dict(ok=0, failed=0, skipped=len(skipped))
     manifest = b.open_manifest(outdir)
     tty = sys.stderr.isatty()
@@ -90,7 +89,7 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
         if r["status"] == "ok":
             for (m, out), data in zip(task.outputs, r["images"]):
                 os.makedirs(os.path.dirname(out) or ".", exist_ok=True)  # --name may name subfolders of OUTDIR
-                _atomic_write(out, lambda f, data=data: f.write(data))
+                atomic_write(out, lambda f, data=data: f.write(data))
             record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
                           sha256=[b.digest(data) for data in r["images"]], bytes=[len(data) for data in r["images"]])
             for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from .options import camera_options, check_picture, compile_note, modes_option, lighting_options, overlay_option, pop_render_args, surface_options
+from .app import check_output
 from .params import Size
 
 
@@ -63,8 +64,6 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
     """
     from shade.mesh import stem
     from shade.views.compare import compare as make_grid
-
-    from .main import check_output
 
     if output is None:
         output = f"{stem(mesh)}_compare.png"

@@ -1,178 +1,16 @@
 """`shade info`: the render parameters a shade PNG carries, and the command that re-renders it.
 
-A PNG is untrusted input: its options are checked by render's own option types (`typed`, which
-`shade render --from` uses too), and everything printed from it has its control characters
+A PNG is untrusted input: its options are checked by render's own option types (records.typed,
+which `shade render --from` uses too), and everything printed from it has its control characters
 escaped (`shown`) or is quoted for the shell (`quote`).
 """
 from __future__ import annotations
 
-import shlex
-
 import click
 
 from .params import printable as shown
-
-
-def _num(x) -> str:
-    """The shortest text that reads back as the same float (so the re-render is the same)."""
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise ValueError(f"{x!r} is not a number")
-    try:
-        text = repr(float(x))
-    except OverflowError:
-        raise ValueError(f"{x!r} is not a finite number") from None
-    return text[:-2] if text.endswith(".0") else text
-
-
-def _whole(x) -> str:
-    if isinstance(x, bool) or not isinstance(x, int):
-        raise ValueError(f"{x!r} is not a whole number")
-    return str(x)
-
-
-def _vec(v) -> str:
-    if not isinstance(v, (list, tuple)):
-        raise ValueError(f"{v!r} is not a list of numbers")
-    return ",".join(_num(x) for x in v)
-
-
-def _cli_value(name: str, value) -> str:
-    """A recorded option value (as stored in JSON, or converted) as it is typed on the command line;
-    ValueError if it does not have the shape shade records."""
-    if isinstance(value, str):
-        return value
-    if name == "size":
-        if not isinstance(value, (list, tuple)) or len(value) != 2:
-            raise ValueError(f"{value!r} is not [width, height]")
-        return f"{_whole(value[0])}x{_whole(value[1])}"
-    if name == "lights":  # one spec; see params.LightSpec
-        kinds = {"headlight": 3, "point": 3, "dir": 3, "spot": 6}
-        if not isinstance(value, (list, tuple)) or not value or not isinstance(value[0], str) or \
-                kinds.get(value[0]) != len(value):
-            raise ValueError(f"{value!r} is not a light as shade records one")
-        kind, vec, Il = value[0], value[1], value[2]
-        if kind == "headlight":
-            if vec is not None:
-                raise ValueError(f"{value!r} is not a light as shade records one")
-            return f"headlight:{_vec(Il)}"
-        if kind == "spot":
-            return f"spot:{_vec(vec)}:{_vec(value[3])}:{_num(value[4])}:{_num(value[5])}:{_vec(Il)}"
-        return f"{kind}:{_vec(vec)}:{_vec(Il)}"
-    if isinstance(value, (list, tuple)):
-        return _vec(value)
-    return _num(value)
-
-
-def typed(options: dict, where: str, label=None) -> dict:
-    """The recorded `options` (JSON values, PARAMETERS only) converted by render's option types
-    exactly as if typed on the command line; None values are left out (the default holds). A
-    value of the wrong type, shape or range is a ShadeError naming `where` and the option:
-    label(name, flag) (default: "recorded --flag"). A scene file's options go through it too."""
-    from shade.errors import ShadeError
-    from shade.lighting import check_lights
-
-    from .main import render
-
-    ctx = click.Context(render)
-    params = {p.name: p for p in render.params}
-    out = {}
-    for name, value in options.items():
-        param = params[name]
-        if value is None:
-            continue
-        flag = max(param.opts, key=len)
-        what = f"recorded {flag}" if label is None else label(name, flag)
-        try:
-            if param.is_flag:
-                if not isinstance(value, bool):
-                    raise ValueError(f"{value!r} is not true or false")
-                raw = value
-            elif param.multiple:
-                if not isinstance(value, list):
-                    raise ValueError(f"{value!r} is not a list")
-                if name == "lights":
-                    check_lights(len(value))  # before any is converted
-                raw = [_cli_value(name, v) for v in value]
-            else:
-                if isinstance(value, bool):
-                    raise ValueError(f"{value!r} is not a value of {flag}")
-                raw = _cli_value(name, value)
-            out[name] = param.type_cast_value(ctx, raw)
-        except ValueError as exc:
-            raise ShadeError(shown(f"{where}: {what}: {str(exc)[:200]}")) from None
-        except click.BadParameter as exc:
-            raise ShadeError(shown(f"{where}: {what}: {exc.message[:200]}")) from None
-    return out
-
-
-def quote(word: str) -> str:
-    """`word` as one shell word: shlex.quote, or $'...' (ANSI-C quoting: bash, zsh, ksh, POSIX
-    2024 sh) with \\xHH escapes when it holds characters that are not printable."""
-    if word.isprintable():
-        return shlex.quote(word)
-    out = []
-    for c in word:
-        if c.isprintable():
-            out.append("\\" + c if c in "\\'" else c)
-            continue
-        try:
-            data = c.encode("utf-8", "surrogateescape")  # as os.fsencode names the file
-        except UnicodeEncodeError:
-            data = c.encode("utf-8", "surrogatepass")
-        out.append("".join(f"\\x{b:02x}" for b in data))
-    return "$'" + "".join(out) + "'"
-
-
-def changed(options: dict) -> list:
-    """(flag, param, value) of every option (converted by `typed`) that differs from its default."""
-    from .main import render
-
-    defaults = render.make_context("render", ["mesh"]).params  # every option at its default, converted
-    out = []
-    for name, value in sorted(options.items()):
-        param = next(p for p in render.params if p.name == name)
-        if value is None or value is False or (param.multiple and not value) or _same(value, defaults.get(name)):
-            continue
-        out.append((max(param.opts, key=len), param, value))
-    return out
-
-
-def command_line(meta: dict, options: dict) -> str:
-    """`shade render MESH --option value ...` with every option that differs from its default, each
-    word quoted for the shell; a MESH starting with '-' goes last, after `--`."""
-    words = []
-    for flag, param, value in changed(options):
-        if param.is_flag:
-            words.append(flag)
-        elif param.multiple:
-            for v in value:
-                words += [flag, _cli_value(param.name, v)]
-        else:
-            words += [flag, _cli_value(param.name, value)]
-    if meta.get("scene"):
-        words = [f"--scene={meta['scene']}"] + words
-    elif meta["mesh"].startswith("-"):
-        words += ["--", meta["mesh"]]
-    else:
-        words = [meta["mesh"]] + words
-    return " ".join(["shade", "render"] + [quote(w) for w in words])
-
-
-def warn_ignored(where: str, ignored: list) -> None:
-    """One warning line naming the recorded options that are not render parameters (never used)."""
-    if ignored:
-        names = ", ".join(shown(k)[:40] for k in ignored[:8]) + (f" and {len(ignored) - 8} more" if len(ignored) > 8
-                                                                  else "")
-        click.echo(f"warning: {where}: ignored recorded options that are not render parameters: {names}", err=True)
-
-
-def _same(a, b) -> bool:
-    norm = lambda v: [_flat(x) for x in v] if isinstance(v, (list, tuple)) else v  # noqa: E731
-    return norm(a) == norm(b)
-
-
-def _flat(v):
-    return list(v) if isinstance(v, (list, tuple)) else v
+from .records import cli_value, changed, command_line, quote, typed, warn_ignored
+from .render import render
 
 
 @click.command(short_help="The parameters stored in a PNG made by shade render, and how to re-render it.")
@@ -188,7 +26,7 @@ def info(png, as_json):
     from shade.metadata import recorded
 
     meta, ignored = recorded(png)
-    options = typed(meta["options"], png)
+    options = typed(render, meta["options"], png)
     warn_ignored(png, ignored)
     if as_json:
         click.echo(json.dumps(meta, indent=1, sort_keys=True))
@@ -197,12 +35,12 @@ def info(png, as_json):
     click.echo(f"{shown(png)}: shade {shown(meta['shade'])} render of {source}")
     if meta.get("mesh_path") not in (None, meta.get("mesh")):
         click.echo(f"  mesh file: {shown(meta['mesh_path'])}")
-    diff = changed(options)
+    diff = changed(render, options)
     click.echo("  options that differ from the defaults:" if diff else "  every option at its default")
     for flag, param, value in diff:
-        shown_value = "on" if param.is_flag else "  ".join(_cli_value(param.name, v) for v in value) \
-            if param.multiple else _cli_value(param.name, value)
+        shown_value = "on" if param.is_flag else "  ".join(cli_value(param.name, v) for v in value) \
+            if param.multiple else cli_value(param.name, value)
         click.echo(f"    {flag} {shown(shown_value)}")
-    click.echo(f"to render it again: {command_line(meta, options)}")
+    click.echo(f"to render it again: {command_line(render, meta, options)}")
     again = quote("--from=" + png) if png.startswith("-") else "--from " + quote(png)
     click.echo(f"              or: shade render {again}")

@@ -1,80 +1,26 @@
-"""`shade`: thin click layer over the shade library. Parse, call shade.render, report.
+"""`shade`: thin click layer over the shade library. Parse, call the library, report.
 
-Heavy imports (numba, trimesh) happen inside the commands, so `shade --help` stays instant.
+This module only assembles the group: each command lives in its own module (render, trace,
+compare, error, info, turntable, batch, warmup), what they share in app.py. Heavy imports
+(numba, trimesh) happen inside the commands, so `shade --help` stays instant.
 """
 from __future__ import annotations
 
-import os
-import sys
-from importlib import metadata
-
 import click
 
-from .options import MODES, camera_options, compile_note, lighting_options, overlay_option, pop_render_args, surface_options
-from .params import AuxList, Size, printable
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised by main()'s handler so that cleanup (temporary files, pool workers, the batch
-    manifest) runs as it does for Ctrl-C; not an Exception, so no `except Exception` swallows it."""
-
-
-class ShadeGroup(click.Group):
-    """Every error is one `Error: ...` line on stderr: exit 2 for usage, 1 for failures."""
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        try:
-            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra) or 0
-        except click.exceptions.NoArgsIsHelpError as exc:
-            click.echo(exc.ctx.get_help() if exc.ctx else str(exc))
-            code = 2
-        except click.UsageError as exc:
-            hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx else ""
-            click.echo(f"Error: {printable(exc.format_message())}{hint}", err=True)
-            code = exc.exit_code
-        except click.ClickException as exc:
-            click.echo(f"Error: {printable(exc.format_message())}", err=True)
-            code = exc.exit_code
-        except click.exceptions.Exit as exc:
-            code = exc.exit_code
-        except (click.Abort, KeyboardInterrupt):
-            click.echo("Error: interrupted", err=True)
-            code = 130
-        except MemoryError as exc:
-            why = f" ({printable(exc)})" if str(exc) else ""
-            click.echo(f"Error: out of memory{why}: try a smaller --size, fewer --ssaa samples or a smaller mesh",
-                       err=True)
-            code = 1
-        except Terminated:  # SIGTERM (see main()): cleaned up as for Ctrl-C
-            click.echo("Error: terminated", err=True)
-            code = 143
-        except Exception as exc:
-            from shade.errors import ShadeError
-
-            if isinstance(exc, ShadeError):
-                click.echo(f"Error: {printable(exc)}", err=True)
-            elif os.environ.get("SHADE_TRACEBACK") == "1":
-                raise  # for developers: the traceback
-            else:  # a bug: still one line, never a traceback in front of a user
-                text = str(exc).splitlines()[0][:300] if str(exc).strip() else ""
-                click.echo(f"Error: internal error: {printable(type(exc).__name__)}{': ' if text else ''}"
-                           f"{printable(text)} (a bug in shade: please report it with the command and the file; "
-                           "SHADE_TRACEBACK=1 shows the traceback)", err=True)
-            code = 1
-        if standalone_mode:
-            sys.exit(code)
-        return code
-
-
-def _version() -> str:
-    try:
-        return metadata.version("shade")
-    except metadata.PackageNotFoundError:
-        return "unknown"
+from .app import ShadeGroup, on_sigterm, version
+from .batch import batch
+from .compare import compare
+from .error import error
+from .info import info
+from .render import render
+from .trace import trace
+from .turntable import turntable
+from .warmup import warmup
 
 
 @click.group(cls=ShadeGroup, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
-@click.version_option(_version(), "--version", prog_name="shade")
+@click.version_option(version(), "--version", prog_name="shade")
 def cli():
     """Render triangle meshes on the CPU with flat, Gouraud or Phong shading.
 
@@ -90,283 +36,12 @@ def cli():
     """
 
 
-@cli.command(epilog="""\b
-Examples:
-  shade render meshes/knot.obj                         # Phong, 800x600, knot_phong.png
-  shade render sphere:2 --mode gouraud --overlay edges # a built-in icosphere, its triangles outlined
-  shade render bunny.obj --mode gouraud -o g.png --size 1024x1024
-  shade render sphere.obj --light point:3,3,3 --light dir:0,-1,0:0.3 --ks 0 --ns 8
-  shade render mesh.ply --eye 0,0,5 --target 0,0,0 --fov 40 -o linear.npy
-""")
-@click.argument("mesh", metavar="MESH", required=False)
-@click.option("--from", "from_png", type=click.Path(exists=True, dir_okay=False), is_eager=True,
-              callback=lambda ctx, param, value: _from_png(ctx, value),
-              help="Re-render a PNG shade made: its mesh and render parameters (stored in the PNG) are the "
-                   "defaults; options given here override them. Outputs, --max-pixels and --threads come only "
-                   "from this command line. See 'shade info'.")
-@click.option("--scene", type=click.Path(dir_okay=False), is_eager=True,
-              callback=lambda ctx, param, value: _scene(ctx, value),
-              help="A scene file (TOML) instead of MESH: meshes with transforms and materials, camera, lights "
-                   "and any of these options by name; options given here override the file's.")
-@click.option("--max-faces", type=click.IntRange(1), default=6_000_000, show_default=True,
-              help="Refuse a mesh or a --scene with more faces (a built-in shape before it is made, a file once "
-                   "read, before rendering; a scene's meshes in all, a file counting once per [[meshes]] that "
-                   "lists it). About 280 bytes a face while rendering: the default is about 1.6 GB.")
-@click.option("--mode", type=click.Choice(MODES, case_sensitive=False), default="phong", show_default=True,
-              help="Surface-rendering method.")
-@click.option("--size", type=Size(), default="800x600", show_default=True, help="Image size in pixels.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Output file: .png (8- or 16-bit RGB, RGBA with --transparent), .jpg, .webp, .exr (float, "
-                   "pip install 'shade[exr]'), or .npy "
-                   "(float32 linear image + <stem>_mask.npy). [default: <mesh stem>_<mode>.png]")
-@click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True,
-              help="Anti-aliasing: N x N samples per pixel (at the centres of N x N sub-pixels, the same "
-                   "for every mode), averaged with a box filter.")
-@click.option("--transparent/--no-transparent", default=False,
-              help="RGBA with alpha = coverage (the fraction of covered samples with --ssaa) and straight, "
-                   "not premultiplied, colour; the background does not show. .png or .webp.")
-@click.option("--bit-depth", type=click.Choice(("8", "16")), default="8", show_default=True,
-              help="Bits per channel of a .png: floor(255 C + 0.5) or floor(65535 C + 0.5).")
-@click.option("--gamma", type=click.Choice(("linear", "srgb")), default="linear", show_default=True,
-              help="Encoding of .png/.jpg/.webp: the linear intensities as they are, or sRGB-encoded for "
-                   "display (IEC 61966-2-1). .npy is always linear.")
-@click.option("--depth", "depth_out", type=click.Path(dir_okay=False),
-              help="Also write the depth buffer: .npy (float32 window depth in [0, 1], inf where empty) or "
-                   ".png (16-bit grey: the covered depths' range stretched to 0..65534, near dark; "
-                   "empty 65535).")
-@click.option("--aux", type=AuxList(), default="",
-              help="Also write buffers beside the output, comma-separated: normals (<stem>_normals.png, the "
-                   "unit normal N as (N + 1)/2, or .npy float32 when -o is .npy) and faceid "
-                   "(<stem>_faceid.npy, int32, -1 where empty).")
-@overlay_option
-@surface_options
-@camera_options
-@lighting_options
-@click.option("--png-compression", type=click.IntRange(0, 9), default=1, show_default=True,
-              help="zlib level for .png: 0 fastest and largest, 9 smallest and slowest.")
-@click.option("-v", "--verbose", is_flag=True, help="Report counts (faces drawn, clipped, culled...) on stderr.")
-def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_depth, gamma, depth_out, aux, overlay,
-           png_compression, verbose, **opts):
-    """Render MESH to an image. MESH is any file trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF ...)
-    or a built-in shape: sphere[:K] (icosphere, K subdivisions), torus[:NU,NV], cube.
-
-    Prints the path of each file written on stdout.
-    """
-    import shade
-    from shade.errors import ShadeError
-    from shade.framebuffer import FORMATS, check_output as check_format, companions
-    from shade.mesh import stem
-    from shade.render import check_size
-
-    ctx = click.get_current_context()
-    typed = click.core.ParameterSource.COMMANDLINE
-    if mesh is not None and scene is not None and ctx.get_parameter_source("mesh") == typed:
-        if ctx.get_parameter_source("scene") == typed:
-            raise click.UsageError("give MESH or --scene, not both")
-        scene = None  # a MESH typed here replaces the scene a --from PNG names
-    if scene is not None:
-        mesh = None
-    elif mesh is None:
-        raise click.UsageError("Missing argument 'MESH' (a mesh file or a built-in shape such as sphere:3)")
-    metadata = dict(shade=_version(), command="render", mesh=mesh,
-                    mesh_path=mesh and (os.path.abspath(mesh) if os.path.exists(mesh) else mesh),
-                    scene=scene and os.path.abspath(scene),
-                    options={k: v for k, v in ctx.params.items() if k not in NOT_RECORDED})
-    if output is None:
-        output = f"{stem(mesh or scene)}_{mode}.png"
-    ext = os.path.splitext(output)[1].lower()
-    if ext not in FORMATS:  # checked here too, so that a bad name fails before the render
-        raise click.BadParameter(f"{output!r} must end in {', '.join(FORMATS)}", param_hint="'-o' / '--output'")
-    try:
-        check_format(output, ext, int(bit_depth), gamma, transparent)
-    except ShadeError as exc:
-        raise click.UsageError(str(exc)) from None
-    if depth_out is not None and os.path.splitext(depth_out)[1].lower() not in (".npy", ".png"):
-        raise click.BadParameter(f"{depth_out!r} must end in .npy or .png", param_hint="'--depth'")
-    inputs = [("the input mesh", mesh), ("the scene file", scene), ("the --from image", from_png)]
-    if scene is not None:
-        inputs += [("a mesh of the scene", m["file"]) for m in ctx.meta["scene"].meshes if m["file"]]
-    outputs = [("output", output, "-o")] + [(f"the {k} file", p, "-o") for k, p in companions(output, aux).items()]
-    check_outputs(inputs, outputs + ([("--depth", depth_out, "--depth")] if depth_out is not None else []))
-    check_size(size, opts["max_pixels"], ssaa)
-    if "from_size" in ctx.meta and ctx.get_parameter_source("size") != typed:
-        raise ShadeError(ctx.meta["from_size"])  # a 4x4 PNG must not ask for a 4000x4000 render
-    if ctx.get_parameter_source("eye") == typed and ctx.get_parameter_source("fit") == click.core.ParameterSource.DEFAULT_MAP:
-        opts["fit"] = None  # an eye typed here replaces the stored auto-framing
-    args = pop_render_args(opts)
-    normals = args.pop("normals")
-    max_faces = opts.pop("max_faces")  # never from a --from PNG (metadata.PARAMETERS) or a scene (OPTION_KEYS)
-    if scene is not None:
-        loaded = ctx.meta["scene"].mesh(normals, max_faces)
-    else:  # counted before any face is copied: a shape from its spec, a file as trimesh read it
-        loaded = shade.load_mesh(mesh, normals=normals, max_faces=max_faces)
-    compile_note((mode,))
-    image = shade.render(loaded, mode=mode, size=size, ssaa=ssaa, aux=("normals",) if "normals" in aux else (),
-                         **args)
-    _report(mesh or scene, loaded, image, args["two_sided"], verbose)
-    if overlay:
-        from shade.views.overlay import overlay as draw_overlay
-
-        image = draw_overlay(image, loaded, overlay)
-    written = image.save(output, png_compression=png_compression, bit_depth=int(bit_depth), gamma=gamma,
-                         transparent=transparent, metadata=metadata)
-    if depth_out is not None:
-        written.append(image.save_depth(depth_out))
-    written += image.save_aux(output, aux)
-    for path in written:
-        click.echo(path)
-
-
-NOT_RECORDED = ("mesh", "from_png", "scene", "output", "depth_out", "aux", "verbose",  # outputs: not parameters
-                "threads", "max_pixels", "max_faces")  # a machine's and a user's settings, never taken from a file
-
-
-def _from_png(ctx, path):
-    """--from: the mesh (or scene) and the render parameters a shade PNG carries become this
-    command's defaults, checked as if typed. Outputs, limits and threads never come from the file."""
-    if path is None:
-        return None
-    from shade.errors import ShadeError
-    from shade.metadata import image_size, recorded
-
-    from .info import typed, warn_ignored
-
-    where = f"--from {path}"
-    try:
-        meta, ignored = recorded(path)
-    except ShadeError as exc:
-        raise ShadeError(f"--from {exc}") from None
-    options = typed(meta["options"], where)
-    warn_ignored(where, ignored)
-    own = tuple(image_size(path))  # a record describes its own picture: render() refuses one that does not
-    if "size" in options and tuple(options["size"]) != own:
-        ctx.meta["from_size"] = (f"{where}: its record asks for {options['size'][0]}x{options['size'][1]} but the "
-                                 f"image is {own[0]}x{own[1]}, so the record is not this picture's; give --size to "
-                                 "render it anyway")
-    path_ok = meta["mesh_path"] is not None and os.path.isfile(meta["mesh_path"])
-    source = {"scene": meta["scene"]} if meta["scene"] else {"mesh": meta["mesh_path"] if path_ok else meta["mesh"]}
-    ctx.default_map = {**(ctx.default_map or {}), **options, **source}
-    return path
-
-
-def _scene(ctx, path):
-    """--scene: the file's options become this command's defaults; its meshes are kept for render."""
-    if path is None:
-        return None
-    from shade.scene import CAMERA_KEYS, load_scene
-
-    from .info import typed
-
-    def label(name, flag):  # the key as the file spells it, and the option it stands for
-        key = "[camera] " + name if name in CAMERA_KEYS else "[[lights]]" if name == "lights" else name
-        return f"{key} ({flag})"
-
-    scene = load_scene(path)
-    options = typed(scene.options, f"scene {path}", label)  # checked by render's own option types
-    ctx.meta["scene"] = scene
-    ctx.default_map = {**options, **(ctx.default_map or {})}  # a PNG's options (--from) win over the file
-    return path
-
-
-def check_output(mesh, output):
-    """Refuse, before any work, an output that is the input or lies in a missing folder."""
-    check_outputs([("the input mesh", mesh)], [("output", output, "-o")])
-
-
-def check_outputs(inputs, outputs):
-    """Refuse, before any work, an output that is an input (exit 1) or another output (exit 2), as
-    resolved paths (symlinks, ./ and hard links count), or that lies in a missing folder.
-    inputs: (what, path or None) pairs; outputs: (label, path, flag) triples, in order."""
-    from shade.errors import ShadeError
-
-    written = []
-    for label, path, flag in outputs:
-        for what, source in inputs:
-            if source is not None and _same_file(source, path):
-                raise ShadeError(f"{label} {path} is {what}; choose another {flag}")
-        if any(_same_file(path, other) for other in written):
-            raise click.UsageError(f"{label} {path} would overwrite another output; choose another name")
-        written.append(path)
-        folder = os.path.dirname(os.path.abspath(path))
-        if not os.path.isdir(folder):
-            raise ShadeError(f"output folder does not exist: {folder}")
-
-
-def _same_file(a, b) -> bool:
-    if os.path.normcase(os.path.realpath(a)) == os.path.normcase(os.path.realpath(b)):
-        return True
-    try:
-        return os.path.samefile(a, b)  # hard links, and names that differ only in case where that is one file
-    except (OSError, ValueError):
-        return False
-
-
-def _report(path, mesh, image, two_sided, verbose):
-    """Counts on stderr with -v; warnings (shade.diagnose: an empty image, mixed or inward winding,
-    back faces) always."""
-    from shade.diagnose import warnings
-
-    d, s = mesh.diagnostics, image.stats
-    if verbose:
-        for note in mesh.notes:
-            click.echo(printable(f"note: {path}: {note} (rendered without it)"), err=True)
-        click.echo(f"{len(mesh.vertices)} vertices, {s['faces']} faces: {d['zero_area_faces']} of zero area, "
-                   f"{d['duplicate_faces']} duplicates; edges: {d['boundary_edges']} boundary, "
-                   f"{d['non_manifold_edges']} non-manifold, {d['inconsistent_edges']} with mixed winding", err=True)
-        click.echo(f"{s['faces']} faces: {s['drawn']} drawn, {s['clipped']} clipped, {s['outside']} outside, "
-                   f"{s['culled']} culled, {s['degenerate']} degenerate, {s['empty']} between pixel centres; "
-                   f"{s['fragments']} fragments, {s['pixels']} pixels covered", err=True)
-    for line in warnings(mesh, image, two_sided, source=path):
-        click.echo(printable(f"warning: {line}"), err=True)
-
-
-@cli.command()
-def warmup():
-    """Compile every kernel now (about a minute, once), so that no command waits for the compiler.
-
-    Renders tiny meshes in every mode and attribute layout (plain, textured, vertex colours),
-    with the normal map and supersampling, resolves them to 8 bits, traces a face in each mode
-    and lights the exact sphere of 'shade error'; compare, turntable and batch run the same
-    kernels. The compiled kernels are kept in a per-user cache folder named by a hash of the
-    kernel sources (~/.cache/shade, or NUMBA_CACHE_DIR when set). Reports the time of each step
-    on stderr.
-    """
-    import time
-
-    import shade
-
-    t = time.perf_counter()
-    times = shade.warmup()
-    parts = ", ".join(f"{k} {v:.1f} s" for k, v in times.items() if k != "cache")
-    click.echo(f"kernels ready in {time.perf_counter() - t:.1f} s ({parts}); cache: {times['cache']}", err=True)
-
-
-from .trace import trace  # noqa: E402  (the views' commands, each in its own module)
-
-cli.add_command(trace)
-from .compare import compare  # noqa: E402
-
-cli.add_command(compare)
-from .error import error  # noqa: E402
-
-cli.add_command(error)
-from .info import info  # noqa: E402
-
-cli.add_command(info)
-from .turntable import turntable  # noqa: E402
-
-cli.add_command(turntable)
-from .batch import batch  # noqa: E402
-
-cli.add_command(batch)
-
-
-def _on_sigterm(signum, frame):
-    raise Terminated
+for command in (render, trace, compare, error, info, turntable, batch, warmup):
+    cli.add_command(command)
 
 
 def main():
     import signal
 
-    signal.signal(signal.SIGTERM, _on_sigterm)  # raise into the running code, so its cleanup runs
+    signal.signal(signal.SIGTERM, on_sigterm)  # raise into the running code, so its cleanup runs
     cli(prog_name="shade")

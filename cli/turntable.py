@@ -4,6 +4,7 @@ from __future__ import annotations
 import click
 
 from .options import camera_options, compile_note, lighting_options, modes_option, pop_render_args, surface_options
+from .app import check_output
 from .params import Number, Size
 
 
@@ -32,8 +33,6 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
 
     from shade import turntable as tt
     from shade.mesh import stem
-
-    from .main import check_output
 
     if output is None:
         output = f"{stem(mesh)}_turntable.gif"

@@ -1,4 +1,5 @@
-"""Reading files other people made: regular files only, never more bytes than asked for.
+"""Files: reading those other people made (regular files only, never more bytes than asked
+for), and writing shade's own atomically (atomic_write).
 
 A FIFO, a device or a socket can block an open() or a read() forever, or never end (/dev/zero).
 So every file shade reads from a path it was given, or found named in another file (a mesh's MTL,
@@ -10,6 +11,9 @@ from __future__ import annotations
 import errno
 import os
 import stat
+import tempfile
+
+from .errors import ShadeError
 
 
 class NotRegular(OSError):
@@ -52,3 +56,38 @@ def open_own(path, flags: int, create: bool = True) -> int:
         os.close(fd)
         raise NotRegular(f"{os.fspath(path)} is not a regular file (a FIFO, device or socket?)")
     return fd
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(path: str, write, to_path: bool = False) -> None:
+    """write(f) into a temporary file beside `path`, then rename it over `path`; a failure leaves
+    no temporary file and any old `path` intact. to_path: write(name) gets the temporary file's
+    name instead, for writers that open it themselves (it keeps the extension of `path`)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".",
+                                   suffix=os.path.splitext(path)[1] if to_path else ".part", dir=folder)
+    except OSError as exc:
+        raise ShadeError(f"cannot write into {folder}: {exc.strerror}") from exc
+    try:
+        if to_path:
+            os.close(fd)
+            write(tmp)
+        else:
+            with os.fdopen(fd, "wb") as f:
+                write(f)
+        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            raise ShadeError(f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise

@@ -15,12 +15,12 @@ from __future__ import annotations
 import io
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import ShadeError
+from .files import atomic_write
 
 FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp", ".exr")
 GAMMA = ("linear", "srgb")
@@ -146,11 +146,11 @@ class Image:
             return [path]
         if ext == ".npy":
             mask_path = companions(path)["mask"]
-            _atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
-            _atomic_write(mask_path, lambda f: np.save(f, self.mask))
+            atomic_write(path, lambda f: np.save(f, self.color.astype(np.float32)))
+            atomic_write(mask_path, lambda f: np.save(f, self.mask))
             return [path, mask_path]
         if bit_depth == 16:
-            _atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression, metadata))
+            atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression, metadata))
             return [path]
         import imageio.v3 as iio
 
@@ -162,7 +162,7 @@ class Image:
 
             options["pnginfo"] = PngInfo()
             options["pnginfo"].add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
-        _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=ext, **options))
+        atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=ext, **options))
         return [path]
 
 
@@ -174,7 +174,7 @@ class Image:
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         if ext == ".npy":
-            _atomic_write(path, lambda f: np.save(f, self.depth.astype(np.float32)))
+            atomic_write(path, lambda f: np.save(f, self.depth.astype(np.float32)))
             return path
         if ext != ".png":
             raise ShadeError(f"cannot write {path!r}: the depth buffer goes to .npy or .png")
@@ -182,7 +182,7 @@ class Image:
         lo, hi = (d[self.mask].min(), d[self.mask].max()) if self.mask.any() else (0.0, 1.0)
         g = np.full(d.shape, 65535, np.uint16)
         g[self.mask] = np.floor(65534.0 * (d[self.mask] - lo) / ((hi - lo) or 1.0) + 0.5)
-        _atomic_write(path, lambda f: iio.imwrite(f, g, extension=".png"))
+        atomic_write(path, lambda f: iio.imwrite(f, g, extension=".png"))
         return path
 
     def save_aux(self, path, kinds) -> list[str]:
@@ -193,12 +193,12 @@ class Image:
             if self.normal is None:
                 raise ShadeError("no normal map: render with aux=('normals',)")
             if names["normals"].endswith(".npy"):
-                _atomic_write(names["normals"], lambda f: np.save(f, self.normal.astype(np.float32)))
+                atomic_write(names["normals"], lambda f: np.save(f, self.normal.astype(np.float32)))
             else:
                 write_picture(names["normals"], np.where(self.mask[..., None], np.floor(127.5 * (self.normal + 1.0) + 0.5),
                                                          0).astype(np.uint8))
         if "faceid" in kinds:
-            _atomic_write(names["faceid"], lambda f: np.save(f, self.face.astype(np.int32)))
+            atomic_write(names["faceid"], lambda f: np.save(f, self.face.astype(np.int32)))
         return [names[k] for k in ("normals", "faceid") if k in kinds]
 
 
@@ -248,7 +248,7 @@ def _write_exr(path: str, image: "Image", transparent: bool) -> None:
         with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, pixels) as f:
             f.write(tmp)
 
-    _atomic_write(path, write, to_path=True)
+    atomic_write(path, write, to_path=True)
 
 
 def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None = None) -> None:
@@ -287,40 +287,5 @@ def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:
     if not os.path.isdir(folder):
         raise ShadeError(f"output folder does not exist: {folder}")
     rgb8 = np.ascontiguousarray(rgb8, dtype=np.uint8)
-    _atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=".png"))
+    atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=".png"))
     return path
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _atomic_write(path: str, write, to_path: bool = False) -> None:
-    """write(f) into a temporary file beside `path`, then rename it over `path`; a failure leaves
-    no temporary file and any old `path` intact. to_path: write(name) gets the temporary file's
-    name instead, for writers that open it themselves (it keeps the extension of `path`)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".",
-                                   suffix=os.path.splitext(path)[1] if to_path else ".part", dir=folder)
-    except OSError as exc:
-        raise ShadeError(f"cannot write into {folder}: {exc.strerror}") from exc
-    try:
-        if to_path:
-            os.close(fd)
-            write(tmp)
-        else:
-            with os.fdopen(fd, "wb") as f:
-                write(f)
-        os.chmod(tmp, os.stat(path).st_mode & 0o7777 if os.path.exists(path) else 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise ShadeError(f"cannot write {path}: {exc.strerror or exc}") from exc
-        raise

@@ -82,7 +82,7 @@ def save(path, frame_iter, fps: float = 24.0) -> str:
     pip install 'shade[video]'), through a temporary file renamed when complete. The frames are
     taken from frame_iter one at a time and written as they come: memory holds a frame or two,
     whatever their number."""
-    from .framebuffer import _atomic_write
+    from .files import atomic_write
 
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower()
@@ -103,7 +103,7 @@ def save(path, frame_iter, fps: float = 24.0) -> str:
         else:
             _write_mp4(tmp, frame_iter, fps)
 
-    _atomic_write(path, write, to_path=True)
+    atomic_write(path, write, to_path=True)
     return path
 
 

@@ -170,3 +170,31 @@ def test_installed_console_script(tmp_path):
     assert p.returncode == 0 and p.stdout == f"{out}\n" and out.stat().st_size > 100, p.stderr
     p = subprocess.run([exe, "render", "missing.obj"], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert p.returncode == 1 and p.stderr == "Error: mesh file not found: missing.obj\n"
+
+
+def test_the_cli_modules_import_one_way():
+    # every import between the modules of cli/ (also those inside functions): main.py only assembles
+    # the group, no module imports it, and no two modules import each other, even through others
+    import ast
+
+    folder = Path(__file__).resolve().parents[1] / "cli"
+    graph = {}
+    for path in folder.glob("*.py"):
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                deps |= {node.module} if node.module else {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("shade_cli"):
+                deps.add(node.module.split(".")[1] if "." in node.module else node.names[0].name)
+        graph[path.stem] = deps
+    assert not any("main" in deps for deps in graph.values())
+    assert graph["main"] >= {"render", "trace", "compare", "error", "info", "turntable", "batch", "warmup"}
+
+    def reach(start, seen):
+        for d in graph.get(start, ()):
+            if d not in seen:
+                seen.add(d)
+                reach(d, seen)
+        return seen
+
+    assert [m for m in graph if m in reach(m, set())] == []

@@ -15,7 +15,7 @@ from shade import shapes
 from shade.camera import Camera, resolve
 from shade.errors import ShadeError
 from shade.lighting import MAX_LIGHTS, DirectionalLight, pack_lights
-from shade_cli.main import Terminated
+from shade_cli.app import Terminated
 
 from conftest import MESHES, run
 

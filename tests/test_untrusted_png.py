@@ -15,8 +15,8 @@ from PIL import Image, PngImagePlugin
 
 import shade
 from shade.metadata import MAX_TEXT, NOT_PARAMETERS, PARAMETERS
-from shade_cli.info import typed
-from shade_cli.main import NOT_RECORDED, render
+from shade_cli.records import typed
+from shade_cli.render import NOT_RECORDED, render
 
 from conftest import MESHES, run
 
@@ -180,7 +180,7 @@ def test_info_escapes_control_characters_and_its_command_gives_back_the_record(t
     words = subprocess.run([bash, "-c", "printf '%s\\0' " + command], capture_output=True, check=True).stdout
     mesh, options = _parsed([w.decode("utf-8", "surrogateescape") for w in words.split(b"\0")[:-1]])
     assert mesh == EVIL
-    assert options == {**_parsed(["shade", "render", "x"])[1], **typed(record(opts)["options"], "x")}
+    assert options == {**_parsed(["shade", "render", "x"])[1], **typed(render, record(opts)["options"], "x")}
 
 
 @pytest.mark.parametrize("name", ["-o /tmp/x.png", "--output=/tmp/x.png", "-"])
