@@ -50,13 +50,11 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     the same options. One batch at a time writes to an OUTDIR. A broken or hung mesh never stops
     the batch; exit 1 when any failed.
     """
-    import json
     import os
     import sys
     import time
 
     from shade import batch as b
-    from shade.files import atomic_write
     from shade.errors import ShadeError
     from shade.kernels import cores
 
@@ -79,25 +77,13 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     for t in tasks:
         t.metadata = dict(shade=version(), command="render", options=recorded)
     counts = dict(ok=0, failed=0, skipped=len(skipped))
-    manifest = b.open_manifest(outdir)
     tty = sys.stderr.isatty()
     start = time.perf_counter()
 
     def on_result(task, r):
-        record = dict(input=os.path.abspath(task.path), status=r["status"], key=task.key,
-                      seconds=round(r.get("seconds", 0.0), 3), warnings=r.get("warnings", []))
-        if r["status"] == "ok":
-            for (m, out), data in zip(task.outputs, r["images"]):
-                os.makedirs(os.path.dirname(out) or ".", exist_ok=True)  # --name may name subfolders of OUTDIR
-                atomic_write(out, lambda f, data=data: f.write(data))
-            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
-                          sha256=[b.digest(data) for data in r["images"]], bytes=[len(data) for data in r["images"]])
-            for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
-                click.echo(("\r\033[K" if tty else "") + printable(f"warning: {task.path}: {w}"), err=True)
-        else:
-            record["error"] = r["error"]
-        manifest.write(json.dumps(record) + "\n")
-        manifest.flush()
+        record = b.finish(task, r, manifest)
+        for w in record["warnings"] if r["status"] == "ok" else ():  # why a picture is dark or empty (shade.diagnose)
+            click.echo(("\r\033[K" if tty else "") + printable(f"warning: {task.path}: {w}"), err=True)
         counts[r["status"]] += 1
         done = counts["ok"] + counts["failed"]
         if not quiet:
@@ -109,34 +95,22 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
             click.echo(("\r\033[K" + line) if tty and r["status"] == "ok" else line, err=True, nl=not tty or
                        r["status"] != "ok")
 
-    if tasks and not scheduler:  # the pool's workers share this machine's kernel cache
-        compile_note(modes)
     try:
-        if scheduler:
-            b.run_dask(tasks, scheduler, on_result, workers, timeout=task_timeout)
-        else:
-            b.run(tasks, cores() if workers is None else workers, on_result=on_result, timeout=task_timeout)
-    except (KeyboardInterrupt, Terminated):
-        manifest.close()
+        with b.open_manifest(outdir) as manifest:
+            if tasks and not scheduler:  # the pool's workers share this machine's kernel cache
+                compile_note(modes)
+            if scheduler:
+                b.run_dask(tasks, scheduler, on_result, workers, timeout=task_timeout)
+            else:
+                b.run(tasks, cores() if workers is None else workers, on_result=on_result, timeout=task_timeout)
+    except (KeyboardInterrupt, Terminated):  # the manifest is closed by now, every finished mesh in it
         click.echo(f"\ninterrupted: {counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped; "
                    "the manifest holds every finished mesh, rerun to go on", err=True)
         raise
-    manifest.close()
     if tty and not quiet:
         click.echo("", err=True)
     if sheet is not None:
-        from shade.framebuffer import write_picture
-
-        latest = b.read_manifest(outdir)
-        rows = []
-        for p in paths:  # the images plan() named and checked, never paths a manifest line names
-            r = latest.get(os.path.abspath(p), {})
-            images = {m: os.path.join(outdir, b.output_name(template, p, m)) for m in modes}
-            rows.append((p, images if r.get("status") == "ok" else None, r.get("error")))
-        w, h = size
-        scale = min(1.0, 160 / w)
-        click.echo(write_picture(sheet, b.contact_sheet(rows, modes, (max(1, int(w * scale)), max(1, int(h * scale)))),
-                                 "the contact sheet"))
+        click.echo(b.write_sheet(sheet, paths, outdir, modes, template, size))
     click.echo(f"{counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped "
                f"({len(paths)} meshes) in {time.perf_counter() - start:.1f} s; manifest: "
                f"{os.path.join(outdir, b.MANIFEST)}")

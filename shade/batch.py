@@ -247,6 +247,66 @@ def open_manifest(outdir: str):
         raise ShadeError(f"cannot write the manifest {path}: {exc.strerror}") from None
 
 
+def record(task: Task, result: dict) -> dict:
+    """The manifest record of a finished task: input, status, options key, seconds, warnings; for
+    an ok one its outputs, triangles, and each image's sha256 and size (what a rerun checks), for
+    a failed one the error line."""
+    r = dict(input=os.path.abspath(task.path), status=result["status"], key=task.key,
+             seconds=round(result.get("seconds", 0.0), 3), warnings=result.get("warnings", []))
+    if result["status"] == "ok":
+        images = result["images"]
+        r.update(outputs=[o for _, o in task.outputs], triangles=result["triangles"],
+                 sha256=[digest(data) for data in images], bytes=[len(data) for data in images])
+    else:
+        r["error"] = result["error"]
+    return r
+
+
+def write_outputs(task: Task, images) -> None:
+    """Write a task's encoded images to its outputs, each atomically (subfolders of OUTDIR that
+    --name gives are made)."""
+    for (_, out), data in zip(task.outputs, images):
+        os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+        files.atomic_write(out, lambda f, data=data: f.write(data))
+
+
+def finish(task: Task, result: dict, manifest) -> dict:
+    """What the parent does with each result (run's on_result): write the images of an ok task,
+    then append its record to the open manifest as one JSON line, flushed (so an interrupted
+    batch keeps every finished mesh). Returns the record."""
+    if result["status"] == "ok":
+        write_outputs(task, result["images"])
+    r = record(task, result)
+    manifest.write(json.dumps(r) + "\n")
+    manifest.flush()
+    return r
+
+
+def sheet_rows(paths, outdir: str, modes, template: str) -> list:
+    """contact_sheet's rows for the inputs `paths`, from OUTDIR's manifest: each mesh's images if
+    its latest record is ok (the names plan() made and checked, never paths a manifest line
+    names), else None and its error."""
+    latest = read_manifest(outdir)
+    rows = []
+    for p in paths:
+        r = latest.get(os.path.abspath(p), {})
+        images = {m: os.path.join(outdir, output_name(template, p, m)) for m in modes}
+        rows.append((p, images if r.get("status") == "ok" else None, r.get("error")))
+    return rows
+
+
+def write_sheet(path: str, paths, outdir: str, modes, template: str, size) -> str:
+    """The contact sheet of the inputs `paths` (sheet_rows, contact_sheet) written to `path` as PNG,
+    cells of at most 160 pixels wide in the images' aspect; returns the path."""
+    from .framebuffer import write_picture
+
+    w, h = size
+    scale = min(1.0, 160 / w)
+    cell = (max(1, int(w * scale)), max(1, int(h * scale)))
+    return write_picture(path, contact_sheet(sheet_rows(paths, outdir, modes, template), modes, cell),
+                         "the contact sheet")
+
+
 def lock(outdir: str):
     """Take OUTDIR's lock (a non-blocking flock on OUTDIR/.shade-batch.lock, holding this pid) for
     as long as the returned file stays open; refuse when another batch holds it. Where flock is

@@ -173,3 +173,33 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
     r = run("batch", tree, "-o", out, "--size", "400x300", "--workers", "0", "-q")
     done = sum(json.loads(line)["status"] == "ok" for line in lines)
     assert f"{32 - done} ok, 1 failed, {done} skipped" in r.stdout  # the rerun goes on where it stopped
+
+
+def test_the_library_writes_each_result_and_its_manifest_line(tree, tmp_path):
+    # shade.batch without the command: plan, run in this process, finish each result (images written,
+    # one flushed JSON line each), and the contact sheet's rows read back from that manifest
+    import shade.batch as b
+
+    out = tmp_path / "out"
+    out.mkdir()
+    paths = b.collect([tree])
+    kwargs = dict(size=(24, 18))
+    tasks, skipped = b.plan(paths, str(out), ("flat", "phong"), "{stem}_{mode}.png", kwargs)
+    assert skipped == [] and [os.path.basename(t.path) for t in tasks] == ["bad.obj", "cube.obj", "ball.obj"]
+    records = []
+    with b.open_manifest(str(out)) as f:
+        b.run(tasks, 0, on_result=lambda task, r: records.append(b.finish(task, r, f)))
+    assert f.closed and [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()] == records
+    bad, cube, ball = records
+    assert bad["status"] == "failed" and "bad.obj" in bad["error"] and "outputs" not in bad
+    assert cube["status"] == "ok" and cube["triangles"] == 12 and cube["key"] == tasks[1].key
+    assert cube["outputs"] == [str(out / "cube_flat.png"), str(out / "cube_phong.png")]
+    for path, sha, size in zip(cube["outputs"], cube["sha256"], cube["bytes"]):
+        data = open(path, "rb").read()
+        assert (b.digest(data), len(data)) == (sha, size)
+    assert np.array_equal(iio.imread(out / "ball_phong.png"),
+                          shade.render(tree / "sub" / "ball.obj", size=(24, 18)).to_uint8())
+    rows = b.sheet_rows(paths, str(out), ("flat", "phong"), "{stem}_{mode}.png")
+    assert rows[0] == (paths[0], None, bad["error"])
+    assert rows[2] == (paths[2], {m: os.path.join(str(out), f"ball_{m}.png") for m in ("flat", "phong")}, None)
+    assert b.plan(paths, str(out), ("flat", "phong"), "{stem}_{mode}.png", kwargs)[1] == [cube, ball]  # done
