@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 import shade
@@ -30,7 +31,7 @@ def test_help_and_version_load_neither_numba_nor_trimesh(tmp_path):
             "args = [['--help'], ['--version']] + [[c, '--help'] for c in sorted(cli.commands)]; "
             "r = [CliRunner().invoke(cli, a) for a in args]; "
             "assert all(x.exit_code == 0 for x in r), [x.output for x in r]; print(len(args)); "
-            "print(sorted(m for m in ('numba', 'trimesh', 'shade') if m in sys.modules))")
+            "print(sorted(m for m in ('numba', 'trimesh', 'numpy') if m in sys.modules))")
     count, loaded = _heavy(code, tmp_path)
     assert int(count) == 2 + 8 and loaded == "[]"  # render trace compare error info turntable batch warmup
 
@@ -44,6 +45,19 @@ def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tm
             "from shade.render import warmup; print(callable(shade.render) and shade.warmup is warmup); "
             "shade.render(shade.load_mesh('cube'), size=(8, 6)); " + LOADED)
     assert _heavy(code, tmp_path) == ["[]", "[]", "[]", "True True", "True", "['numba', 'trimesh']"]
+
+
+LIGHT = ["Camera", "ShadeError", "Image", "Mesh", "load_mesh"]
+# shade.lighting takes its light-table constants from shade.kernels.lighting, which imports numba
+LIGHTING = pytest.mark.xfail(strict=True, reason="shade.lighting imports numba (shade.kernels.lighting)")
+
+
+@pytest.mark.parametrize("name", LIGHT + [pytest.param(n, marks=LIGHTING) for n in
+                                          ("Material", "DirectionalLight", "PointLight", "SpotLight", "Headlight")])
+def test_the_library_s_plain_names_load_no_compiler(tmp_path, name):
+    # the names that describe a render (mesh, camera, materials, lights, the image) need neither numba
+    # nor trimesh (a mesh file loads trimesh when it is read); render, warmup and prepare do
+    assert _heavy(f"import sys, shade; shade.{name}; {LOADED}", tmp_path) == ["[]"]
 
 
 def test_the_function_render_wins_over_its_module(tmp_path):
