@@ -57,10 +57,12 @@ def _size(size, max_pixels: int) -> tuple[int, int]:
     return W, H
 
 
-def check_size(size, max_pixels: int = MAX_PIXELS, ssaa: int = 1) -> None:
-    """Refuse, before any work, a size that render() would refuse: the cap counts every sample."""
+def check_size(size, max_pixels: int = MAX_PIXELS, ssaa: int = 1) -> tuple[int, int]:
+    """Refuse, before any work, a size that render() would refuse: the cap counts every sample.
+    Returns (W, H) as whole numbers."""
     W, H = _size(size, max_pixels)
     _size((W * ssaa, H * ssaa), max_pixels)
+    return W, H
 
 
 class Frame(NamedTuple):

@@ -43,11 +43,11 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
     """Yield the n frames (uint8 H' x W' x 3, the modes side by side, each labelled beneath like
     shade compare's cells when there are several) of the orbit."""
     from .mesh import load_mesh
-    from .render import MAX_PIXELS, _size, render
+    from .render import MAX_PIXELS, check_size, render
 
     if not (isinstance(n, int) and 1 <= n <= 10_000):
         raise ShadeError(f"frames must be a whole number from 1 to 10000, got {n!r}")
-    size = _size(size, render_kwargs.get("max_pixels", MAX_PIXELS))  # before the gap between modes is made
+    size = check_size(size, render_kwargs.get("max_pixels", MAX_PIXELS))  # before the gap between modes is made
     mesh = load_mesh(mesh, normals=render_kwargs.pop("normals", None) or "mean")
     crease = render_kwargs.pop("crease", None)
     if crease is not None:  # once, not per frame

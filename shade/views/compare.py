@@ -191,7 +191,7 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
     shape spec, trimesh object or shade.Mesh); `size` is each cell's W x H. Every cell is
     shade.render(level mesh, mode, size, the one camera, **render_kwargs), overlaid with
     `overlay` ('edges', 'normals'). `progress(text)`, if given, hears about each level and cell."""
-    from ..render import MAX_PIXELS, _size, render
+    from ..render import MAX_PIXELS, check_size, render
     from .overlay import OVERLAYS, overlay as draw_overlay
 
     modes, levels = parse_modes(modes), parse_levels(levels)
@@ -199,7 +199,7 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), ca
     for k in kinds:
         if k not in OVERLAYS:
             raise ShadeError(f"unknown overlay {k!r}; choose from {', '.join(OVERLAYS)}")
-    W, H = _size(size, render_kwargs.get("max_pixels", MAX_PIXELS))
+    W, H = check_size(size, render_kwargs.get("max_pixels", MAX_PIXELS))
     say = progress or (lambda text: None)
 
     base = mesh if isinstance(mesh, Mesh) and normals is None else load_mesh(mesh, normals=normals or "mean")

@@ -165,9 +165,9 @@ def _modes(modes) -> tuple:
 def fixed_camera(camera: Camera | None, size, max_pixels: int | None = None) -> Camera:
     """The camera resolved once, framed on the unit ball, as an explicit Camera (eye, target, up,
     fov, near, far) that every level then sees unchanged."""
-    from ..render import MAX_PIXELS, _size
+    from ..render import MAX_PIXELS, check_size
 
-    W, H = _size(size, max_pixels or MAX_PIXELS)
+    W, H = check_size(size, max_pixels or MAX_PIXELS)
     v = resolve(camera or Camera(), UNIT_BALL, W, H)
     return v.camera()
 
