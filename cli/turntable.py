@@ -32,7 +32,7 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
     import sys
 
     from shade import turntable as tt
-    from shade.mesh import stem
+    from shade.loaders import stem
 
     if output is None:
         output = f"{stem(mesh)}_turntable.gif"
