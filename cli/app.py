@@ -96,6 +96,7 @@ def check_outputs(inputs, outputs):
 
 
 def same_file(a, b) -> bool:
+    """Whether paths a and b name one file (resolved, or the same inode)."""
     if os.path.normcase(os.path.realpath(a)) == os.path.normcase(os.path.realpath(b)):
         return True
     try:
