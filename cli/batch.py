@@ -4,7 +4,9 @@ from __future__ import annotations
 import click
 
 from .options import build_options, camera_options, compile_note, modes_option, lighting_options, surface_options
+from .app import Terminated, version
 from .params import Size, printable
+from shade.options import MAX_SSAA
 
 
 @click.command(short_help="Render many meshes (files, folders, @lists) to OUTDIR, resumable, on all cores.",
@@ -22,7 +24,7 @@ Examples:
               help="Output file name inside OUTDIR: {stem}, {mode}, {parent} (the mesh's folder); it may name "
                    "subfolders of OUTDIR ({parent}/{stem}.png), which are created.")
 @click.option("--size", type=Size(), default="320x240", show_default=True, help="Image size in pixels.")
-@click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True, help="N x N samples per pixel.")
+@click.option("--ssaa", type=click.IntRange(1, MAX_SSAA), default=1, show_default=True, help="N x N samples per pixel.")
 @click.option("--workers", type=click.IntRange(0, 256), default=None,
               help="Worker processes, one render thread each. [default: all cores; 0: in this process]")
 @click.option("--scheduler", default=None, metavar="ADDRESS|local",
@@ -49,17 +51,13 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     the same options. One batch at a time writes to an OUTDIR. A broken or hung mesh never stops
     the batch; exit 1 when any failed.
     """
-    import json
     import os
     import sys
     import time
 
     from shade import batch as b
-    from shade.framebuffer import _atomic_write
     from shade.errors import ShadeError
     from shade.kernels import cores
-
-    from .main import Terminated, _version
 
     options = build_options(opts, size=size, ssaa=ssaa)
     paths = b.collect(inputs)
@@ -74,27 +72,15 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
     click.get_current_context().call_on_close(b.lock(outdir).close)  # one batch at a time per OUTDIR
     tasks, skipped = b.plan(paths, outdir, modes, template, options, force, sheet)
     for t in tasks:  # each image's record: these options in its mode (run_task); never threads or max_pixels
-        t.metadata = dict(shade=_version(), command="render", options=options.record())
+        t.metadata = dict(shade=version(), command="render", options=options.record())
     counts = dict(ok=0, failed=0, skipped=len(skipped))
-    manifest = b.open_manifest(outdir)
     tty = sys.stderr.isatty()
     start = time.perf_counter()
 
     def on_result(task, r):
-        record = dict(input=os.path.abspath(task.path), status=r["status"], key=task.key,
-                      seconds=round(r.get("seconds", 0.0), 3), warnings=r.get("warnings", []))
-        if r["status"] == "ok":
-            for (m, out), data in zip(task.outputs, r["images"]):
-                os.makedirs(os.path.dirname(out) or ".", exist_ok=True)  # --name may name subfolders of OUTDIR
-                _atomic_write(out, lambda f, data=data: f.write(data))
-            record.update(outputs=[o for _, o in task.outputs], triangles=r["triangles"],
-                          sha256=[b.digest(data) for data in r["images"]], bytes=[len(data) for data in r["images"]])
-            for w in record["warnings"]:  # why a picture is dark or empty (shade.diagnose)
-                click.echo(("\r\033[K" if tty else "") + printable(f"warning: {task.path}: {w}"), err=True)
-        else:
-            record["error"] = r["error"]
-        manifest.write(json.dumps(record) + "\n")
-        manifest.flush()
+        record = b.finish(task, r, manifest)
+        for w in record["warnings"] if r["status"] == "ok" else ():  # why a picture is dark or empty (shade.diagnose)
+            click.echo(("\r\033[K" if tty else "") + printable(f"warning: {task.path}: {w}"), err=True)
         counts[r["status"]] += 1
         done = counts["ok"] + counts["failed"]
         if not quiet:
@@ -106,34 +92,22 @@ def batch(inputs, outdir, modes, template, size, ssaa, workers, scheduler, task_
             click.echo(("\r\033[K" + line) if tty and r["status"] == "ok" else line, err=True, nl=not tty or
                        r["status"] != "ok")
 
-    if tasks and not scheduler:  # the pool's workers share this machine's kernel cache
-        compile_note(modes)
     try:
-        if scheduler:
-            b.run_dask(tasks, scheduler, on_result, workers, timeout=task_timeout)
-        else:
-            b.run(tasks, cores() if workers is None else workers, on_result=on_result, timeout=task_timeout)
-    except (KeyboardInterrupt, Terminated):
-        manifest.close()
+        with b.open_manifest(outdir) as manifest:
+            if tasks and not scheduler:  # the pool's workers share this machine's kernel cache
+                compile_note(modes)
+            if scheduler:
+                b.run_dask(tasks, scheduler, on_result, workers, timeout=task_timeout)
+            else:
+                b.run(tasks, cores() if workers is None else workers, on_result=on_result, timeout=task_timeout)
+    except (KeyboardInterrupt, Terminated):  # the manifest is closed by now, every finished mesh in it
         click.echo(f"\ninterrupted: {counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped; "
                    "the manifest holds every finished mesh, rerun to go on", err=True)
         raise
-    manifest.close()
     if tty and not quiet:
         click.echo("", err=True)
     if sheet is not None:
-        from shade.framebuffer import write_picture
-
-        latest = b.read_manifest(outdir)
-        rows = []
-        for p in paths:  # the images plan() named and checked, never paths a manifest line names
-            r = latest.get(os.path.abspath(p), {})
-            images = {m: os.path.join(outdir, b.output_name(template, p, m)) for m in modes}
-            rows.append((p, images if r.get("status") == "ok" else None, r.get("error")))
-        w, h = size
-        scale = min(1.0, 160 / w)
-        click.echo(write_picture(sheet, b.contact_sheet(rows, modes, (max(1, int(w * scale)), max(1, int(h * scale)))),
-                                 "the contact sheet"))
+        click.echo(b.write_sheet(sheet, paths, outdir, modes, template, size))
     click.echo(f"{counts['ok']} ok, {counts['failed']} failed, {counts['skipped']} skipped "
                f"({len(paths)} meshes) in {time.perf_counter() - start:.1f} s; manifest: "
                f"{os.path.join(outdir, b.MANIFEST)}")

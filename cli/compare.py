@@ -6,6 +6,7 @@ import click
 
 from .options import (build_options, camera_options, check_picture, compile_note, modes_option, lighting_options,
                       overlay_option, surface_options)
+from .app import check_output
 from .params import Size
 
 
@@ -64,8 +65,6 @@ def compare(mesh, modes, levels, size, output, overlay, **opts):
     """
     from shade.loaders import stem
     from shade.views.compare import compare as make_grid
-
-    from .main import check_output
 
     if output is None:
         output = f"{stem(mesh)}_compare.png"

@@ -9,8 +9,7 @@ import click
 from .options import (build_options, camera_options, check_picture, compile_note, modes_option,
                       sphere_lighting_options, sphere_surface_options)
 from .params import Number, Size
-
-MAX_LEVEL = 9  # shade.shapes.MAX_SPHERE (not imported here: `shade --help` loads no library)
+from shade.options import MAX_SPHERE
 
 
 class Levels(click.ParamType):
@@ -26,8 +25,8 @@ class Levels(click.ParamType):
         except ValueError:
             self.fail(f"{value!r} is not a comma-separated list of whole numbers, e.g. 1,2,3,4", param, ctx)
         for k in levels:
-            if not 0 <= k <= MAX_LEVEL:
-                self.fail(f"level {k} is outside 0..{MAX_LEVEL} (sphere:K has 20 * 4^K faces)", param, ctx)
+            if not 0 <= k <= MAX_SPHERE:
+                self.fail(f"level {k} is outside 0..{MAX_SPHERE} (sphere:K has 20 * 4^K faces)", param, ctx)
             if levels.count(k) > 1:
                 self.fail(f"level {k} is listed twice", param, ctx)
         return levels
@@ -51,7 +50,7 @@ Examples:
 @click.option("--profile", "profile_row", type=click.IntRange(0), default=None, metavar="ROW",
               help="Also plot scan-line ROW (0 = top) to <output stem>_profile.png: grey intensity "
                    "(mean of RGB) of each mode and of the exact sphere, and its first difference.")
-@click.option("--profile-level", type=click.IntRange(0, MAX_LEVEL), default=None, metavar="K",
+@click.option("--profile-level", type=click.IntRange(0, MAX_SPHERE), default=None, metavar="K",
               help="The level the profile shows. [default: the first of --levels]")
 @click.option("--scale", type=Number(0, low_open=True), default=None, metavar="MAX",
               help="Error that maps to the top of the colour scale. [default: the largest error]")

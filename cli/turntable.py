@@ -4,7 +4,9 @@ from __future__ import annotations
 import click
 
 from .options import build_options, camera_options, compile_note, lighting_options, modes_option, surface_options
+from .app import check_output
 from .params import Number, Size
+from shade.options import MAX_SSAA
 
 
 @click.command(short_help="The camera orbits the mesh: an animated .gif or .mp4, modes side by side.", epilog="""\b
@@ -21,7 +23,7 @@ Examples:
 @click.option("--fps", type=Number(0, 120, low_open=True), default=24.0, show_default=True, help="Frames per second.")
 @modes_option("--modes", "--mode", help="Modes side by side in each frame, each labelled when there are several.")
 @click.option("--size", type=Size(), default="320x240", show_default=True, help="Size of each mode's picture.")
-@click.option("--ssaa", type=click.IntRange(1, 8), default=1, show_default=True, help="N x N samples per pixel.")
+@click.option("--ssaa", type=click.IntRange(1, MAX_SSAA), default=1, show_default=True, help="N x N samples per pixel.")
 @surface_options
 @camera_options
 @lighting_options
@@ -32,8 +34,6 @@ def turntable(mesh, output, frames, fps, modes, size, ssaa, **opts):
 
     from shade import turntable as tt
     from shade.loaders import stem
-
-    from .main import check_output
 
     if output is None:
         output = f"{stem(mesh)}_turntable.gif"

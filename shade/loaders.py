@@ -31,6 +31,7 @@ import numpy as np
 
 from . import shapes
 from .errors import ShadeError
+from .options import MAX_FACES  # faces a mesh (or a scene's meshes in all) may have
 from .files import NotRegular, open_regular
 
 MAX_UNPACKED = 1 << 30  # bytes an archive may unpack to, and a mesh's companion files may add
@@ -43,7 +44,6 @@ MAX_NODES = 10_000  # glTF nodes (trimesh walks their tree once per geometry)
 TEXEL_BYTES = 24  # a texel as the renderer keeps it: RGB float64
 MAX_COORDINATE = 1e100  # coordinates beyond this, or a mesh smaller than MIN_EXTENT, are refused:
 MIN_EXTENT = 1e-100     # the camera's squares and cross products must stay normal float64 numbers
-MAX_FACES = 6_000_000   # faces a mesh (or a scene's meshes in all) may have: about 1.6 GB to render
 
 # trimesh reports missing companions only in its debug log; these are the ones a user should see
 _LOG_NOTES = ("unable to load materials", "failed to load image", "not loaded")

@@ -47,6 +47,10 @@ HARD_MAX_PIXELS = 2 ** 42
 MAX_SIDE = 2 ** 31 - 1  # PNG, Pillow and OpenEXR store a side as a signed 32-bit number
 MAX_THREADS = 256
 MAX_SSAA = 8
+MAX_FACES = 6_000_000  # faces a mesh (or a scene's meshes in all) may have: about 1.6 GB to render
+MAX_SPHERE = 9  # sphere:K's largest K (5.2M faces)
+GAMMA = ("linear", "srgb")  # an output's encoding
+BIT_DEPTHS = (8, 16)        # a PNG's bits per channel
 
 # The record's names: those of `shade render`'s flags (and of a scene file's keys)
 CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
@@ -85,6 +89,14 @@ def _size(size, max_pixels: int) -> tuple[int, int]:
         need = W * H * BYTES_PER_PIXEL / 2**30
         raise ShadeError(f"size {W}x{H} ({W * H} pixels) needs about {need:.1f} GiB of buffers, over the cap of "
                          f"{max_pixels} pixels; raise the cap (--max-pixels, or max_pixels=) to render it anyway")
+    return W, H
+
+
+def check_size(size, max_pixels: int = MAX_PIXELS, ssaa: int = 1) -> tuple[int, int]:
+    """Refuse, before any work, a size that render() would refuse: the cap counts every sample.
+    Returns (W, H) as whole numbers."""
+    W, H = _size(size, max_pixels)
+    _size((W * ssaa, H * ssaa), max_pixels)
     return W, H
 
 

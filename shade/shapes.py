@@ -20,10 +20,10 @@ import re
 import numpy as np
 
 from .errors import ShadeError
+from .options import MAX_SPHERE
 
 SHAPES = ("sphere", "torus", "cube")
 _SPEC = re.compile(r"^(sphere|torus|cube)(?::(.*))?$")
-MAX_SPHERE = 9  # 5.2M faces
 MAX_FACES = 20 * 4 ** MAX_SPHERE  # the ceiling of every shape: sphere:9's 5,242,880 faces
 
 

@@ -1,11 +1,13 @@
 """Cold start: the command line loads no heavy module for --help, kernels warm up on demand,
 the JIT cache falls back to a per-user folder, PNG compression is the user's choice."""
 import os
+import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 import shade
@@ -48,6 +50,19 @@ def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tm
     assert _heavy(code, tmp_path) == ["[]", "[]", "[]", "True True", "True", "['numba', 'trimesh']"]
 
 
+LIGHT = ["Camera", "ShadeError", "Image", "Mesh", "load_mesh"]
+# shade.lighting takes its light-table constants from shade.kernels.lighting, which imports numba
+LIGHTING = pytest.mark.xfail(strict=True, reason="shade.lighting imports numba (shade.kernels.lighting)")
+
+
+@pytest.mark.parametrize("name", LIGHT + [pytest.param(n, marks=LIGHTING) for n in
+                                          ("Material", "DirectionalLight", "PointLight", "SpotLight", "Headlight")])
+def test_the_library_s_plain_names_load_no_compiler(tmp_path, name):
+    # the names that describe a render (mesh, camera, materials, lights, the image) need neither numba
+    # nor trimesh (a mesh file loads trimesh when it is read); render, warmup and prepare do
+    assert _heavy(f"import sys, shade; shade.{name}; {LOADED}", tmp_path) == ["[]"]
+
+
 def test_the_function_render_wins_over_its_module(tmp_path):
     # importing the module shade.render first (its names, or `import shade.render`) still leaves
     # shade.render the function, as when __init__ imported it eagerly
@@ -56,10 +71,12 @@ def test_the_function_render_wins_over_its_module(tmp_path):
     assert _heavy(code, tmp_path) == ["True True"]
 
 
-def test_warmup_reports_every_mode():
+def test_warmup_reports_every_step():
     r = CliRunner().invoke(cli, ["warmup"])
     assert r.exit_code == 0 and r.stdout == ""
-    assert r.stderr.startswith("kernels ready in ") and "phong" in r.stderr and "cache: " in r.stderr
+    head, steps, cache = re.fullmatch(r"(kernels ready in [0-9.]+ s) \((.*)\); cache: (.*)\n", r.stderr).groups()
+    assert [s.rsplit(" ", 2)[0] for s in steps.split(", ")] == ["flat", "gouraud", "phong", "resolve", "trace", "error"]
+    assert os.path.isdir(cache)
 
 
 def test_png_compression_changes_the_file_not_the_pixels(tmp_path):

@@ -16,7 +16,7 @@ from shade.camera import Camera, resolve
 from shade.errors import ShadeError
 from shade.lighting import MAX_LIGHTS, DirectionalLight, pack_lights
 from shade.options import Options
-from shade_cli.main import Terminated
+from shade_cli.app import Terminated
 
 from conftest import MESHES, run
 
