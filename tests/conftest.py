@@ -67,15 +67,17 @@ def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
                    np.array([0.0, 0.0, 1.0]), False, True, False)
 
 
-def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, workers=2):
-    """Clip-space vertices C through the real setup and draw stages into fresh W x H buffers.
-    Returns (setup, (color, depth, face, fragments, mask), covered pixels, fragments)."""
+def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, workers=2, texture=None):
+    """Clip-space vertices C through the real setup and draw stages into fresh W x H buffers;
+    `texture` (float h x w x 3), when given, is material 0's. Returns (setup, (color, depth, face,
+    fragments, mask), covered pixels, fragments)."""
+    from shade.lighting import pack_textures
+
     s = setup(C, faces, attr, perspective, CULL_NONE, W, H, workers)
     out = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32), np.empty((H, W), np.int32),
            np.empty((H, W), np.int32), np.empty((H, W), np.bool_))
     kd, args = lighting
-    draw_args = (np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1)), np.ones(3),
-                 np.array([[0, 1, 1]], np.int64)) + args
+    draw_args = (np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1))) + pack_textures([texture]) + args
     pixels, fragments = draw(mode, workers, s, faces, face_rgb, draw_args, np.zeros(3), *out)
     return s, out, pixels, fragments
 

@@ -1,6 +1,7 @@
 """Random triangles thrown straight at the clip and scan-line kernels: huge, tiny, degenerate,
-slivers, NaN and inf, behind or straddling the eye, far off-screen. No exception, coverage only
-from real faces, depth finite and inside [0, 1] where covered, the same bytes on a rerun.
+slivers, NaN and inf, behind or straddling the eye, far off-screen; in every mode (and the
+normal map) and every attribute layout (textured or not, kd varying over faces or not). No
+exception, coverage only from real faces, depth finite and inside [0, 1] where covered, the same bytes on a rerun.
 
 test_under_bounds_checking reruns this module in a subprocess with NUMBA_BOUNDSCHECK=1 (its own
 JIT cache), where any read or write outside an array raises instead of corrupting memory."""
@@ -11,6 +12,7 @@ import sys
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
+from shade.kernels.raster import FLAT, GOURAUD, NORMAL, PHONG
 from conftest import clip_draw, light_args
 
 SPECIAL = [0.0, -0.0, 1e-300, -1e-300, 1e-12, 1e12, -1e12, 1e300, -1e300, np.inf, -np.inf, np.nan]
@@ -30,22 +32,44 @@ def scenes(draw_):
     faces = np.array(draw_(st.lists(st.tuples(*[st.integers(0, n - 1)] * 3), min_size=1, max_size=12)),
                      dtype=np.int64)
     W, H = draw_(st.integers(1, 40)), draw_(st.integers(1, 40))
-    mode = draw_(st.integers(0, 2))
+    mode = draw_(st.sampled_from([FLAT, GOURAUD, PHONG, NORMAL]))
     perspective = draw_(st.booleans())
-    return C, faces, W, H, mode, perspective
+    textured = mode in (GOURAUD, PHONG) and draw_(st.booleans())
+    varying = mode == PHONG and draw_(st.booleans())  # Gouraud bakes vertex colours into its intensities
+    return C, faces, W, H, mode, perspective, textured, varying
 
 
-def frame(C, faces, W, H, mode, perspective, workers):
+def attributes(rng, n, mode, textured, varying):
+    """Random vertex attributes in the vertex stage's layout for the mode: Gouraud r g b (textured:
+    then specular r g b and u v); Phong N, P (then kd when varying, u v when textured); the normal
+    map N."""
+    if mode == FLAT:
+        return np.empty((n, 0))
+    parts = [rng.uniform(-1, 1, (n, 3))]
+    if mode == GOURAUD and textured:
+        parts.append(rng.uniform(0, 1, (n, 3)))
+    if mode == PHONG:
+        parts.append(rng.uniform(-1, 1, (n, 3)))
+        if varying:
+            parts.append(rng.uniform(0, 1, (n, 3)))
+    if textured:
+        parts.append(rng.uniform(-3, 3, (n, 2)))  # the texture repeats outside [0, 1]
+    return np.ascontiguousarray(np.hstack(parts))
+
+
+def frame(C, faces, W, H, mode, perspective, textured, varying, workers):
     rng = np.random.default_rng(0)
-    attr = rng.uniform(-1, 1, (len(C), (0, 3, 6)[mode]))
+    attr = attributes(rng, len(C), mode, textured, varying)
     face_rgb = rng.uniform(0, 1, (len(faces), 3))
-    return clip_draw(C, faces, W, H, mode, attr, face_rgb, light_args(), perspective, workers)
+    texture = rng.uniform(0, 1, (3, 5, 3)) if textured else None
+    return clip_draw(C, faces, W, H, mode, attr, face_rgb, light_args(ka=0.2, ks=0.5, ns=8.0, Ia=0.3), perspective,
+                     workers, texture)
 
 
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(scenes())
 def test_random_triangles_never_break_the_kernels(scene):
-    C, faces, W, H, mode, perspective = scene
+    C, faces, W, H, mode, perspective, textured, varying = scene
     s, (color, depth, face, frags, mask), pixels, fragments = frame(*scene, workers=2)
     assert mask.tolist() == (face >= 0).tolist() and pixels == mask.sum() and fragments == frags.sum()
     assert ((face >= -1) & (face < len(faces))).all()

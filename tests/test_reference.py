@@ -1,14 +1,28 @@
 """The optimised pipeline (parallel setup, binning, triangle fast path, fused clear/resolve)
 gives exactly the bytes of the straightforward reference path (shade/kernels/reference.py)."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 import shade
 from shade.camera import Camera, resolve
-from shade.kernels.reference import REFERENCE_DRAW, assemble
+from shade.kernels.raster import NORMAL
+from shade.kernels.reference import assemble, reference_draw
 from shade.lighting import Material, default_lights, material_tables, pack_lights
 from shade.vertex import MODES, Lighting, clip_coordinates, vertex_stage
 from conftest import MESHES
+
+
+def columns(mesh, mode, varying):
+    """(kd, uv): the columns of the interpolated kd and uv in the vertex stage's attributes for
+    the mode, -1 where there are none (written out here, not taken from the renderer)."""
+    textured = mesh.uv is not None
+    if mode == "gouraud":
+        return -1, 6 if textured else -1  # r g b, specular r g b, u v
+    if mode == "phong":  # N, P, kd, u v
+        return 6 if varying else -1, (9 if varying else 6) if textured else -1
+    return -1, -1
 
 
 def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two_sided=False):
@@ -26,9 +40,16 @@ def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two
     depth = np.full((H, W), np.inf)
     face = np.full((H, W), -1, np.int32)
     frags = np.zeros((H, W), np.int32)
-    REFERENCE_DRAW[MODES.index(mode)](off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb,
-                                      *lighting.draw_args(), color, depth, face, frags)
-    return color, depth.astype(np.float32), face, frags
+    reference_draw(MODES.index(mode), *columns(mesh, mode, varying))(
+        off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *lighting.draw_args(), color, depth, face, frags)
+    normal = None
+    if mode != "flat":  # the normal map: Nv interpolated and renormalised (render(aux=("normals",)))
+        sx, sy, sz, sq, sa, off, idx, pface, r0, r1, _ = assemble(
+            C, mesh.faces, np.ascontiguousarray(mesh.vertex_normals), interp == "perspective", cull, W, H)
+        normal = np.zeros((H, W, 3), np.float32)
+        reference_draw(NORMAL)(off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *lighting.draw_args(), normal,
+                               np.full((H, W), np.inf), np.full((H, W), -1, np.int32), np.zeros((H, W), np.int32))
+    return color, depth.astype(np.float32), face, frags, normal
 
 
 SCENES = {
@@ -48,7 +69,7 @@ def test_optimised_output_equals_the_reference_path(scene, mode):
     size = (173, 131)  # not a multiple of the band height
     img = shade.render(mesh, mode=mode, size=size, camera=camera, interp=interp,
                        cull=("none", "back", "front")[cull], two_sided=two_sided)
-    color, depth, face, frags = reference_render(mesh, mode, size, camera, interp, cull, two_sided)
+    color, depth, face, frags, _ = reference_render(mesh, mode, size, camera, interp, cull, two_sided)
     assert img.mask.sum() > 1000
     assert img.color.tobytes() == color.tobytes()
     assert img.depth.tobytes() == depth.tobytes()
@@ -56,3 +77,44 @@ def test_optimised_output_equals_the_reference_path(scene, mode):
     assert img.fragments.tobytes() == frags.tobytes()
     if scene.startswith("near plane"):
         assert img.stats["clipped"] > 0
+
+
+def coloured(mesh):
+    """The mesh with vertex colours (kd varying over every face), made from the positions."""
+    lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    return dataclasses.replace(mesh, vertex_kd=np.ascontiguousarray(0.2 + 0.7 * (mesh.vertices - lo) / (hi - lo)))
+
+
+LAYOUTS = {  # every attribute layout: untextured, textured, varying kd, both; with and without clipping
+    "plain": (lambda: shade.load_mesh(MESHES / "torus.obj"), Camera(azimuth=50, elevation=40)),
+    "textured": (lambda: shade.load_mesh(MESHES / "checker_cube.obj"), Camera()),
+    "textured, near plane through it": (lambda: shade.load_mesh(MESHES / "checker_cube.obj"),
+                                        Camera(eye=(1.5, 0.6, 0.8), target=(0, 0, 0), near=1.2, fov=90)),
+    "vertex colours": (lambda: coloured(shade.load_mesh(MESHES / "knot.obj")), Camera(azimuth=-20)),
+    "textured, vertex colours": (lambda: coloured(shade.load_mesh(MESHES / "checker_cube.obj")),
+                                 Camera(azimuth=120, elevation=-30)),
+}
+
+
+@pytest.mark.parametrize("interp", ["perspective", "screen"])
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_every_attribute_layout_equals_the_reference_path(layout, mode, interp):
+    make, camera = LAYOUTS[layout]
+    mesh = make()
+    assert (mesh.uv is not None) == ("textured" in layout)
+    assert (mesh.vertex_kd is not None) == ("colours" in layout)
+    size = (97, 75)
+    img = shade.render(mesh, mode=mode, size=size, camera=camera, interp=interp, aux=("normals",), threads=2)
+    color, depth, face, frags, normal = reference_render(mesh, mode, size, camera, interp)
+    assert img.mask.sum() > 500
+    assert img.color.tobytes() == color.tobytes()
+    assert img.depth.tobytes() == depth.tobytes()
+    assert img.face.tobytes() == face.tobytes()
+    assert img.fragments.tobytes() == frags.tobytes()
+    if normal is not None:
+        assert img.normal.tobytes() == normal.tobytes()
+    if "near plane" in layout:
+        assert img.stats["clipped"] > 0
+    if mode != "flat" and ("textured" in layout or "colours" in layout):
+        assert len(np.unique(img.color[img.mask], axis=0)) > 100  # the texture or the colours show

@@ -12,8 +12,8 @@ from numba import prange
 
 from . import jit
 from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project
-from .lighting import illuminate
-from .raster import BAND, FLAT, GOURAUD, MAXE, PHONG, edge_table
+from .lighting import _clamp01, _light, illuminate, texel
+from .raster import BAND, FLAT, GOURAUD, MAXE, NORMAL, PHONG, edge_table
 
 
 @jit
@@ -106,15 +106,17 @@ def assemble(C, faces, attr, perspective, cull, W, H):
             poly_r0[:npoly], poly_r1[:npoly], counts)
 
 
-def make_draw(mode):
-    """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG)."""
+def make_draw(mode, kd=-1, uv=-1):
+    """The scan-conversion kernel for one mode (FLAT, GOURAUD, PHONG or NORMAL) and attribute
+    layout: kd and uv are the columns of the interpolated diffuse reflectance and texture
+    coordinates, -1 where the layout has none (Gouraud: r g b, then when textured the specular
+    r g b and uv; Phong: N, P, then kd, then uv)."""
 
     @jit(parallel=True)
     def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
              fmat, fkd, tex, tinfo, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
              color, depth, face_id, frags):
-        """Scan-convert every polygon, in index order, into the buffers (untextured meshes: the
-        tests compare the fast path with this one on those; tex and tinfo are not read)."""
+        """Scan-convert every polygon, in index order, into the buffers."""
         H, W = depth.shape
         K = sa.shape[1]
         npoly = poly_face.shape[0]
@@ -189,22 +191,56 @@ def make_draw(mode):
                                 color[y, i, 2] = face_rgb[f, 2]
                             elif mode == GOURAUD:
                                 w = 1.0 / (q4 + t * dqx)
-                                color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                                color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                                color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                                if uv >= 0:  # texture(uv) (ambient + diffuse) + specular
+                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[uv] + t * dI[uv]) * w,
+                                                       (I4[uv + 1] + t * dI[uv + 1]) * w)
+                                    color[y, i, 0] = min(1.0, tr * (I4[0] + t * dI[0]) * w + (I4[3] + t * dI[3]) * w)
+                                    color[y, i, 1] = min(1.0, tg * (I4[1] + t * dI[1]) * w + (I4[4] + t * dI[4]) * w)
+                                    color[y, i, 2] = min(1.0, tb * (I4[2] + t * dI[2]) * w + (I4[5] + t * dI[5]) * w)
+                                else:
+                                    color[y, i, 0] = (I4[0] + t * dI[0]) * w
+                                    color[y, i, 1] = (I4[1] + t * dI[1]) * w
+                                    color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                            elif mode == NORMAL:
+                                w = 1.0 / (q4 + t * dqx)
+                                nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
+                                nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+                                if nn > 0.0:
+                                    nx, ny, nz = nx / nn, ny / nn, nz / nn
+                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
                             else:
                                 w = 1.0 / (q4 + t * dqx)
-                                if K > 6:  # kd varies over the face (vertex colours): interpolated too
-                                    kdr, kdg, kdb = ((I4[6] + t * dI[6]) * w, (I4[7] + t * dI[7]) * w,
-                                                     (I4[8] + t * dI[8]) * w)
+                                nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
+                                px, py, pz = (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w
+                                if kd >= 0:  # kd varies over the face (vertex colours): interpolated too
+                                    kdr, kdg, kdb = ((I4[kd] + t * dI[kd]) * w, (I4[kd + 1] + t * dI[kd + 1]) * w,
+                                                     (I4[kd + 2] + t * dI[kd + 2]) * w)
                                 else:
                                     kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
-                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                    (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                    (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                    kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+                                if uv >= 0:  # texture(uv) (ambient + diffuse) + specular
+                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[uv] + t * dI[uv]) * w,
+                                                       (I4[uv + 1] + t * dI[uv + 1]) * w)
+                                    dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f],
+                                                                    lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
+                                                                    two_sided, True)
+                                    color[y, i, 0] = min(1.0, tr * _clamp01(dr) + _clamp01(sr))
+                                    color[y, i, 1] = min(1.0, tg * _clamp01(dg) + _clamp01(sg))
+                                    color[y, i, 2] = min(1.0, tb * _clamp01(db) + _clamp01(sb))
+                                else:
+                                    color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
+                                        px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye,
+                                        Vd, blinn, infinite, two_sided)
 
     return draw
 
 
-REFERENCE_DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG)}
+REFERENCE_DRAW = {}
+"""The reference kernels built so far, by (mode, kd, uv) (see reference_draw)."""
+
+
+def reference_draw(mode, kd=-1, uv=-1):
+    """The reference kernel for mode and attribute columns kd, uv (built on first use)."""
+    key = (mode, kd, uv)
+    if key not in REFERENCE_DRAW:
+        REFERENCE_DRAW[key] = make_draw(*key)
+    return REFERENCE_DRAW[key]
