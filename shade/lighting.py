@@ -2,16 +2,74 @@
 
 Per RGB channel, in world space (the kernel is shade.kernels.lighting.illuminate):
     I = ka Ia + sum_l fatt_l spot_l Il ( kd max(N.L, 0) + ks max(V.R, 0)^ns ),  R = 2 (N.L) N - L
+
+The kernels take two bundles (NamedTuples, which Numba compiles and caches like a tuple of
+arrays): Materials, the material tables, and Lights, the light table (one LIGHT record per light)
+with the viewer. This module imports no Numba; the kernels import LIGHT's kinds from here (so the
+JIT cache is named by this file too, see shade/kernels/__init__.py).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from .errors import ShadeError
-from .kernels.lighting import DIRECTIONAL, LIGHT_WIDTH, POINT, SPOT
+
+POINT, DIRECTIONAL, SPOT = 0, 1, 2
+"""LIGHT kinds."""
+LIGHT = np.dtype([
+    ("kind", np.int64),                 # POINT, DIRECTIONAL or SPOT
+    ("position", np.float64, (3,)),     # point and spot lights
+    ("direction", np.float64, (3,)),    # the unit direction the light travels: directional L = -direction,
+                                        # a spot's axis D
+    ("Il", np.float64, (3,)),           # intensity r g b
+    ("atten", np.float64, (3,)),        # a0 a1 a2: fatt = min(1, 1 / (a0 + a1 d + a2 d^2)), point and spot
+    ("cos_cutoff", np.float64),         # spot: cos of the cone's half-angle
+    ("exponent", np.float64),           # spot: spot = max(-L.D, 0)^exponent
+], align=True)
+"""One light, as the kernels read it (pack_lights fills an array of these)."""
+
+
+class Lights(NamedTuple):
+    """The kernels' light and viewer bundle: the light table, the ambient intensity Ia, the eye
+    (local viewer: V = normalize(eye - P)) and the distant viewer's constant V (Vd, toward the
+    camera), the specular model (blinn: N.H, else V.R) and the two switches."""
+
+    table: np.ndarray   # (n,) LIGHT
+    Ia: np.ndarray      # (3,)
+    eye: np.ndarray     # (3,)
+    Vd: np.ndarray      # (3,)
+    blinn: bool
+    infinite: bool      # the distant viewer: V = Vd everywhere
+    two_sided: bool     # flip N toward the viewer where N.V < 0
+
+
+class Materials(NamedTuple):
+    """The kernels' material bundle (material_tables): per material ka, ks (k x 3) and ns (k);
+    per face its material fmat and kd fkd; per vertex vmat and vkd; whether kd varies within faces
+    (vertex colours: Phong interpolates it); the textures, packed (pack_textures)."""
+
+    ka: np.ndarray
+    ks: np.ndarray
+    ns: np.ndarray
+    fmat: np.ndarray    # (m,) material of each face
+    fkd: np.ndarray     # (m, 3) kd of each face (flat, and Phong when kd does not vary)
+    vmat: np.ndarray    # (n,) material of each vertex
+    vkd: np.ndarray     # (n, 3) kd of each vertex (Gouraud; Phong interpolates it when varying)
+    varying: bool
+    tex: np.ndarray     # every material's texture, one flat float array
+    tinfo: np.ndarray   # (k, 3) offset, width, height of each material's texture
+
+
+class Lighting(NamedTuple):
+    """Everything the illumination model takes besides the point, packed once per frame; the
+    kernels take it spread, (..., materials, lights, ...)."""
+
+    materials: Materials
+    lights: Lights
 
 SPECULAR = ("phong", "blinn")
 VIEWER = ("local", "infinite")
@@ -97,8 +155,8 @@ def _tables(mesh, top):
     else:
         vkd, fkd = kd[vmat], kd[fmat]
     tex, tinfo = pack_textures([m.texture for m in mats])
-    return (ka, ks, ns, np.ascontiguousarray(fmat), np.ascontiguousarray(fkd), vmat, np.ascontiguousarray(vkd), varying,
-            tex, tinfo)
+    return Materials(ka, ks, ns, np.ascontiguousarray(fmat), np.ascontiguousarray(fkd), vmat, np.ascontiguousarray(vkd),
+                     varying, tex, tinfo)
 
 
 def pack_textures(textures):
@@ -173,18 +231,18 @@ def _unit(v, name: str) -> np.ndarray:
 
 
 def pack_lights(lights) -> np.ndarray:
-    """Lights as a (n, LIGHT_WIDTH) float64 table; see shade.kernels.lighting for the columns."""
+    """Lights as an array of LIGHT records, checked."""
     check_lights(len(lights))
-    table = np.zeros((len(lights), LIGHT_WIDTH))
-    for row, light in zip(table, lights):
+    table = np.zeros(len(lights), LIGHT)
+    for i, light in enumerate(lights):
         if isinstance(light, Headlight):
             raise ShadeError("a headlight needs a camera to follow (lighting.attach); a screen triangle has none")
         if not isinstance(light, (DirectionalLight, PointLight, SpotLight)):
             raise ShadeError(f"not a light: {light!r}")
-        row[7:10] = rgb(light.Il, "light colour Il")
+        table["Il"][i] = rgb(light.Il, "light colour Il")
         if isinstance(light, DirectionalLight):
-            row[0] = DIRECTIONAL
-            row[1:4] = -_unit(light.direction, "light direction")  # stored as L, toward the light
+            table["kind"][i] = DIRECTIONAL
+            table["direction"][i] = _unit(light.direction, "light direction")
             continue
         pos = np.asarray(light.position, dtype=np.float64).reshape(-1)
         if pos.shape != (3,) or not np.isfinite(pos).all():
@@ -192,18 +250,15 @@ def pack_lights(lights) -> np.ndarray:
         a = np.asarray(light.atten, dtype=np.float64).reshape(-1)
         if a.shape != (3,) or not np.isfinite(a).all() or (a < 0).any() or not (a > 0).any():
             raise ShadeError(f"attenuation a0,a1,a2 must be three numbers >= 0, not all zero, got {light.atten!r}")
-        row[1:4], row[10:13] = pos, a
+        table["kind"][i] = POINT
+        table["position"][i], table["atten"][i] = pos, a
         if isinstance(light, SpotLight):
             if not (0.0 < light.cutoff <= 90.0 or light.cutoff == 180.0):
                 raise ShadeError(f"spot cutoff must be in (0, 90] degrees or 180, got {light.cutoff}")
             if not light.exponent >= 0.0:
                 raise ShadeError(f"spot exponent must be >= 0, got {light.exponent}")
-            row[0] = SPOT
-            row[4:7] = _unit(light.direction, "spot direction")
-            row[13] = math.cos(math.radians(light.cutoff))
-            row[14] = 0.0 if light.cutoff == 180.0 else light.exponent  # OpenGL: cutoff 180 is no spot, spot = 1
-        elif isinstance(light, PointLight):
-            row[0] = POINT
-        else:
-            raise ShadeError(f"not a light: {light!r}")
+            table["kind"][i] = SPOT
+            table["direction"][i] = _unit(light.direction, "spot direction")
+            table["cos_cutoff"][i] = math.cos(math.radians(light.cutoff))
+            table["exponent"][i] = 0.0 if light.cutoff == 180.0 else light.exponent  # OpenGL: 180 is no spot, spot = 1
     return table

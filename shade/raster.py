@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .kernels import launch
-from .kernels.raster import BAND, DRAW, count_bands, fill_bands, scratch
+from .kernels.raster import BAND, Bins, Buffers, TraceLog, count_bands, draw_kernel, fill_bands, scratch
 
 
 def bin_faces(r0, r1, H: int, workers: int = 1):
@@ -23,16 +23,19 @@ def bin_faces(r0, r1, H: int, workers: int = 1):
     return off, items
 
 
-NO_LOG = (np.empty((0, 0)), np.empty((0, 0)), np.empty((0, 0)), np.zeros(3, np.int64))  # trace logs, unused
+NO_LOG = TraceLog(np.empty((0, 0)), np.empty((0, 0)), np.empty((0, 0)), np.zeros(3, np.int64))  # for trace kernels
 
 
-def draw(mode: int, workers: int, s, faces, face_rgb, lighting_args, background, color, depth, face, fragments,
+def draw(mode: int, layout, workers: int, s, faces, face_rgb, lighting, background, color, depth, face, fragments,
          mask):
-    """Scan-convert the set-up faces `s` (clip.Setup) into the buffers with the mode's kernel;
-    return the number of covered pixels and of fragments."""
-    off, items = bin_faces(s.r0, s.r1, depth.shape[0], workers)
-    totals = np.zeros((workers, 2), np.int64)
-    launch(DRAW[mode], workers, off, items, faces, s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx,
-           s.sx, s.sy, s.sz, s.sq, s.sa, face_rgb, *lighting_args, np.asarray(background, np.float32),
-           color, depth, face, fragments, mask, totals, *NO_LOG, scratch=lambda: scratch(s.sa.shape[1], depth.shape[1]))
-    return tuple(int(t) for t in totals.sum(axis=0))
+    """Scan-convert the set-up faces `s` (clip.Setup), whose attributes are laid out as `layout`
+    says (vertex.Layout), into the buffers with the kernel of that mode and layout, shaded with
+    `lighting` (lighting.Lighting); return the number of covered pixels and of fragments."""
+    if s.sa.shape[1] != layout.width:
+        raise ValueError(f"attributes of width {s.sa.shape[1]} for a layout of width {layout.width}")
+    bins = Bins(*bin_faces(s.r0, s.r1, depth.shape[0], workers))
+    out = Buffers(np.asarray(background, np.float32), color, depth, face, fragments, mask,
+                  np.zeros((workers, 2), np.int64))
+    launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG,
+           scratch=lambda: (scratch(layout.width, depth.shape[1]),))
+    return tuple(int(t) for t in out.totals.sum(axis=0))

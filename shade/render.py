@@ -9,10 +9,10 @@ import numpy as np
 from .camera import Camera, resolve
 from .errors import ShadeError
 from .framebuffer import Image
-from .lighting import (SPECULAR, VIEWER, Ia_DEFAULT, Material, attach, check_lights, default_lights, material_tables,
-                       pack_lights, rgb)
+from .lighting import (SPECULAR, VIEWER, Ia_DEFAULT, Lighting, Lights, Material, attach, check_lights, default_lights,
+                       material_tables, pack_lights, rgb)
 from .mesh import Mesh, load_mesh
-from .vertex import MODES, Lighting, clip_coordinates, vertex_stage
+from .vertex import MODES, Layout, clip_coordinates, vertex_stage
 
 INTERP = ("perspective", "screen")
 CULL = ("none", "back", "front")
@@ -68,13 +68,14 @@ class Frame(NamedTuple):
 
     mesh: Mesh
     view: object          # camera.View
-    lighting: Lighting
+    lighting: Lighting    # the material tables and the lights, as the kernels take them
     mode: int             # index into MODES
     setup: object         # clip.Setup: the screen-space triangles and clipped polygons
     face_rgb: np.ndarray  # flat: each face's colour
     background: tuple
     threads: int
     cull: str
+    layout: Layout        # where the vertex stage put each attribute (what the draw kernel is compiled for)
 
 
 def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
@@ -113,16 +114,14 @@ def prepare(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = 
     if crease is not None:
         mesh = mesh.with_crease(crease)
     view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
-    ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo = material_tables(mesh, mat)
-    lighting = Lighting(
-        lights=pack_lights(default_lights(view) if lights is None else attach(lights, view)),
-        ka=ka, ks=ks, ns=ns, Ia=Ia, eye=view.eye, Vd=-view.forward, blinn=blinn, infinite=infinite,
-        two_sided=bool(two_sided), fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying, tex=tex, tinfo=tinfo)
+    lighting = Lighting(material_tables(mesh, mat), Lights(
+        table=pack_lights(default_lights(view) if lights is None else attach(lights, view)), Ia=Ia, eye=view.eye,
+        Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided)))
 
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
-    attr, face_rgb = vertex_stage(mesh, mode, lighting, threads)
+    attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads)
     s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
-    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull)
+    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout)
 
 
 def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = None,
@@ -198,7 +197,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
         raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
                          "buffers); choose a smaller size") from None
     s = f.setup
-    pixels, fragment_count = draw(f.mode, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.draw_args(), f.background,
+    pixels, fragment_count = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, f.background,
                                   color, depth, face, fragments, mask)
     counts = np.bincount(s.status, minlength=6)
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
@@ -209,7 +208,7 @@ def render(mesh, mode: str = "phong", size=(800, 600), camera: Camera | None = N
                   background=f.background)
     d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])
     if (d < 1.0).any():  # alpha = coverage x the opacity of the visible surface (no blending behind it)
-        image.opacity = np.where(mask, d[f.lighting.fmat[np.maximum(face, 0)]], 0.0).astype(np.float32)
+        image.opacity = np.where(mask, d[f.lighting.materials.fmat[np.maximum(face, 0)]], 0.0).astype(np.float32)
     if "normals" in aux:
         image.normal = _normal_map(f, interp, face, mask)
     if ssaa == 1:
@@ -224,7 +223,7 @@ def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
     from .clip import setup
     from .kernels.raster import NORMAL
     from .raster import draw
-    from .vertex import clip_coordinates
+    from .vertex import NORMALS, clip_coordinates
 
     if f.mode == MODES.index("flat"):
         return np.where(mask[..., None], f.mesh.face_normals[np.maximum(face, 0)], 0.0).astype(np.float32)
@@ -233,7 +232,7 @@ def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
     s = setup(C, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
               CULL.index(f.cull), W, H, f.threads)
     out = np.empty((H, W, 3), np.float32)
-    draw(NORMAL, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting.draw_args(), (0.0, 0.0, 0.0), out,
+    draw(NORMAL, NORMALS, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, (0.0, 0.0, 0.0), out,
          np.empty((H, W), np.float32), np.empty((H, W), np.int32), np.empty((H, W), np.int32),
          np.empty((H, W), np.bool_))
     return out
@@ -267,12 +266,13 @@ def cold_kernels(modes=MODES) -> tuple[str, ...]:
     """The modes whose scan-conversion kernel Numba's cache does not hold yet (each costs 10-20 s
     to compile on first use). Reads only the kernel's cache index (.nbi): nothing is compiled.
     A mode already compiled in this process is warm; when the index cannot be read the way this
-    Numba version keeps it, every mode counts as warm (say nothing rather than something false)."""
-    from .kernels.raster import DRAW
+    Numba version keeps it, every mode counts as warm (say nothing rather than something false).
+    A mode's kernel here is that of its usual layout: untextured, kd uniform over each face."""
+    from .kernels.raster import draw_kernel
 
     out = []
     for m in modes:
-        kernel = DRAW[_choice(m, MODES, "mode")]
+        kernel = draw_kernel(_choice(m, MODES, "mode"), Layout.of(m))
         if kernel.overloads:
             continue
         try:
@@ -286,7 +286,9 @@ def cold_kernels(modes=MODES) -> tuple[str, ...]:
 
 
 def warmup() -> dict:
-    """Compile (or load from Numba's cache) every kernel a render uses; return seconds per step.
+    """Compile (or load from Numba's cache) every kernel a render of an untextured mesh without
+    vertex colours uses; return seconds per step. (A textured or vertex-coloured mesh uses draw
+    kernels of its own attribute layout, compiled on first use.)
 
     A tetrahedron whose apex lies behind the camera exercises the triangle and the clipped
     polygon paths in each mode, the 8-bit resolve and the normal map (--aux normals).
@@ -295,7 +297,7 @@ def warmup() -> dict:
 
     import trimesh
 
-    from .kernels.raster import DRAW
+    from .kernels.raster import FLAT, draw_kernel
 
     tet = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 3]], [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
                           process=False)
@@ -312,5 +314,5 @@ def warmup() -> dict:
     t = time.perf_counter()
     render(mesh, mode="phong", size=(16, 12), camera=camera, aux=("normals",))
     times["normal map"] = time.perf_counter() - t
-    times["cache"] = DRAW[0].stats.cache_path
+    times["cache"] = draw_kernel(FLAT, Layout.of("flat")).stats.cache_path
     return times

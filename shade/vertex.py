@@ -11,7 +11,7 @@ pixel.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -22,38 +22,49 @@ from .kernels.vertex import to_clip
 MODES = ("flat", "gouraud", "phong")
 
 
-@dataclass(frozen=True, eq=False)
-class Lighting:
-    """Everything the lighting kernel takes, packed once per draw: the lights, the material
-    tables (ka, ks: k x 3, ns: k), the viewer; and per face and per vertex the material index
-    and the diffuse reflectance kd (lighting.material_tables)."""
+class Layout(NamedTuple):
+    """Where the vertex stage puts each attribute in a row of the attributes it returns: the first
+    column of each, -1 where the layout has none; width K columns in all. The scan converter is
+    compiled for one layout (kernels/raster.py draw_kernel), so these are constants in its code.
 
-    lights: np.ndarray  # (n, LIGHT_WIDTH)
-    ka: np.ndarray
-    ks: np.ndarray
-    ns: np.ndarray
-    Ia: np.ndarray
-    eye: np.ndarray
-    Vd: np.ndarray      # the distant viewer's constant V: toward the camera
-    blinn: bool
-    infinite: bool
-    two_sided: bool
-    fmat: np.ndarray    # (m,) material of each face
-    fkd: np.ndarray     # (m, 3) kd of each face (flat, and Phong when kd does not vary)
-    vmat: np.ndarray    # (n,) material of each vertex
-    vkd: np.ndarray     # (n, 3) kd of each vertex (Gouraud; Phong interpolates it when varying)
-    varying: bool = False
-    tex: np.ndarray = None    # the materials' textures, packed (lighting.pack_textures)
-    tinfo: np.ndarray = None  # (k, 3) offset, width, height of each material's texture
+      gouraud   I (r g b; textured: ambient + diffuse), S (textured: specular r g b), uv
+      phong     N, P (world position), kd (vertex colours), uv
+      NORMALS   N (the normal map)
+    """
 
-    def args(self):
-        """What illuminate takes besides the point: lights, material tables, Ia, the viewer."""
-        return (self.lights, self.ka, self.ks, self.ns, self.Ia, self.eye, self.Vd,
-                self.blinn, self.infinite, self.two_sided)
+    width: int = 0
+    I: int = -1
+    S: int = -1
+    N: int = -1
+    P: int = -1
+    kd: int = -1
+    uv: int = -1
 
-    def draw_args(self):
-        """What the draw kernels take: each face's material and kd, the textures, then args()."""
-        return (self.fmat, self.fkd, self.tex, self.tinfo) + self.args()
+    @classmethod
+    def of(cls, mode: str, textured: bool = False, varying: bool = False) -> "Layout":
+        """The layout of a mode's attributes: textured adds uv (Gouraud: and the specular part
+        apart), varying (vertex colours) adds kd to Phong's; flat interpolates nothing."""
+        if mode == "flat":
+            return cls()
+        if mode == "gouraud":
+            return cls(width=8, I=0, S=3, uv=6) if textured else cls(width=3, I=0)
+        kd = 6 if varying else -1
+        uv = 6 + 3 * varying if textured else -1
+        return cls(width=6 + 3 * varying + 2 * textured, N=0, P=3, kd=kd, uv=uv)
+
+    @property
+    def names(self) -> tuple:
+        """The name of every column, in order (the trace view's)."""
+        out = [""] * self.width
+        for start, names in ((self.I, ("r", "g", "b")), (self.S, ("sr", "sg", "sb")), (self.N, ("Nx", "Ny", "Nz")),
+                             (self.P, ("Px", "Py", "Pz")), (self.kd, ("kdr", "kdg", "kdb")), (self.uv, ("u", "v"))):
+            if start >= 0:
+                out[start:start + len(names)] = names
+        return tuple(out)
+
+
+NORMALS = Layout(width=3, N=0)
+"""The normal map's layout (kernels/raster.py NORMAL): the vertex normal alone."""
 
 
 def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
@@ -62,33 +73,33 @@ def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.nd
     return out
 
 
-def vertex_stage(mesh, mode: str, lighting: Lighting, workers: int = 1):
-    """Per-vertex attributes (n, K) and per-face colours (m, 3) for `mode`."""
+def vertex_stage(mesh, mode: str, lighting, workers: int = 1):
+    """Per-vertex attributes (n, K), per-face colours (m, 3) and the attributes' Layout for `mode`,
+    lit with `lighting` (lighting.Lighting)."""
     V, F = mesh.vertices, mesh.faces
+    mat = lighting.materials
     textured = mesh.uv is not None
+    layout = Layout.of(mode, textured, mat.varying)
     if mode == "flat":
         face_rgb = np.empty((len(F), 3))
         if textured:  # at the centroid: texture(uv) (ambient + diffuse) + specular, as Gouraud and Phong
             t, parts = np.empty((len(F), 3)), np.empty((len(F), 6))
-            launch(sample_points, workers, np.ascontiguousarray(mesh.uv[F].mean(axis=1)), lighting.fmat,
-                   lighting.tex, lighting.tinfo, t)
-            launch(shade_points_split, workers, np.ascontiguousarray(V[F].mean(axis=1)), mesh.face_normals,
-                   lighting.fkd, lighting.fmat, *lighting.args(), parts)
+            launch(sample_points, workers, np.ascontiguousarray(mesh.uv[F].mean(axis=1)), mat.fmat, mat.tex, mat.tinfo, t)
+            launch(shade_points_split, workers, np.ascontiguousarray(V[F].mean(axis=1)), mesh.face_normals, mat.fkd,
+                   mat.fmat, *lighting, parts)
             face_rgb[:] = np.minimum(1.0, t * parts[:, :3] + parts[:, 3:])
-            return np.empty((len(V), 0)), face_rgb
-        launch(shade_faces, workers, V, F, mesh.face_normals, lighting.fkd, lighting.fmat, *lighting.args(), face_rgb)
-        return np.empty((len(V), 0)), face_rgb
+            return np.empty((len(V), 0)), face_rgb, layout
+        launch(shade_faces, workers, V, F, mesh.face_normals, mat.fkd, mat.fmat, *lighting, face_rgb)
+        return np.empty((len(V), 0)), face_rgb, layout
     if mode == "gouraud":
         if textured:  # (ambient + diffuse, specular) at the vertices, and uv: I = texture(uv) first + second
             parts = np.empty((len(V), 6))
-            launch(shade_points_split, workers, V, mesh.vertex_normals, lighting.vkd, lighting.vmat, *lighting.args(),
-                   parts)
-            return np.ascontiguousarray(np.hstack([parts, mesh.uv])), np.empty((0, 3))
+            launch(shade_points_split, workers, V, mesh.vertex_normals, mat.vkd, mat.vmat, *lighting, parts)
+            return np.ascontiguousarray(np.hstack([parts, mesh.uv])), np.empty((0, 3)), layout
         vertex_rgb = np.empty((len(V), 3))
-        launch(shade_points, workers, V, mesh.vertex_normals, lighting.vkd, lighting.vmat, *lighting.args(),
-               vertex_rgb)
-        return vertex_rgb, np.empty((0, 3))
-    if lighting.varying or textured:
-        extra = ([lighting.vkd] if lighting.varying else []) + ([mesh.uv] if textured else [])
-        return np.ascontiguousarray(np.hstack([mesh.normals_and_positions] + extra)), np.empty((0, 3))
-    return mesh.normals_and_positions, np.empty((0, 3))
+        launch(shade_points, workers, V, mesh.vertex_normals, mat.vkd, mat.vmat, *lighting, vertex_rgb)
+        return vertex_rgb, np.empty((0, 3)), layout
+    if mat.varying or textured:  # N, P, then kd, then uv (Layout.of)
+        extra = ([mat.vkd] if mat.varying else []) + ([mesh.uv] if textured else [])
+        return np.ascontiguousarray(np.hstack([mesh.normals_and_positions] + extra)), np.empty((0, 3)), layout
+    return mesh.normals_and_positions, np.empty((0, 3)), layout

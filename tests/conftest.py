@@ -4,10 +4,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import shade.lighting
+
 from shade.clip import setup
 from shade.kernels.clip import CULL_NONE
-from shade.kernels.lighting import DIRECTIONAL, LIGHT_WIDTH
+from shade.kernels.raster import NORMAL
+from shade.lighting import LIGHT, Lighting, Lights, Materials, pack_textures
 from shade.raster import draw
+from shade.vertex import MODES, NORMALS, Layout
 
 REPO = Path(__file__).resolve().parents[1]
 MESHES = REPO / "meshes"
@@ -56,29 +60,34 @@ def _bugs_raise(monkeypatch):
 
 
 def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
-    """Lighting arguments for the kernels: one white directional light toward L; one material.
-    Returns (kd, illuminate's arguments); clip_draw gives every face material 0 and this kd."""
-    lights = np.zeros((1, LIGHT_WIDTH))
-    lights[0, 0] = DIRECTIONAL
-    lights[0, 1:4] = np.asarray(L) / np.linalg.norm(L)
-    lights[0, 7:10] = 1.0
+    """The lighting for the kernels: one white directional light toward L (the distant viewer
+    V = +z); one material. Returns (the material's ka kd ks ns, Lights); clip_draw gives every
+    face this material."""
+    table = np.zeros(1, LIGHT)
+    table["kind"] = shade.lighting.DIRECTIONAL
+    table["direction"][0] = -np.asarray(L) / np.linalg.norm(L)  # the way the light travels
+    table["Il"] = 1.0
     g = lambda v: np.full(3, float(v))  # noqa: E731
-    return g(kd), (lights, g(ka)[None], g(ks)[None], np.array([float(ns)]), g(Ia), np.array([0.0, 0.0, 10.0]),
-                   np.array([0.0, 0.0, 1.0]), False, True, False)
+    return (g(ka), g(kd), g(ks), float(ns)), Lights(table, g(Ia), np.array([0.0, 0.0, 10.0]), np.array([0.0, 0.0, 1.0]),
+                                                    False, True, False)
 
 
-def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, workers=2, texture=None):
-    """Clip-space vertices C through the real setup and draw stages into fresh W x H buffers;
-    `texture` (float h x w x 3), when given, is material 0's. Returns (setup, (color, depth, face,
+def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, workers=2, texture=None,
+              varying=False):
+    """Clip-space vertices C through the real setup and draw stages into fresh W x H buffers.
+    The attributes are laid out for the mode (vertex.Layout) with uv when a `texture` (float
+    h x w x 3, material 0's) is given and kd when `varying`. Returns (setup, (color, depth, face,
     fragments, mask), covered pixels, fragments)."""
-    from shade.lighting import pack_textures
-
     s = setup(C, faces, attr, perspective, CULL_NONE, W, H, workers)
     out = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32), np.empty((H, W), np.int32),
            np.empty((H, W), np.int32), np.empty((H, W), np.bool_))
-    kd, args = lighting
-    draw_args = (np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1))) + pack_textures([texture]) + args
-    pixels, fragments = draw(mode, workers, s, faces, face_rgb, draw_args, np.zeros(3), *out)
+    (ka, kd, ks, ns), lights = lighting
+    n = len(C)
+    tex, tinfo = pack_textures([texture])
+    materials = Materials(ka[None], ks[None], np.array([ns]), np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1)),
+                          np.zeros(n, np.int64), np.tile(kd, (n, 1)), varying, tex, tinfo)
+    layout = NORMALS if mode == NORMAL else Layout.of(MODES[mode], texture is not None, varying)
+    pixels, fragments = draw(mode, layout, workers, s, faces, face_rgb, Lighting(materials, lights), np.zeros(3), *out)
     return s, out, pixels, fragments
 
 

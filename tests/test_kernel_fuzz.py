@@ -63,7 +63,7 @@ def frame(C, faces, W, H, mode, perspective, textured, varying, workers):
     face_rgb = rng.uniform(0, 1, (len(faces), 3))
     texture = rng.uniform(0, 1, (3, 5, 3)) if textured else None
     return clip_draw(C, faces, W, H, mode, attr, face_rgb, light_args(ka=0.2, ks=0.5, ns=8.0, Ia=0.3), perspective,
-                     workers, texture)
+                     workers, texture, varying)
 
 
 @settings(max_examples=300, deadline=None, derandomize=True)

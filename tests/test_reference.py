@@ -9,8 +9,8 @@ import shade
 from shade.camera import Camera, resolve
 from shade.kernels.raster import NORMAL
 from shade.kernels.reference import assemble, reference_draw
-from shade.lighting import Material, default_lights, material_tables, pack_lights
-from shade.vertex import MODES, Lighting, clip_coordinates, vertex_stage
+from shade.lighting import Lighting, Lights, Material, default_lights, material_tables, pack_lights
+from shade.vertex import MODES, NORMALS, clip_coordinates, vertex_stage
 from conftest import MESHES
 
 
@@ -28,26 +28,26 @@ def columns(mesh, mode, varying):
 def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two_sided=False):
     W, H = size
     view = resolve(camera, mesh.bounds, W, H)
-    ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo = material_tables(mesh, Material())
-    lighting = Lighting(lights=pack_lights(default_lights(view)), ka=ka, ks=ks, ns=ns, Ia=np.full(3, 0.2),
-                        eye=view.eye, Vd=-view.forward, blinn=False, infinite=False, two_sided=two_sided,
-                        fmat=fmat, fkd=fkd, vmat=vmat, vkd=vkd, varying=varying, tex=tex, tinfo=tinfo)
+    materials = material_tables(mesh, Material())
+    lighting = Lighting(materials, Lights(pack_lights(default_lights(view)), Ia=np.full(3, 0.2), eye=view.eye,
+                                          Vd=-view.forward, blinn=False, infinite=False, two_sided=two_sided))
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
-    attr, face_rgb = vertex_stage(mesh, mode, lighting)
+    attr, face_rgb, layout = vertex_stage(mesh, mode, lighting)
+    assert (layout.kd, layout.uv) == columns(mesh, mode, materials.varying)
     sx, sy, sz, sq, sa, off, idx, pface, r0, r1, _ = assemble(C, mesh.faces, attr, interp == "perspective",
                                                               cull, W, H)
     color = np.zeros((H, W, 3), np.float32)
     depth = np.full((H, W), np.inf)
     face = np.full((H, W), -1, np.int32)
     frags = np.zeros((H, W), np.int32)
-    reference_draw(MODES.index(mode), *columns(mesh, mode, varying))(
-        off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *lighting.draw_args(), color, depth, face, frags)
+    reference_draw(MODES.index(mode), layout)(
+        off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *lighting, color, depth, face, frags)
     normal = None
     if mode != "flat":  # the normal map: Nv interpolated and renormalised (render(aux=("normals",)))
         sx, sy, sz, sq, sa, off, idx, pface, r0, r1, _ = assemble(
             C, mesh.faces, np.ascontiguousarray(mesh.vertex_normals), interp == "perspective", cull, W, H)
         normal = np.zeros((H, W, 3), np.float32)
-        reference_draw(NORMAL)(off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *lighting.draw_args(), normal,
+        reference_draw(NORMAL, NORMALS)(off, idx, pface, r0, r1, sx, sy, sz, sq, sa, face_rgb, *lighting, normal,
                                np.full((H, W), np.inf), np.full((H, W), -1, np.int32), np.zeros((H, W), np.int32))
     return color, depth.astype(np.float32), face, frags, normal
 

@@ -5,8 +5,10 @@ the depth buffer float64 (so the strict less-than test compares like with like).
 No fastmath: the pixels must be the same on every run and for every thread count.
 
 The JIT cache: Numba checks only the source file of the function it loads, so a kernel that
-inlines code from another module (illuminate, _edge) could be served stale after an upgrade.
-shade therefore keeps its kernels in a folder named by a hash of ALL the kernel sources, under
+inlines code from another module (illuminate, _edge) could be served stale after an upgrade, and
+Numba freezes the global constants a kernel imports (the LIGHT kinds of shade/lighting.py) into
+its code. shade therefore keeps its kernels in a folder named by a hash of ALL the kernel sources
+and of shade/lighting.py (CONSTANTS), under
 NUMBA_CACHE_DIR when that is set, else the per-user cache folder ($XDG_CACHE_HOME or ~/.cache,
 then the temporary folder), which also works when the installed package is read-only.
 """
@@ -20,11 +22,15 @@ from pathlib import Path
 import numba
 
 
+CONSTANTS = ("lighting.py",)
+"""The modules outside kernels/ whose constants the kernels import (files of shade/)."""
+
+
 def _cache_dir() -> str:
     here = Path(__file__).resolve().parent
     digest = hashlib.sha256()
-    for source in sorted(here.glob("*.py")):
-        digest.update(source.name.encode() + b"\0" + source.read_bytes())
+    for source in sorted(here.glob("*.py")) + [here.parent / name for name in CONSTANTS]:
+        digest.update(str(source.relative_to(here.parent)).encode() + b"\0" + source.read_bytes())
     name = f"shade-kernels-{digest.hexdigest()[:16]}"
     user = os.environ.get("NUMBA_CACHE_DIR")
     bases = [user] if user else [os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),

@@ -1,7 +1,9 @@
 """The illumination model, evaluated at one point (per vertex, per face or per pixel).
 
-Materials come as tables (one row per material: ka, ks, ns) and a material index m per point;
-kd comes per point, since vertex colours, face colours and textures vary it within a material.
+Materials come as tables (shade.lighting.Materials: one row per material, ka, ks, ns) and a
+material index m per point; kd comes per point, since vertex colours, face colours and textures
+vary it within a material. The lights and the viewer come as shade.lighting.Lights, whose table
+holds one LIGHT record per light (kind, position, direction, Il, atten, cos_cutoff, exponent).
 
     I = ka Ia + sum_l fatt_l spot_l Il ( kd max(N.L, 0) + ks max(V.R, 0)^ns )
 
@@ -10,12 +12,8 @@ A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
 """
 import math
 
+from ..lighting import DIRECTIONAL, SPOT
 from . import jit
-
-# Light table columns: kind | 1:4 position (point, spot) or L (directional) | 4:7 spot direction D
-# | 7:10 Il | 10:13 a0 a1 a2 | 13 cos(cutoff) | 14 spot exponent
-POINT, DIRECTIONAL, SPOT = 0.0, 1.0, 2.0
-LIGHT_WIDTH = 15
 
 
 @jit(inline="always")
@@ -39,11 +37,13 @@ def power(x, ns):
     return r
 
 
-@jit(inline="always")  # a call per pixel would pay reference counting on its seven array arguments
-def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
-           two_sided, split):
-    """The model at P with normal N, unclamped: (r, g, b) and, when split (a compile-time
+@jit(inline="always")  # a call per pixel would pay reference counting on its array arguments
+def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
+    """The model at P with normal N, diffuse reflectance kd and material m of the tables mat
+    (Materials), lit by lights (Lights), unclamped: (r, g, b) and, when split (a compile-time
     constant), the specular part apart: (ambient + diffuse, specular); else (all, 0)."""
+    ka, ks, ns, Ia = mat.ka, mat.ks, mat.ns, lights.Ia
+    table = lights.table
     r = ka[m, 0] * Ia[0]
     g = ka[m, 1] * Ia[1]
     b = ka[m, 2] * Ia[2]
@@ -54,36 +54,39 @@ def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye
         ny /= nn
         nz /= nn
         # V: toward the viewer; the "distant viewer" uses one constant direction Vd
-        vx, vy, vz = Vd[0], Vd[1], Vd[2]
-        if not infinite:
-            ex, ey, ez = eye[0] - px, eye[1] - py, eye[2] - pz
+        vx, vy, vz = lights.Vd[0], lights.Vd[1], lights.Vd[2]
+        if not lights.infinite:
+            ex, ey, ez = lights.eye[0] - px, lights.eye[1] - py, lights.eye[2] - pz
             el = math.sqrt(ex * ex + ey * ey + ez * ez)
             if el > 0.0:
                 vx, vy, vz = ex / el, ey / el, ez / el
-        if two_sided and nx * vx + ny * vy + nz * vz < 0.0:
+        if lights.two_sided and nx * vx + ny * vy + nz * vz < 0.0:
             nx, ny, nz = -nx, -ny, -nz
-        for l in range(lights.shape[0]):
-            kind = lights[l, 0]
+        for l in range(table.shape[0]):
+            light = table[l]
+            kind = light.kind
             fatt = 1.0
             spot = 1.0
-            if kind == DIRECTIONAL:
-                lx, ly, lz = lights[l, 1], lights[l, 2], lights[l, 3]
+            if kind == DIRECTIONAL:  # L = -direction, toward the light
+                lx, ly, lz = -light.direction[0], -light.direction[1], -light.direction[2]
             else:
-                lx, ly, lz = lights[l, 1] - px, lights[l, 2] - py, lights[l, 3] - pz
+                lx, ly, lz = light.position[0] - px, light.position[1] - py, light.position[2] - pz
                 d = math.sqrt(lx * lx + ly * ly + lz * lz)
                 if d == 0.0:
                     continue  # the light sits on the surface point: L is undefined
                 lx, ly, lz = lx / d, ly / d, lz / d
-                fatt = min(1.0, 1.0 / (lights[l, 10] + lights[l, 11] * d + lights[l, 12] * d * d))
+                att = light.atten
+                fatt = min(1.0, 1.0 / (att[0] + att[1] * d + att[2] * d * d))
                 if kind == SPOT:
-                    c = -(lx * lights[l, 4] + ly * lights[l, 5] + lz * lights[l, 6])
-                    if c < lights[l, 13]:
+                    D = light.direction
+                    c = -(lx * D[0] + ly * D[1] + lz * D[2])
+                    if c < light.cos_cutoff:
                         continue  # outside the cone
-                    spot = power(max(c, 0.0), lights[l, 14])
+                    spot = power(max(c, 0.0), light.exponent)
             NL = nx * lx + ny * ly + nz * lz
             if NL <= 0.0:
                 continue
-            if blinn:
+            if lights.blinn:
                 hx, hy, hz = lx + vx, ly + vy, lz + vz
                 hl = math.sqrt(hx * hx + hy * hy + hz * hz)
                 NH = (nx * hx + ny * hy + nz * hz) / hl if hl > 0.0 else 0.0
@@ -92,27 +95,26 @@ def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye
                 Rx, Ry, Rz = 2.0 * NL * nx - lx, 2.0 * NL * ny - ly, 2.0 * NL * nz - lz
                 s = power(max(Rx * vx + Ry * vy + Rz * vz, 0.0), ns[m])
             f = fatt * spot
+            Il = light.Il
             if split:
-                r += f * lights[l, 7] * kdr * NL
-                g += f * lights[l, 8] * kdg * NL
-                b += f * lights[l, 9] * kdb * NL
-                sr += f * lights[l, 7] * ks[m, 0] * s
-                sg += f * lights[l, 8] * ks[m, 1] * s
-                sb += f * lights[l, 9] * ks[m, 2] * s
+                r += f * Il[0] * kdr * NL
+                g += f * Il[1] * kdg * NL
+                b += f * Il[2] * kdb * NL
+                sr += f * Il[0] * ks[m, 0] * s
+                sg += f * Il[1] * ks[m, 1] * s
+                sb += f * Il[2] * ks[m, 2] * s
             else:
-                r += f * lights[l, 7] * (kdr * NL + ks[m, 0] * s)
-                g += f * lights[l, 8] * (kdg * NL + ks[m, 1] * s)
-                b += f * lights[l, 9] * (kdb * NL + ks[m, 2] * s)
+                r += f * Il[0] * (kdr * NL + ks[m, 0] * s)
+                g += f * Il[1] * (kdg * NL + ks[m, 1] * s)
+                b += f * Il[2] * (kdb * NL + ks[m, 2] * s)
     return r, g, b, sr, sg, sb
 
 
 @jit(inline="always")
-def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
-               two_sided):
+def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights):
     """RGB intensity at world point P with normal N (normalised here) and diffuse reflectance kd,
-    material m of the tables ka, ks (k x 3) and ns (k). Returns a clamped (r, g, b)."""
-    r, g, b, _, _, _ = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, lights, ka, ks, ns, Ia, eye, Vd, blinn,
-                              infinite, two_sided, False)
+    material m of the tables mat (Materials), lit by lights (Lights). Returns a clamped (r, g, b)."""
+    r, g, b, _, _, _ = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, False)
     return _clamp01(r), _clamp01(g), _clamp01(b)
 
 
@@ -137,18 +139,17 @@ def texel(tex, tinfo, m, u, v):
 
 
 @jit(nogil=True, _nrt=False)
-def shade_points(w, workers, P, N, KD, M, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+def shade_points(w, workers, P, N, KD, M, mat, lights, out):
     """out[i] = illuminate(P[i], N[i], KD[i], material M[i]) over chunk w of the points: Gouraud's
     vertex intensities."""
     n = P.shape[0]
     for i in range(w * n // workers, (w + 1) * n // workers):
         out[i, 0], out[i, 1], out[i, 2] = illuminate(
-            P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2], KD[i, 0], KD[i, 1], KD[i, 2], M[i],
-            lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+            P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2], KD[i, 0], KD[i, 1], KD[i, 2], M[i], mat, lights)
 
 
 @jit(nogil=True, _nrt=False)
-def shade_faces(w, workers, V, F, Nf, KD, M, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+def shade_faces(w, workers, V, F, Nf, KD, M, mat, lights, out):
     """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f], KD[f], material M[f]) over chunk w of the
     faces: flat's one intensity per triangle."""
     n = F.shape[0]
@@ -157,17 +158,17 @@ def shade_faces(w, workers, V, F, Nf, KD, M, lights, ka, ks, ns, Ia, eye, Vd, bl
         out[f, 0], out[f, 1], out[f, 2] = illuminate(
             (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0, (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0,
             (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0, Nf[f, 0], Nf[f, 1], Nf[f, 2], KD[f, 0], KD[f, 1], KD[f, 2], M[f],
-            lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided)
+            mat, lights)
 
 
 @jit(nogil=True, _nrt=False)
-def shade_points_split(w, workers, P, N, KD, M, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, out):
+def shade_points_split(w, workers, P, N, KD, M, mat, lights, out):
     """out[i] = (clamp(ambient + diffuse), clamp(specular)) at P[i], N[i], KD[i], material M[i]:
     textured Gouraud's two vertex colours (the texture multiplies the first; the second is added)."""
     n = P.shape[0]
     for i in range(w * n // workers, (w + 1) * n // workers):
         r, g, b, sr, sg, sb = _light(P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2], KD[i, 0], KD[i, 1],
-                                     KD[i, 2], M[i], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided, True)
+                                     KD[i, 2], M[i], mat, lights, True)
         out[i, 0], out[i, 1], out[i, 2] = _clamp01(r), _clamp01(g), _clamp01(b)
         out[i, 3], out[i, 4], out[i, 5] = _clamp01(sr), _clamp01(sg), _clamp01(sb)
 

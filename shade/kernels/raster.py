@@ -11,21 +11,67 @@ and finally a = a' / q (q = 1 in screen-space mode). Fill rule top-left: a pixel
 Rows are split into fixed bands of BAND rows, each written by one thread that visits the
 polygons in index order, so the pixels do not depend on the number of threads.
 
-`make_draw(mode)` builds one kernel per mode, with the mode a compile-time constant: the
-choice is made once per draw, never per pixel. The kernels here release the GIL and take their
-worker number w: shade/raster.py runs them on threads.
+`draw_kernel(mode, layout)` builds one kernel per mode and attribute layout (shade.vertex.Layout:
+the columns of N, P, kd, uv ... in the attributes), both compile-time constants: the choice is
+made once per draw, never per pixel, and a render compiles only the kernels it uses. The kernels
+here release the GIL and take their worker number w: shade/raster.py runs them on threads.
+
+The draw kernel takes its inputs in named bundles (NamedTuples): the set-up (shade.clip.Setup),
+the bins (Bins), the material tables and the lights (shade.lighting.Materials, Lights), the
+buffers (Buffers), the trace log (TraceLog) and the worker's scratch space (Scratch).
 """
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from . import jit
+from .clip import MAXV
 from .lighting import _clamp01, _light, illuminate, texel
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
 BAND = 16
-MAXE = 9  # edges of a clipped triangle
+
+
+class Bins(NamedTuple):
+    """The faces per band, in index order: band b draws items[off[b]:off[b + 1]]."""
+
+    off: np.ndarray
+    items: np.ndarray
+
+
+class Buffers(NamedTuple):
+    """What a draw writes: the colour it clears to (float32 r g b), the colour, depth, face id,
+    fragment count and coverage buffers, and per worker its covered pixels and fragments."""
+
+    background: np.ndarray
+    color: np.ndarray
+    depth: np.ndarray
+    face: np.ndarray
+    frags: np.ndarray
+    mask: np.ndarray
+    totals: np.ndarray
+
+
+class TraceLog(NamedTuple):
+    """The trace kernels' record (see _log_edge, _log_span, _log_pixel): edge, span and fragment
+    rows, and n, the rows written to each. The other kernels do not touch it."""
+
+    edges: np.ndarray
+    spans: np.ndarray
+    pixels: np.ndarray
+    n: np.ndarray
+
+
+class Scratch(NamedTuple):
+    """One worker's scratch space (scratch()): edge rows, order, active edges and ends (int),
+    edge values and the span's I4, dI (float), edge attributes a', da' and the band's z rows."""
+
+    i: np.ndarray
+    f: np.ndarray
+    a: np.ndarray
+    zbuf: np.ndarray
 
 
 @jit(inline="always")
@@ -108,23 +154,32 @@ def fill_bands(w, workers, r0, r1, start, items):
                 fill[b] += 1
 
 
-def make_draw(mode, trace=False):
-    """The scan-conversion kernel for one mode (FLAT, GOURAUD or PHONG). With trace=True, the same
-    kernel also writes down its edge table, spans and pixels (see TRACE): what `shade trace`
-    shows are the renderer's own numbers, not a second implementation's."""
+def make_draw(mode, layout, trace=False):
+    """The scan-conversion kernel for one mode (FLAT, GOURAUD, PHONG or NORMAL) and attribute
+    layout (shade.vertex.Layout). With trace=True, the same kernel also writes down its edge
+    table, spans and pixels (TraceLog): what `shade trace` shows are the renderer's own numbers,
+    not a second implementation's."""
+    # the columns of the attributes, constants in the kernel's code (-1: not in this layout)
+    cI, cS, cN, cP, ckd, cuv = layout.I, layout.S, layout.N, layout.P, layout.kd, layout.uv
 
     @jit(_nrt=False, nogil=True)
-    def draw(worker, workers, band_off, band_items, faces, r0f, r1f, clip_of, poly_off, poly_idx,
-             sx, sy, sz, sq, sa, face_rgb, fmat, fkd, tex, tinfo, lights, ka, ks, ns, Ia, eye, Vd, blinn,
-             infinite,
-             two_sided, background, color, depth, face_id, frags, mask, totals, log_e, log_s, log_p, nlog,
-             iscratch, fscratch, ascratch, zbuf):
+    def draw(worker, workers, faces, s, bins, face_rgb, mat, lights, out, log, tmp):
         """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
-        by band, for the bands worker, worker + workers, ... totals[worker] = its covered pixels
-        and fragments. The log_* arrays and nlog are used only by the trace kernels.
+        by band, for the bands worker, worker + workers, ... out.totals[worker] = its covered
+        pixels and fragments. faces and the set-up s (clip.Setup) give the polygons, bins (Bins)
+        the faces of each band, face_rgb flat's colours, mat and lights (lighting.Materials,
+        Lights) the shading; out (Buffers) is written, log (TraceLog) only by the trace kernels,
+        tmp (Scratch) is the worker's own.
 
         Compiled without reference counting (scratch space comes from the caller): with it, every
         array an inlined helper takes would pay an atomic increment and decrement per triangle."""
+        band_off, band_items = bins.off, bins.items
+        r0f, r1f, clip_of, poly_off, poly_idx = s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx
+        sx, sy, sz, sq, sa = s.sx, s.sy, s.sz, s.sq, s.sa
+        fmat, fkd, tex, tinfo = mat.fmat, mat.fkd, mat.tex, mat.tinfo
+        background, color, depth, face_id, frags, mask, totals = out
+        log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
+        iscratch, fscratch, ascratch, zbuf = tmp.i, tmp.f, tmp.a, tmp.zbuf
         H, W = depth.shape
         K = sa.shape[1]
         nbands = (H + BAND - 1) // BAND
@@ -257,49 +312,51 @@ def make_draw(mode, trace=False):
                                 color[y, i, 2] = face_rgb[f, 2]
                             elif mode == GOURAUD:
                                 w = 1.0 / (q4 + t * dqx)
-                                if K == 8:  # textured: I = texture(uv) (ambient + diffuse) + specular
-                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[6] + t * dI[6]) * w,
-                                                       (I4[7] + t * dI[7]) * w)
-                                    color[y, i, 0] = min(1.0, tr * (I4[0] + t * dI[0]) * w + (I4[3] + t * dI[3]) * w)
-                                    color[y, i, 1] = min(1.0, tg * (I4[1] + t * dI[1]) * w + (I4[4] + t * dI[4]) * w)
-                                    color[y, i, 2] = min(1.0, tb * (I4[2] + t * dI[2]) * w + (I4[5] + t * dI[5]) * w)
+                                if cuv >= 0:  # textured: I = texture(uv) (ambient + diffuse) + specular
+                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[cuv] + t * dI[cuv]) * w,
+                                                       (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+                                    color[y, i, 0] = min(1.0, tr * (I4[cI] + t * dI[cI]) * w
+                                                         + (I4[cS] + t * dI[cS]) * w)
+                                    color[y, i, 1] = min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w
+                                                         + (I4[cS + 1] + t * dI[cS + 1]) * w)
+                                    color[y, i, 2] = min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w
+                                                         + (I4[cS + 2] + t * dI[cS + 2]) * w)
                                 else:
-                                    color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                                    color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                                    color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                                    color[y, i, 0] = (I4[cI] + t * dI[cI]) * w
+                                    color[y, i, 1] = (I4[cI + 1] + t * dI[cI + 1]) * w
+                                    color[y, i, 2] = (I4[cI + 2] + t * dI[cI + 2]) * w
                             elif mode == NORMAL:
                                 w = 1.0 / (q4 + t * dqx)
-                                nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
+                                nx, ny, nz = ((I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w,
+                                              (I4[cN + 2] + t * dI[cN + 2]) * w)
                                 nn = math.sqrt(nx * nx + ny * ny + nz * nz)
                                 if nn > 0.0:
                                     nx, ny, nz = nx / nn, ny / nn, nz / nn
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
                             else:
                                 w = 1.0 / (q4 + t * dqx)
-                                if K >= 9:  # kd varies over the face (vertex colours): interpolated too
-                                    kdr, kdg, kdb = ((I4[6] + t * dI[6]) * w, (I4[7] + t * dI[7]) * w,
-                                                     (I4[8] + t * dI[8]) * w)
+                                if ckd >= 0:  # kd varies over the face (vertex colours): interpolated too
+                                    kdr, kdg, kdb = ((I4[ckd] + t * dI[ckd]) * w, (I4[ckd + 1] + t * dI[ckd + 1]) * w,
+                                                     (I4[ckd + 2] + t * dI[ckd + 2]) * w)
                                 else:
                                     kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
-                                if K == 8 or K == 11:  # textured: texture(uv) (ambient + diffuse) + specular
-                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[K - 2] + t * dI[K - 2]) * w,
-                                                       (I4[K - 1] + t * dI[K - 1]) * w)
-                                    dr, dg, db, sr, sg, sb = _light(
-                                        (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                        (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                        kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
-                                        two_sided, True)
+                                px, py, pz = ((I4[cP] + t * dI[cP]) * w, (I4[cP + 1] + t * dI[cP + 1]) * w,
+                                              (I4[cP + 2] + t * dI[cP + 2]) * w)
+                                nx, ny, nz = ((I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w,
+                                              (I4[cN + 2] + t * dI[cN + 2]) * w)
+                                if cuv >= 0:  # textured: texture(uv) (ambient + diffuse) + specular
+                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[cuv] + t * dI[cuv]) * w,
+                                                       (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+                                    dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f],
+                                                                    mat, lights, True)
                                     color[y, i, 0] = min(1.0, tr * _clamp01(dr) + _clamp01(sr))
                                     color[y, i, 1] = min(1.0, tg * _clamp01(dg) + _clamp01(sg))
                                     color[y, i, 2] = min(1.0, tb * _clamp01(db) + _clamp01(sb))
                                 else:
                                     color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                        (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w,
-                                        (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w,
-                                        kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
-                                        two_sided)
+                                        px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f], mat, lights)
                             if trace:
-                                _log_pixel(log_p, nlog[2], mode, y, i, t, zp, q4 + t * dqx, I4, dI, color)
+                                _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, color)
                                 nlog[2] += 1
             for y in range(b0, b1):
                 for i in range(W):
@@ -337,9 +394,10 @@ def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, 
 
 
 @jit(inline="always")
-def _log_pixel(log, row, mode, y, i, t, zp, qp, I4, dI, color):
-    """Trace: a fragment as [y, i, t, z, q, a(K) = a'/q, N/|N| (3, Phong only), rgb(3)]: the
-    interpolated values exactly as the kernel computes them (the same expressions, the same order)."""
+def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, color):
+    """Trace: a fragment as [y, i, t, z, q, a(K) = a'/q, N/|N| (3, Phong only: N from column cN),
+    rgb(3)]: the interpolated values exactly as the kernel computes them (the same expressions,
+    the same order)."""
     K = I4.shape[0]
     log[row, 0], log[row, 1], log[row, 2], log[row, 3], log[row, 4] = y, i, t, zp, qp
     if mode != FLAT:
@@ -347,7 +405,7 @@ def _log_pixel(log, row, mode, y, i, t, zp, qp, I4, dI, color):
         for c in range(K):
             log[row, 5 + c] = (I4[c] + t * dI[c]) * w
     if mode == PHONG:
-        nx, ny, nz = log[row, 5], log[row, 6], log[row, 7]  # Phong's attributes: N, then P
+        nx, ny, nz = log[row, 5 + cN], log[row, 6 + cN], log[row, 7 + cN]
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
         log[row, 5 + K], log[row, 6 + K], log[row, 7 + K] = nx / nn, ny / nn, nz / nn
     log[row, log.shape[1] - 3] = color[y, i, 0]
@@ -355,13 +413,23 @@ def _log_pixel(log, row, mode, y, i, t, zp, qp, I4, dI, color):
     log[row, log.shape[1] - 1] = color[y, i, 2]
 
 
-DRAW = {m: make_draw(m) for m in (FLAT, GOURAUD, PHONG, NORMAL)}
-TRACE = {m: make_draw(m, trace=True) for m in (FLAT, GOURAUD, PHONG)}
-"""The trace kernels: DRAW plus a record of the edge table (log_e), the spans (log_s) and every
-fragment (log_p); nlog counts the rows written. Run on one face, one worker."""
+DRAW = {}
+"""The draw kernels built so far, by (mode, layout, trace) (draw_kernel)."""
+
+
+def draw_kernel(mode, layout, trace=False):
+    """The scan-conversion kernel for mode and layout (built on first use, compiled on its first
+    call or loaded from Numba's cache). The trace kernels (trace=True) also keep a record of the
+    edge table, the spans and every fragment; they are run on one face, by one worker."""
+    key = (mode, layout, trace)
+    kernel = DRAW.get(key)
+    if kernel is None:
+        kernel = DRAW[key] = make_draw(mode, layout, trace)
+    return kernel
 
 
 def scratch(K, W):
-    """One worker's scratch space for DRAW: edge rows and order, edge values, attributes, z rows."""
-    return (np.empty((6, MAXE), np.int64), np.empty((9, max(MAXE, K))), np.empty((2, MAXE, K)),
-            np.empty((BAND, W)))
+    """One worker's scratch space for the draw kernel (Scratch): edge rows and order, edge values,
+    attributes, z rows."""
+    return Scratch(np.empty((6, MAXV), np.int64), np.empty((9, max(MAXV, K))), np.empty((2, MAXV, K)),
+                   np.empty((BAND, W)))

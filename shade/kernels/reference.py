@@ -13,7 +13,7 @@ from numba import prange
 from . import jit
 from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project
 from .lighting import _clamp01, _light, illuminate, texel
-from .raster import BAND, FLAT, GOURAUD, MAXE, NORMAL, PHONG, edge_table
+from .raster import BAND, FLAT, GOURAUD, NORMAL, PHONG, edge_table
 
 
 @jit
@@ -106,32 +106,32 @@ def assemble(C, faces, attr, perspective, cull, W, H):
             poly_r0[:npoly], poly_r1[:npoly], counts)
 
 
-def make_draw(mode, kd=-1, uv=-1):
+def make_draw(mode, layout):
     """The scan-conversion kernel for one mode (FLAT, GOURAUD, PHONG or NORMAL) and attribute
-    layout: kd and uv are the columns of the interpolated diffuse reflectance and texture
-    coordinates, -1 where the layout has none (Gouraud: r g b, then when textured the specular
-    r g b and uv; Phong: N, P, then kd, then uv)."""
+    layout (shade.vertex.Layout: the columns of the attributes, -1 where the layout has none)."""
+    cI, cS, cN, cP, kd, uv = layout.I, layout.S, layout.N, layout.P, layout.kd, layout.uv
 
     @jit(parallel=True)
-    def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb,
-             fmat, fkd, tex, tinfo, lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite, two_sided,
+    def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb, mat, lights,
              color, depth, face_id, frags):
-        """Scan-convert every polygon, in index order, into the buffers."""
+        """Scan-convert every polygon, in index order, into the buffers, shaded with the material
+        tables mat and the lights (shade.lighting.Materials, Lights)."""
+        fmat, fkd, tex, tinfo = mat.fmat, mat.fkd, mat.tex, mat.tinfo
         H, W = depth.shape
         K = sa.shape[1]
         npoly = poly_face.shape[0]
         for band in prange((H + BAND - 1) // BAND):
             b0 = band * BAND
             b1 = min(H, b0 + BAND)
-            r0 = np.empty(MAXE, np.int64)
-            r1 = np.empty(MAXE, np.int64)
-            order = np.empty(MAXE, np.int64)
-            ends = np.empty((2, MAXE), np.int64)
-            x, dx, z, dz = np.empty(MAXE), np.empty(MAXE), np.empty(MAXE), np.empty(MAXE)
-            q, dq = np.empty(MAXE), np.empty(MAXE)
-            a, da = np.empty((MAXE, K)), np.empty((MAXE, K))
-            ael = np.empty(MAXE, np.int64)
-            ael_x = np.empty(MAXE)
+            r0 = np.empty(MAXV, np.int64)
+            r1 = np.empty(MAXV, np.int64)
+            order = np.empty(MAXV, np.int64)
+            ends = np.empty((2, MAXV), np.int64)
+            x, dx, z, dz = np.empty(MAXV), np.empty(MAXV), np.empty(MAXV), np.empty(MAXV)
+            q, dq = np.empty(MAXV), np.empty(MAXV)
+            a, da = np.empty((MAXV, K)), np.empty((MAXV, K))
+            ael = np.empty(MAXV, np.int64)
+            ael_x = np.empty(MAXV)
             I4, dI = np.empty(K), np.empty(K)
             for p in range(npoly):
                 if poly_r1[p] <= b0 or poly_r0[p] >= b1:
@@ -194,24 +194,32 @@ def make_draw(mode, kd=-1, uv=-1):
                                 if uv >= 0:  # texture(uv) (ambient + diffuse) + specular
                                     tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[uv] + t * dI[uv]) * w,
                                                        (I4[uv + 1] + t * dI[uv + 1]) * w)
-                                    color[y, i, 0] = min(1.0, tr * (I4[0] + t * dI[0]) * w + (I4[3] + t * dI[3]) * w)
-                                    color[y, i, 1] = min(1.0, tg * (I4[1] + t * dI[1]) * w + (I4[4] + t * dI[4]) * w)
-                                    color[y, i, 2] = min(1.0, tb * (I4[2] + t * dI[2]) * w + (I4[5] + t * dI[5]) * w)
+                                    color[y, i, 0] = min(1.0, tr * (I4[cI] + t * dI[cI]) * w + (I4[cS] + t * dI[cS]) * w)
+                                    color[y, i, 1] = min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w
+                                                         + (I4[cS + 1] + t * dI[cS + 1]) * w)
+                                    color[y, i, 2] = min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w
+                                                         + (I4[cS + 2] + t * dI[cS + 2]) * w)
                                 else:
-                                    color[y, i, 0] = (I4[0] + t * dI[0]) * w
-                                    color[y, i, 1] = (I4[1] + t * dI[1]) * w
-                                    color[y, i, 2] = (I4[2] + t * dI[2]) * w
+                                    color[y, i, 0] = (I4[cI] + t * dI[cI]) * w
+                                    color[y, i, 1] = (I4[cI + 1] + t * dI[cI + 1]) * w
+                                    color[y, i, 2] = (I4[cI + 2] + t * dI[cI + 2]) * w
                             elif mode == NORMAL:
                                 w = 1.0 / (q4 + t * dqx)
-                                nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
+                                nx = (I4[cN] + t * dI[cN]) * w
+                                ny = (I4[cN + 1] + t * dI[cN + 1]) * w
+                                nz = (I4[cN + 2] + t * dI[cN + 2]) * w
                                 nn = math.sqrt(nx * nx + ny * ny + nz * nz)
                                 if nn > 0.0:
                                     nx, ny, nz = nx / nn, ny / nn, nz / nn
                                 color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
                             else:
                                 w = 1.0 / (q4 + t * dqx)
-                                nx, ny, nz = (I4[0] + t * dI[0]) * w, (I4[1] + t * dI[1]) * w, (I4[2] + t * dI[2]) * w
-                                px, py, pz = (I4[3] + t * dI[3]) * w, (I4[4] + t * dI[4]) * w, (I4[5] + t * dI[5]) * w
+                                nx = (I4[cN] + t * dI[cN]) * w
+                                ny = (I4[cN + 1] + t * dI[cN + 1]) * w
+                                nz = (I4[cN + 2] + t * dI[cN + 2]) * w
+                                px = (I4[cP] + t * dI[cP]) * w
+                                py = (I4[cP + 1] + t * dI[cP + 1]) * w
+                                pz = (I4[cP + 2] + t * dI[cP + 2]) * w
                                 if kd >= 0:  # kd varies over the face (vertex colours): interpolated too
                                     kdr, kdg, kdb = ((I4[kd] + t * dI[kd]) * w, (I4[kd + 1] + t * dI[kd + 1]) * w,
                                                      (I4[kd + 2] + t * dI[kd + 2]) * w)
@@ -221,26 +229,24 @@ def make_draw(mode, kd=-1, uv=-1):
                                     tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[uv] + t * dI[uv]) * w,
                                                        (I4[uv + 1] + t * dI[uv + 1]) * w)
                                     dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f],
-                                                                    lights, ka, ks, ns, Ia, eye, Vd, blinn, infinite,
-                                                                    two_sided, True)
+                                                                    mat, lights, True)
                                     color[y, i, 0] = min(1.0, tr * _clamp01(dr) + _clamp01(sr))
                                     color[y, i, 1] = min(1.0, tg * _clamp01(dg) + _clamp01(sg))
                                     color[y, i, 2] = min(1.0, tb * _clamp01(db) + _clamp01(sb))
                                 else:
                                     color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                        px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f], lights, ka, ks, ns, Ia, eye,
-                                        Vd, blinn, infinite, two_sided)
+                                        px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f], mat, lights)
 
     return draw
 
 
 REFERENCE_DRAW = {}
-"""The reference kernels built so far, by (mode, kd, uv) (see reference_draw)."""
+"""The reference kernels built so far, by (mode, layout) (see reference_draw)."""
 
 
-def reference_draw(mode, kd=-1, uv=-1):
-    """The reference kernel for mode and attribute columns kd, uv (built on first use)."""
-    key = (mode, kd, uv)
+def reference_draw(mode, layout):
+    """The reference kernel for mode and attribute layout (built on first use)."""
+    key = (mode, layout)
     if key not in REFERENCE_DRAW:
         REFERENCE_DRAW[key] = make_draw(*key)
     return REFERENCE_DRAW[key]

@@ -27,7 +27,8 @@ from ..camera import Camera, resolve
 from ..errors import ShadeError
 from ..framebuffer import Image, write_picture
 from ..shapes import MAX_SPHERE
-from ..vertex import MODES, Lighting
+from ..lighting import Lighting
+from ..vertex import MODES
 
 # A box whose half diagonal is 1: auto-framing (DESIGN, stage 2) then frames the unit ball itself
 UNIT_BALL = np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]) / math.sqrt(3.0)
@@ -87,8 +88,8 @@ def exact_sphere(view, lighting: Lighting, centre=(0.0, 0.0, 0.0), radius: float
     P = np.ascontiguousarray(view.eye + d[hit] * t[hit][:, None])
     N = np.ascontiguousarray((P - c) / r)
     lit = np.empty((len(P), 3))
-    KD = np.ascontiguousarray(np.repeat(lighting.fkd[:1], len(P), axis=0))  # the sphere's one material
-    launch(shade_points, threads or cores(), P, N, KD, np.zeros(len(P), np.int64), *lighting.args(), lit)
+    KD = np.ascontiguousarray(np.repeat(lighting.materials.fkd[:1], len(P), axis=0))  # the sphere's one material
+    launch(shade_points, threads or cores(), P, N, KD, np.zeros(len(P), np.int64), *lighting, lit)
     rgb = np.zeros(hit.shape + (3,))
     rgb[hit] = lit
     return rgb, hit

@@ -25,7 +25,6 @@ import numpy as np
 from ..errors import ShadeError
 
 MAX_FRAGMENTS = 1_000_000
-ATTRS = {"flat": (), "gouraud": ("r", "g", "b"), "phong": ("Nx", "Ny", "Nz", "Px", "Py", "Pz")}
 
 
 @dataclass(eq=False)
@@ -277,19 +276,11 @@ def _q5(s) -> float:
     return s[9] + (s[4] - s[3]) * s[10]
 
 
-def _attrs(mode: str, K: int) -> tuple:
-    """The names of the K interpolated attributes (vertex colours add kd, textures uv)."""
-    if mode == "gouraud" and K == 8:
-        return ("r", "g", "b", "sr", "sg", "sb", "u", "v")
-    if mode == "phong" and K > 6:
-        return ATTRS["phong"] + (("kdr", "kdg", "kdb") if K >= 9 else ()) + (("u", "v") if K in (8, 11) else ())
-    return ATTRS[mode]
-
-
-def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title, label=None) -> Trace:
-    """Run the mode's trace kernel over face `face` of the set-up `s` alone, one worker."""
-    from ..kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
-    from ..kernels.raster import BAND, TRACE, scratch
+def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting, layout, title, label=None) -> Trace:
+    """Run the trace kernel of the mode and attribute layout over face `face` of the set-up `s`
+    alone, one worker."""
+    from ..kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, MAXV, OUTSIDE
+    from ..kernels.raster import BAND, Bins, Buffers, TraceLog, draw_kernel, scratch
     from ..vertex import MODES
 
     W, H = size
@@ -314,25 +305,19 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting_args, title
     count[r0 // BAND:(r1 - 1) // BAND + 1] = 1
     off = np.concatenate(([0], np.cumsum(count)))
     items = np.full(int(count.sum()), face, np.int64)
-    color = np.empty((H, W, 3), np.float32)
-    depth = np.empty((H, W), np.float32)
-    face_id = np.empty((H, W), np.int32)
-    frags = np.empty((H, W), np.int32)
-    mask = np.empty((H, W), np.bool_)
-    totals = np.zeros((1, 2), np.int64)
-    log_e = np.zeros((9, 11 + 2 * K))
-    log_s = np.zeros((max(1, r1 - r0) * 4, 11 + 2 * K))
-    log_p = np.zeros((max(1, room), 5 + K + 6))
-    nlog = np.zeros(3, np.int64)
-    mode = MODES.index(mode_name)
-    TRACE[mode](0, 1, off, items, faces, s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx, s.sx, s.sy, s.sz, s.sq,
-                s.sa, face_rgb, *lighting_args, np.zeros(3, np.float32), color, depth, face_id, frags, mask,
-                totals, log_e, log_s, log_p, nlog, *scratch(K, W))
+    out = Buffers(np.zeros(3, np.float32), np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32),
+                  np.empty((H, W), np.int32), np.empty((H, W), np.int32), np.empty((H, W), np.bool_),
+                  np.zeros((1, 2), np.int64))
+    log = TraceLog(np.zeros((MAXV, 11 + 2 * K)), np.zeros((max(1, r1 - r0) * 4, 11 + 2 * K)),
+                   np.zeros((max(1, room), 5 + K + 6)), np.zeros(3, np.int64))
+    draw_kernel(MODES.index(mode_name), layout, trace=True)(0, 1, faces, s, Bins(off, items), face_rgb, *lighting, out,
+                                                             log, scratch(K, W))
+    log_e, log_s, log_p, nlog = log
     screen = np.column_stack([s.sx[ids], s.sy[ids], s.sz[ids], s.sq[ids], s.sa[ids]])
     return Trace(mode=mode_name, interp=interp, size=(W, H), face=face, vertex_ids=np.asarray(ids), screen=screen,
                  face_rgb=face_rgb[face] if mode_name == "flat" else np.zeros(3), edges=log_e[:nlog[0]].copy(),
                  spans=log_s[:nlog[1]].copy(), pixels=log_p[:nlog[2]].copy(), title=title,
-                 attrs=_attrs(mode_name, K))
+                 attrs=layout.names)
 
 
 def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwargs) -> Trace:
@@ -353,7 +338,7 @@ def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), **render_kwar
         title += (f"\nclipped (near/far plane or guard band) into a {n}-gon, whose vertices the clipper numbers "
                   f"from {len(f.mesh.vertices)} on (the inside corners copied, plus the cut points)")
     return _run(mode, interp, (f.view.width, f.view.height), int(face), f.setup, f.mesh.faces, f.face_rgb,
-                f.lighting.draw_args(), title)
+                f.lighting, f.layout, title)
 
 
 def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None = None, size=None,
@@ -366,8 +351,9 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     from ..kernels import launch
     from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
-    from ..lighting import DEFAULT_MATERIAL, SPECULAR, DirectionalLight, Ia_DEFAULT, Material, pack_lights, rgb
-    from ..vertex import MODES, Lighting
+    from ..lighting import (DEFAULT_MATERIAL, SPECULAR, DirectionalLight, Ia_DEFAULT, Lighting, Lights, Material,
+                            Materials, pack_lights, rgb)
+    from ..vertex import MODES, Layout
 
     P2 = _array(xy, (3, 2), "xy: three screen points x,y")
     if (intensities is None) == (normals is None):
@@ -387,12 +373,13 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     mat = (material or Material()).checked().over(DEFAULT_MATERIAL)
     kd = np.array([mat.kd])
     lighting = Lighting(
-        lights=pack_lights(lights or [DirectionalLight(direction=(1.0, -1.0, -1.0))]),
-        ka=np.array([mat.ka]), ks=np.array([mat.ks]), ns=np.array([mat.ns]),
-        Ia=np.array(rgb(Ia_DEFAULT if ambient is None else ambient, "ambient Ia")), eye=np.array([0.0, 0.0, 1.0]),
-        Vd=np.array([0.0, 0.0, 1.0]), blinn=SPECULAR.index(specular) == 1, infinite=True, two_sided=bool(two_sided),
-        fmat=np.zeros(1, np.int64), fkd=kd, vmat=np.zeros(3, np.int64), vkd=np.repeat(kd, 3, axis=0),
-        tex=np.ones(3), tinfo=np.array([[0, 1, 1]], np.int64))
+        Materials(ka=np.array([mat.ka]), ks=np.array([mat.ks]), ns=np.array([mat.ns]), fmat=np.zeros(1, np.int64),
+                  fkd=kd, vmat=np.zeros(3, np.int64), vkd=np.repeat(kd, 3, axis=0), varying=False, tex=np.ones(3),
+                  tinfo=np.array([[0, 1, 1]], np.int64)),
+        Lights(table=pack_lights(lights or [DirectionalLight(direction=(1.0, -1.0, -1.0))]),
+               Ia=np.array(rgb(Ia_DEFAULT if ambient is None else ambient, "ambient Ia")), eye=np.array([0.0, 0.0, 1.0]),
+               Vd=np.array([0.0, 0.0, 1.0]), blinn=SPECULAR.index(specular) == 1, infinite=True,
+               two_sided=bool(two_sided)))
     P = np.column_stack([P2[:, 0], -P2[:, 1], np.zeros(3)])  # eye frame (y up); the distant viewer ignores it
     if normals is not None:
         N = _array(normals, (3, 3), "normals: three vectors x,y,z")
@@ -407,8 +394,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
             pts = P if mode == "gouraud" else P.mean(axis=0, keepdims=True)
             nrm = N if mode == "gouraud" else (centre / np.linalg.norm(centre))[None]
             lit = np.empty((len(pts), 3))
-            launch(shade_points, 1, np.ascontiguousarray(pts), np.ascontiguousarray(nrm), lighting.vkd[:len(pts)],
-                   lighting.vmat[:len(pts)], *lighting.args(), lit)
+            launch(shade_points, 1, np.ascontiguousarray(pts), np.ascontiguousarray(nrm),
+                   lighting.materials.vkd[:len(pts)], lighting.materials.vmat[:len(pts)], *lighting, lit)
             attr = lit if mode == "gouraud" else np.empty((3, 0))
             face_rgb = lit[:1] if mode == "flat" else np.empty((0, 3))
     else:
@@ -428,7 +415,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
               np.full(1, -1, np.int64), np.zeros(1, np.int64), np.empty(0, np.int64))
     what = "intensities" if normals is None else "normals"
     title = f"trace of a screen-space triangle with vertex {what}: {mode}, screen interpolation, {W}x{H} image"
-    return _run(mode, "screen", (W, H), 0, s, faces, face_rgb, lighting.draw_args(), title, label="the triangle")
+    return _run(mode, "screen", (W, H), 0, s, faces, face_rgb, lighting, Layout.of(mode), title,
+                label="the triangle")
 
 
 def _array(value, shape, what) -> np.ndarray:
