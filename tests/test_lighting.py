@@ -116,3 +116,22 @@ def test_bad_lights_and_materials_are_refused():
         shade.Material(ns=-1).checked()
     with pytest.raises(ShadeError, match="kd must not be negative"):
         shade.Material(kd=(0.5, -0.1, 0.5)).checked()
+
+
+def test_the_light_table_holds_named_records_defined_without_numba():
+    import ast
+    import inspect
+
+    from shade.lighting import DIRECTIONAL, LIGHT, POINT, SPOT
+
+    imports = [n for n in ast.parse(inspect.getsource(shade.lighting)).body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    names = [a.name for n in imports for a in n.names] + [n.module or "" for n in imports if isinstance(n, ast.ImportFrom)]
+    assert not any("numba" in x or "kernels" in x for x in names)  # the kernels import the kinds from here
+    table = pack_lights([shade.DirectionalLight(direction=(0, 0, -2), Il=(0.5, 0.25, 1)),
+                         shade.PointLight(position=(1, 2, 3), atten=(1, 0.5, 0.25)),
+                         shade.SpotLight(position=(0, 1, 0), direction=(0, -3, 0), cutoff=60, exponent=3)])
+    assert table.dtype == LIGHT and table["kind"].tolist() == [DIRECTIONAL, POINT, SPOT]
+    assert table["direction"].tolist() == [[0, 0, -1], [0, 0, 0], [0, -1, 0]]  # unit, the way the light travels
+    assert table["Il"].tolist() == [[0.5, 0.25, 1], [1, 1, 1], [1, 1, 1]]
+    assert table["position"][1].tolist() == [1, 2, 3] and table["atten"][1].tolist() == [1, 0.5, 0.25]
+    assert table["cos_cutoff"][2] == pytest.approx(0.5) and table["exponent"][2] == 3
