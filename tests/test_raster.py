@@ -152,3 +152,22 @@ def test_zero_area_and_between_centre_triangles_draw_nothing():
     assert r["fragments"].sum() == 0
     drawn, outside, clipped, culled, degenerate, empty = r["status"]
     assert degenerate == 1 and empty == 1 and drawn == 0
+
+
+def test_a_render_compiles_only_the_draw_kernels_of_its_modes_and_layouts(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from conftest import MESHES
+    from shade.vertex import Layout
+
+    code = ("import shade; from shade.kernels.raster import DRAW; "
+            "shade.render('sphere:2', mode='phong', size=(32, 24), threads=1); "
+            f"shade.render({str(MESHES / 'checker_cube.obj')!r}, mode='gouraud', size=(32, 24), threads=1); "
+            "print(sorted((m, l, t) for (m, l, t), k in DRAW.items() if k.overloads))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                       env=dict(os.environ))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == repr([(GOURAUD, Layout.of("gouraud", textured=True), False),
+                                     (PHONG, Layout.of("phong"), False)])

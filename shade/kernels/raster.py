@@ -177,7 +177,8 @@ def make_draw(mode, layout, trace=False):
         r0f, r1f, clip_of, poly_off, poly_idx = s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx
         sx, sy, sz, sq, sa = s.sx, s.sy, s.sz, s.sq, s.sa
         fmat, fkd, tex, tinfo = mat.fmat, mat.fkd, mat.tex, mat.tinfo
-        background, color, depth, face_id, frags, mask, totals = out
+        background, color, depth, face_id, frags, mask = (out.background, out.color, out.depth, out.face,
+                                                          out.frags, out.mask)
         log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
         iscratch, fscratch, ascratch, zbuf = tmp.i, tmp.f, tmp.a, tmp.zbuf
         H, W = depth.shape
@@ -364,8 +365,8 @@ def make_draw(mode, layout, trace=False):
                     mask[y, i] = face_id[y, i] >= 0
                     pixels += mask[y, i]
                     fragments += frags[y, i]
-        totals[worker, 0] = pixels
-        totals[worker, 1] = fragments
+        out.totals[worker, 0] = pixels
+        out.totals[worker, 1] = fragments
 
     return draw
 
