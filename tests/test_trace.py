@@ -101,6 +101,28 @@ def test_traced_pixels_are_the_rendered_pixels(mode, interp):
         assert np.array_equal(t.pixels[visible, 3].astype(np.float32), img.depth[y[visible], x[visible]])
 
 
+@pytest.mark.parametrize("mode, colours, names", [
+    ("gouraud", False, ("r", "g", "b", "sr", "sg", "sb", "u", "v")),
+    ("phong", False, ("Nx", "Ny", "Nz", "Px", "Py", "Pz", "u", "v")),
+    ("phong", True, ("Nx", "Ny", "Nz", "Px", "Py", "Pz", "kdr", "kdg", "kdb", "u", "v"))])
+def test_a_textured_or_coloured_face_is_traced_with_its_attributes_named(mode, colours, names):
+    import dataclasses
+
+    from conftest import MESHES
+
+    mesh = shade.load_mesh(MESHES / "checker_cube.obj")
+    if colours:
+        mesh = dataclasses.replace(mesh, vertex_kd=np.ascontiguousarray(mesh.vertices + 0.5))
+    img = shade.render(mesh, mode=mode, size=(64, 48))
+    f = int(np.bincount(img.face[img.mask]).argmax())
+    t = trace(mesh, f, mode=mode, size=(64, 48))
+    assert t.attrs == names and t.screen.shape[1] == 4 + len(names)
+    x, y = t.xy().T
+    assert len(t.pixels) == (img.face == f).sum() > 100 and (img.face[y, x] == f).all()
+    assert np.array_equal(t.rgb(), img.color[y, x])  # bit for bit, the texture and the colours included
+    assert set(t.as_dict()["scanlines"][0]["a4"]) == set(names)
+
+
 @pytest.mark.parametrize("mode", ["gouraud", "phong"])
 def test_a_clipped_polygon_is_traced_with_its_general_edge_table(mode):
     floor = trimesh.Trimesh([[-4, 0, 4], [4, 0, 4], [4, 0, -4], [-4, 0, -4]], [[0, 1, 2], [0, 2, 3]], process=False)
