@@ -20,9 +20,9 @@ import numpy as np
 
 from . import loaders
 from .errors import ShadeError
+from .options import NORMALS  # the vertex normal methods
 from .loaders import MAX_FACES  # the budget load_mesh checks (scene.py counts a scene's against it too)
 
-NORMALS = ("mean", "area", "angle", "file")
 
 
 @dataclass(frozen=True, eq=False)

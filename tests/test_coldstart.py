@@ -50,13 +50,8 @@ def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tm
     assert _heavy(code, tmp_path) == ["[]", "[]", "[]", "True True", "True", "['numba', 'trimesh']"]
 
 
-LIGHT = ["Camera", "ShadeError", "Image", "Mesh", "load_mesh"]
-# shade.lighting takes its light-table constants from shade.kernels.lighting, which imports numba
-LIGHTING = pytest.mark.xfail(strict=True, reason="shade.lighting imports numba (shade.kernels.lighting)")
-
-
-@pytest.mark.parametrize("name", LIGHT + [pytest.param(n, marks=LIGHTING) for n in
-                                          ("Material", "DirectionalLight", "PointLight", "SpotLight", "Headlight")])
+@pytest.mark.parametrize("name", ["Camera", "ShadeError", "Image", "Mesh", "load_mesh", "Options", "Material",
+                                  "DirectionalLight", "PointLight", "SpotLight", "Headlight"])
 def test_the_library_s_plain_names_load_no_compiler(tmp_path, name):
     # the names that describe a render (mesh, camera, materials, lights, the image) need neither numba
     # nor trimesh (a mesh file loads trimesh when it is read); render, warmup and prepare do

@@ -6,7 +6,7 @@ import pytest
 
 import shade
 from shade.errors import ShadeError
-from shade.lighting import pack_lights
+from shade.lighting import Lights, Materials, pack_lights
 from shade.kernels.lighting import shade_points
 
 
@@ -14,9 +14,10 @@ def I(P, N, lights, ka=0.1, kd=0.3, ks=0.2, ns=1.0, Ia=0.2, eye=(0, 0, 5), Vd=(0
       blinn=False, infinite=False, two_sided=False):
     out = np.empty((1, 3))
     g = lambda v: np.broadcast_to(np.asarray(v, float), (3,)).copy()  # noqa: E731
-    shade_points(0, 1, np.array([P], float), np.array([N], float), g(kd)[None], np.zeros(1, np.int64),
-                 pack_lights(lights), g(ka)[None], g(ks)[None], np.array([float(ns)]), g(Ia), np.array(eye, float),
-                 np.array(Vd, float), blinn, infinite, two_sided, out)
+    mat = Materials(g(ka)[None], g(ks)[None], np.array([float(ns)]), np.zeros(1, np.int64), g(kd)[None],
+                    np.zeros(1, np.int64), g(kd)[None], False, np.ones(3), np.array([[0, 1, 1]], np.int64))
+    lit = Lights(pack_lights(lights), g(Ia), np.array(eye, float), np.array(Vd, float), blinn, infinite, two_sided)
+    shade_points(0, 1, np.array([P], float), np.array([N], float), g(kd)[None], np.zeros(1, np.int64), mat, lit, out)
     return out[0]
 
 
@@ -115,3 +116,22 @@ def test_bad_lights_and_materials_are_refused():
         shade.Material(ns=-1).checked()
     with pytest.raises(ShadeError, match="kd must not be negative"):
         shade.Material(kd=(0.5, -0.1, 0.5)).checked()
+
+
+def test_the_light_table_holds_named_records_defined_without_numba():
+    import ast
+    import inspect
+
+    from shade.lighting import DIRECTIONAL, LIGHT, POINT, SPOT
+
+    imports = [n for n in ast.parse(inspect.getsource(shade.lighting)).body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    names = [a.name for n in imports for a in n.names] + [n.module or "" for n in imports if isinstance(n, ast.ImportFrom)]
+    assert not any("numba" in x or "kernels" in x for x in names)  # the kernels import the kinds from here
+    table = pack_lights([shade.DirectionalLight(direction=(0, 0, -2), Il=(0.5, 0.25, 1)),
+                         shade.PointLight(position=(1, 2, 3), atten=(1, 0.5, 0.25)),
+                         shade.SpotLight(position=(0, 1, 0), direction=(0, -3, 0), cutoff=60, exponent=3)])
+    assert table.dtype == LIGHT and table["kind"].tolist() == [DIRECTIONAL, POINT, SPOT]
+    assert table["direction"].tolist() == [[0, 0, -1], [0, 0, 0], [0, -1, 0]]  # unit, the way the light travels
+    assert table["Il"].tolist() == [[0.5, 0.25, 1], [1, 1, 1], [1, 1, 1]]
+    assert table["position"][1].tolist() == [1, 2, 3] and table["atten"][1].tolist() == [1, 0.5, 0.25]
+    assert table["cos_cutoff"][2] == pytest.approx(0.5) and table["exponent"][2] == 3
