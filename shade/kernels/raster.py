@@ -154,6 +154,50 @@ def fill_bands(w, workers, r0, r1, start, items):
                 fill[b] += 1
 
 
+
+@jit(inline="always")
+def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lights):
+    """The colour (r, g, b) of face f's fragment at t along the span: the attributes there are
+    a = (I4 + t dI) / q (q = 1/w interpolated; 1 in screen space), in the columns of the layout
+    (cI ... cuv, -1 where absent; constants of the calling kernel, like mode, so each kernel keeps
+    only its own path). The one place a mode's per-pixel shading is written, for the renderer,
+    the trace and the reference path:
+      FLAT     the face's colour (lit once, at its centroid)
+      GOURAUD  Ip, the interpolated intensity; textured: min(1, texture(uv) I + S)
+      NORMAL   N / |N| (the normal map)
+      PHONG    illuminate(P, N / |N|, kd) (kd per face, or interpolated when it varies); textured:
+               min(1, texture(uv) clamp(ambient + diffuse) + clamp(specular))"""
+    if mode == FLAT:
+        return face_rgb[f, 0], face_rgb[f, 1], face_rgb[f, 2]
+    w = 1.0 / q
+    if mode == GOURAUD:
+        if cuv >= 0:  # textured: I = texture(uv) (ambient + diffuse) + specular
+            tr, tg, tb = texel(mat.tex, mat.tinfo, mat.fmat[f], (I4[cuv] + t * dI[cuv]) * w,
+                               (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+            return (min(1.0, tr * (I4[cI] + t * dI[cI]) * w + (I4[cS] + t * dI[cS]) * w),
+                    min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w + (I4[cS + 1] + t * dI[cS + 1]) * w),
+                    min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w + (I4[cS + 2] + t * dI[cS + 2]) * w))
+        return (I4[cI] + t * dI[cI]) * w, (I4[cI + 1] + t * dI[cI + 1]) * w, (I4[cI + 2] + t * dI[cI + 2]) * w
+    nx, ny, nz = (I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w, (I4[cN + 2] + t * dI[cN + 2]) * w
+    if mode == NORMAL:
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if nn > 0.0:
+            nx, ny, nz = nx / nn, ny / nn, nz / nn
+        return nx, ny, nz
+    if ckd >= 0:  # kd varies over the face (vertex colours): interpolated too
+        kdr, kdg, kdb = (I4[ckd] + t * dI[ckd]) * w, (I4[ckd + 1] + t * dI[ckd + 1]) * w, (I4[ckd + 2] + t * dI[ckd + 2]) * w
+    else:
+        kdr, kdg, kdb = mat.fkd[f, 0], mat.fkd[f, 1], mat.fkd[f, 2]
+    px, py, pz = (I4[cP] + t * dI[cP]) * w, (I4[cP + 1] + t * dI[cP + 1]) * w, (I4[cP + 2] + t * dI[cP + 2]) * w
+    m = mat.fmat[f]
+    if cuv >= 0:  # textured: texture(uv) (ambient + diffuse) + specular
+        tr, tg, tb = texel(mat.tex, mat.tinfo, m, (I4[cuv] + t * dI[cuv]) * w, (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+        dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, True)
+        return (min(1.0, tr * _clamp01(dr) + _clamp01(sr)), min(1.0, tg * _clamp01(dg) + _clamp01(sg)),
+                min(1.0, tb * _clamp01(db) + _clamp01(sb)))
+    return illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights)
+
+
 def make_draw(mode, layout, trace=False):
     """The scan-conversion kernel for one mode (FLAT, GOURAUD, PHONG or NORMAL) and attribute
     layout (shade.vertex.Layout). With trace=True, the same kernel also writes down its edge
@@ -176,7 +220,6 @@ def make_draw(mode, layout, trace=False):
         band_off, band_items = bins.off, bins.items
         r0f, r1f, clip_of, poly_off, poly_idx = s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx
         sx, sy, sz, sq, sa = s.sx, s.sy, s.sz, s.sq, s.sa
-        fmat, fkd, tex, tinfo = mat.fmat, mat.fkd, mat.tex, mat.tinfo
         background, color, depth, face_id, frags, mask = (out.background, out.color, out.depth, out.face,
                                                           out.frags, out.mask)
         log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
@@ -307,55 +350,8 @@ def make_draw(mode, layout, trace=False):
                                 continue  # depth test before any shading
                             zrow[i] = zp
                             face_id[y, i] = f
-                            if mode == FLAT:
-                                color[y, i, 0] = face_rgb[f, 0]
-                                color[y, i, 1] = face_rgb[f, 1]
-                                color[y, i, 2] = face_rgb[f, 2]
-                            elif mode == GOURAUD:
-                                w = 1.0 / (q4 + t * dqx)
-                                if cuv >= 0:  # textured: I = texture(uv) (ambient + diffuse) + specular
-                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[cuv] + t * dI[cuv]) * w,
-                                                       (I4[cuv + 1] + t * dI[cuv + 1]) * w)
-                                    color[y, i, 0] = min(1.0, tr * (I4[cI] + t * dI[cI]) * w
-                                                         + (I4[cS] + t * dI[cS]) * w)
-                                    color[y, i, 1] = min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w
-                                                         + (I4[cS + 1] + t * dI[cS + 1]) * w)
-                                    color[y, i, 2] = min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w
-                                                         + (I4[cS + 2] + t * dI[cS + 2]) * w)
-                                else:
-                                    color[y, i, 0] = (I4[cI] + t * dI[cI]) * w
-                                    color[y, i, 1] = (I4[cI + 1] + t * dI[cI + 1]) * w
-                                    color[y, i, 2] = (I4[cI + 2] + t * dI[cI + 2]) * w
-                            elif mode == NORMAL:
-                                w = 1.0 / (q4 + t * dqx)
-                                nx, ny, nz = ((I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w,
-                                              (I4[cN + 2] + t * dI[cN + 2]) * w)
-                                nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-                                if nn > 0.0:
-                                    nx, ny, nz = nx / nn, ny / nn, nz / nn
-                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
-                            else:
-                                w = 1.0 / (q4 + t * dqx)
-                                if ckd >= 0:  # kd varies over the face (vertex colours): interpolated too
-                                    kdr, kdg, kdb = ((I4[ckd] + t * dI[ckd]) * w, (I4[ckd + 1] + t * dI[ckd + 1]) * w,
-                                                     (I4[ckd + 2] + t * dI[ckd + 2]) * w)
-                                else:
-                                    kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
-                                px, py, pz = ((I4[cP] + t * dI[cP]) * w, (I4[cP + 1] + t * dI[cP + 1]) * w,
-                                              (I4[cP + 2] + t * dI[cP + 2]) * w)
-                                nx, ny, nz = ((I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w,
-                                              (I4[cN + 2] + t * dI[cN + 2]) * w)
-                                if cuv >= 0:  # textured: texture(uv) (ambient + diffuse) + specular
-                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[cuv] + t * dI[cuv]) * w,
-                                                       (I4[cuv + 1] + t * dI[cuv + 1]) * w)
-                                    dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f],
-                                                                    mat, lights, True)
-                                    color[y, i, 0] = min(1.0, tr * _clamp01(dr) + _clamp01(sr))
-                                    color[y, i, 1] = min(1.0, tg * _clamp01(dg) + _clamp01(sg))
-                                    color[y, i, 2] = min(1.0, tb * _clamp01(db) + _clamp01(sb))
-                                else:
-                                    color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                        px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f], mat, lights)
+                            color[y, i, 0], color[y, i, 1], color[y, i, 2] = fragment(
+                                mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
                             if trace:
                                 _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, color)
                                 nlog[2] += 1

@@ -4,6 +4,8 @@
 kernel lets every band walk every polygon through the general edge-table / active-edge-list
 code. Simple and slow; the tests render scenes both ways and compare the bytes. Its span
 loop repeats the fast kernel's on purpose: a comparison against shared code would prove less.
+What a fragment's colour is (raster.fragment, a mode's shading), like the lighting model, is
+shared: the formula tests check those against hand-worked values.
 """
 import math
 
@@ -12,8 +14,7 @@ from numba import prange
 
 from . import jit
 from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project
-from .lighting import _clamp01, _light, illuminate, texel
-from .raster import BAND, FLAT, GOURAUD, NORMAL, PHONG, edge_table
+from .raster import BAND, edge_table, fragment
 
 
 @jit
@@ -116,7 +117,6 @@ def make_draw(mode, layout):
              color, depth, face_id, frags):
         """Scan-convert every polygon, in index order, into the buffers, shaded with the material
         tables mat and the lights (shade.lighting.Materials, Lights)."""
-        fmat, fkd, tex, tinfo = mat.fmat, mat.fkd, mat.tex, mat.tinfo
         H, W = depth.shape
         K = sa.shape[1]
         npoly = poly_face.shape[0]
@@ -185,57 +185,8 @@ def make_draw(mode, layout):
                                 continue  # depth test before any shading
                             depth[y, i] = zp
                             face_id[y, i] = f
-                            if mode == FLAT:
-                                color[y, i, 0] = face_rgb[f, 0]
-                                color[y, i, 1] = face_rgb[f, 1]
-                                color[y, i, 2] = face_rgb[f, 2]
-                            elif mode == GOURAUD:
-                                w = 1.0 / (q4 + t * dqx)
-                                if uv >= 0:  # texture(uv) (ambient + diffuse) + specular
-                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[uv] + t * dI[uv]) * w,
-                                                       (I4[uv + 1] + t * dI[uv + 1]) * w)
-                                    color[y, i, 0] = min(1.0, tr * (I4[cI] + t * dI[cI]) * w + (I4[cS] + t * dI[cS]) * w)
-                                    color[y, i, 1] = min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w
-                                                         + (I4[cS + 1] + t * dI[cS + 1]) * w)
-                                    color[y, i, 2] = min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w
-                                                         + (I4[cS + 2] + t * dI[cS + 2]) * w)
-                                else:
-                                    color[y, i, 0] = (I4[cI] + t * dI[cI]) * w
-                                    color[y, i, 1] = (I4[cI + 1] + t * dI[cI + 1]) * w
-                                    color[y, i, 2] = (I4[cI + 2] + t * dI[cI + 2]) * w
-                            elif mode == NORMAL:
-                                w = 1.0 / (q4 + t * dqx)
-                                nx = (I4[cN] + t * dI[cN]) * w
-                                ny = (I4[cN + 1] + t * dI[cN + 1]) * w
-                                nz = (I4[cN + 2] + t * dI[cN + 2]) * w
-                                nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-                                if nn > 0.0:
-                                    nx, ny, nz = nx / nn, ny / nn, nz / nn
-                                color[y, i, 0], color[y, i, 1], color[y, i, 2] = nx, ny, nz
-                            else:
-                                w = 1.0 / (q4 + t * dqx)
-                                nx = (I4[cN] + t * dI[cN]) * w
-                                ny = (I4[cN + 1] + t * dI[cN + 1]) * w
-                                nz = (I4[cN + 2] + t * dI[cN + 2]) * w
-                                px = (I4[cP] + t * dI[cP]) * w
-                                py = (I4[cP + 1] + t * dI[cP + 1]) * w
-                                pz = (I4[cP + 2] + t * dI[cP + 2]) * w
-                                if kd >= 0:  # kd varies over the face (vertex colours): interpolated too
-                                    kdr, kdg, kdb = ((I4[kd] + t * dI[kd]) * w, (I4[kd + 1] + t * dI[kd + 1]) * w,
-                                                     (I4[kd + 2] + t * dI[kd + 2]) * w)
-                                else:
-                                    kdr, kdg, kdb = fkd[f, 0], fkd[f, 1], fkd[f, 2]
-                                if uv >= 0:  # texture(uv) (ambient + diffuse) + specular
-                                    tr, tg, tb = texel(tex, tinfo, fmat[f], (I4[uv] + t * dI[uv]) * w,
-                                                       (I4[uv + 1] + t * dI[uv + 1]) * w)
-                                    dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f],
-                                                                    mat, lights, True)
-                                    color[y, i, 0] = min(1.0, tr * _clamp01(dr) + _clamp01(sr))
-                                    color[y, i, 1] = min(1.0, tg * _clamp01(dg) + _clamp01(sg))
-                                    color[y, i, 2] = min(1.0, tb * _clamp01(db) + _clamp01(sb))
-                                else:
-                                    color[y, i, 0], color[y, i, 1], color[y, i, 2] = illuminate(
-                                        px, py, pz, nx, ny, nz, kdr, kdg, kdb, fmat[f], mat, lights)
+                            color[y, i, 0], color[y, i, 1], color[y, i, 2] = fragment(
+                                mode, cI, cS, cN, cP, kd, uv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
 
     return draw
 
