@@ -161,37 +161,45 @@ class LightSpec(click.ParamType):
         return light_from_record(self._spec(value, param, ctx))
 
     def _spec(self, value, param, ctx):
-        """The recorded form (shade.options.light_record) of a light's text."""
+        """The recorded form (shade.options.light_record) of a light's text: kind:a:b... with the
+        parts its class names (shade.lighting.LIGHT_TYPES: text, required, fields), each parsed as
+        what it is; then the fields' checks (numbers first, then directions); then the colours."""
+        from shade.lighting import COLOUR, DIRECTION, LIGHT_TYPES, NUMBER, light_forms
+
         kind, _, rest = value.partition(":")
         parts = rest.split(":") if rest else []
+        cls = LIGHT_TYPES.get(kind)
+        if cls is None or not cls.required <= len(parts) <= len(cls.text):
+            self.fail(f"{value!r} is not a light; use {light_forms()}", param, ctx)
+        fields = {name: cls.fields[name] for name in cls.text}
+        given = dict(zip(cls.text, parts))
+        got = {name: f.default for name, f in fields.items() if name not in given}
         try:
-            if kind == "headlight" and len(parts) <= 1:
-                return ("headlight", None, _grey(_numbers(parts[0], "light colour", (1, 3)) if parts else (1.0,)))
-            if kind == "point" and len(parts) in (1, 2):
-                pos = _numbers(parts[0], "point light position", (3,))
-                Il = _numbers(parts[1], "light colour", (1, 3)) if len(parts) == 2 else (1.0,)
-                return ("point", pos, _grey(Il))
-            if kind == "dir" and len(parts) in (1, 2):
-                d = _numbers(parts[0], "light direction", (3,))
-                if not any(d):
-                    raise ValueError("light direction must not be 0,0,0")
-                Il = _numbers(parts[1], "light colour", (1, 3)) if len(parts) == 2 else (1.0,)
-                return ("dir", d, _grey(Il))
-            if kind == "spot" and 3 <= len(parts) <= 5:
-                pos = _numbers(parts[0], "spot position", (3,))
-                d = _numbers(parts[1], "spot direction", (3,))
-                (cutoff,) = _numbers(parts[2], "spot cutoff", (1,))
-                (exponent,) = _numbers(parts[3], "spot exponent", (1,)) if len(parts) > 3 else (0.0,)
-                if not (0.0 < cutoff <= 90.0 or cutoff == 180.0):
-                    raise ValueError(f"spot cutoff must be in (0, 90] degrees or 180, got {cutoff:g}")
-                if exponent < 0 or not any(d):
-                    raise ValueError("spot exponent must be >= 0 and its direction not 0,0,0")
-                Il = _numbers(parts[4], "light colour", (1, 3)) if len(parts) == 5 else (1.0,)
-                return ("spot", pos, _grey(Il), d, cutoff, exponent)
+            for name, part in given.items():
+                if fields[name].what != COLOUR:
+                    got[name] = _part(part, fields[name])
+            for what in (NUMBER, DIRECTION):
+                for name, f in fields.items():
+                    problem = f.problem(got[name]) if f.what == what else None
+                    if problem:
+                        raise ValueError(problem)
+            for name, part in given.items():
+                if fields[name].what == COLOUR:
+                    got[name] = _part(part, fields[name])
         except ValueError as exc:
             self.fail(f"{exc} (in {value!r})", param, ctx)
-        self.fail(f"{value!r} is not a light; use point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b], "
-                  "spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or headlight[:r,g,b]", param, ctx)
+        return (kind,) + tuple(None if name is None else got[name] for name in cls.record)
+
+
+def _part(text, field):
+    """One part of a --light text, parsed as what `field` (shade.lighting.LightField) is."""
+    from shade.lighting import COLOUR, NUMBER
+
+    if field.what == NUMBER:
+        return _numbers(text, field.label, (1,))[0]
+    if field.what == COLOUR:
+        return _grey(_numbers(text, field.label, (1, 3)))
+    return _numbers(text, field.label, (3,))  # a vector, a direction
 
 
 def _grey(c):

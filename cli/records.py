@@ -53,18 +53,15 @@ def cli_value(name: str, value) -> str:
             from shade.options import light_record
 
             value = light_record(value)
-        kinds = {"headlight": 3, "point": 3, "dir": 3, "spot": 6}
-        if not isinstance(value, (list, tuple)) or not value or not isinstance(value[0], str) or \
-                kinds.get(value[0]) != len(value):
+        from shade.lighting import LIGHT_TYPES, NUMBER
+
+        ok = isinstance(value, (list, tuple)) and value and isinstance(value[0], str)
+        cls = LIGHT_TYPES.get(value[0]) if ok else None
+        slots = dict(zip(cls.record, value[1:])) if cls is not None and len(cls.record) + 1 == len(value) else None
+        if slots is None or slots.get(None) is not None:  # no such kind, another length, a value in an empty slot
             raise ValueError(f"{value!r} is not a light as shade records one")
-        kind, vec, Il = value[0], value[1], value[2]
-        if kind == "headlight":
-            if vec is not None:
-                raise ValueError(f"{value!r} is not a light as shade records one")
-            return f"headlight:{_vec(Il)}"
-        if kind == "spot":
-            return f"spot:{_vec(vec)}:{_vec(value[3])}:{_num(value[4])}:{_num(value[5])}:{_vec(Il)}"
-        return f"{kind}:{_vec(vec)}:{_vec(Il)}"
+        return ":".join([cls.kind] + [(_num if cls.fields[name].what == NUMBER else _vec)(slots[name])
+                                      for name in cls.text])
     if isinstance(value, (list, tuple)):
         return _vec(value)
     return _num(value)

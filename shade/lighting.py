@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Callable, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -169,12 +169,63 @@ def pack_textures(textures):
     return np.ascontiguousarray(np.concatenate(flat)), np.array(info, np.int64)
 
 
+VECTOR, DIRECTION, COLOUR, NUMBER = "vector", "direction", "colour", "number"
+"""What a light's field is: three numbers x,y,z; three numbers not all zero; r,g,b or one number
+for grey; one number. (A [[lights]] table lists its keys in this order: light_keys.)"""
+WHATS = (VECTOR, DIRECTION, COLOUR, NUMBER)
+
+
+@dataclass(frozen=True)
+class LightField:
+    """One field of a light as its --light text, recorded spec and [[lights]] table give it: what
+    it is (VECTOR, DIRECTION, COLOUR, NUMBER), the label --light's messages give it, its metavar in
+    the --light usage (light_usage), the value a [[lights]] table (or an omitted optional --light
+    part) gives when it is left out (None: it must be given), and --light's check: `ok(value)` (and,
+    for a DIRECTION, not all zero), else the message `bad` (formatted with value=)."""
+
+    what: str
+    label: str
+    metavar: str
+    default: object = None
+    ok: Callable | None = None
+    bad: str = ""
+
+    def problem(self, value) -> str | None:
+        """--light's message when `value` (parsed) fails this field's check, else None."""
+        if (self.what == DIRECTION and not any(value)) or (self.ok is not None and not self.ok(value)):
+            return self.bad.format(value=value)
+        return None
+
+
+IL = LightField(COLOUR, "light colour", "r,g,b", default=(1.0, 1.0, 1.0))
+
+# A light type is a frozen dataclass declaring, as ClassVars (see LIGHT_TYPES):
+#   kind      its name in --light's text, the recorded spec and a [[lights]] table's kind
+#   record    the dataclass fields of its recorded spec [kind, ...] in order (None: an empty slot,
+#             recorded as null); shade.options.light_record / light_from_record
+#   text      the fields of its --light text kind:a:b... in order, the first `required` of them
+#             required (cli/params.py LightSpec); cli/records.py cli_value writes them all
+#   fields    {field name: LightField} for every name in record and text; a [[lights]] table's
+#             keys are these names (shade/scene.py)
+#   note      what --light's help says after its usage, or ""
+# The kernels' side (the LIGHT record pack_lights fills, the kernel's per-kind term) is physics,
+# and stays per kind: pack_lights and shade/kernels/lighting.py.
+
+
 @dataclass(frozen=True)
 class DirectionalLight:
     """A light at infinity; `direction` is the way the light travels, so L = normalize(-direction)."""
 
     direction: tuple = (1.0, -1.0, -1.0)
     Il: tuple = (1.0, 1.0, 1.0)
+
+    kind: ClassVar[str] = "dir"
+    record: ClassVar[tuple] = ("direction", "Il")
+    text: ClassVar[tuple] = ("direction", "Il")
+    required: ClassVar[int] = 1
+    fields: ClassVar[dict] = {"direction": LightField(DIRECTION, "light direction", "dx,dy,dz",
+                                                      bad="light direction must not be 0,0,0"), "Il": IL}
+    note: ClassVar[str] = "the direction the light travels"
 
 
 @dataclass(frozen=True)
@@ -184,6 +235,16 @@ class PointLight:
     position: tuple = (0.0, 0.0, 0.0)
     Il: tuple = (1.0, 1.0, 1.0)
     atten: tuple = (1.0, 0.0, 0.0)
+
+    kind: ClassVar[str] = "point"
+    record: ClassVar[tuple] = ("position", "Il")
+    text: ClassVar[tuple] = ("position", "Il")
+    required: ClassVar[int] = 1
+    fields: ClassVar[dict] = {"position": LightField(VECTOR, "point light position", "x,y,z"), "Il": IL}
+    note: ClassVar[str] = ""
+
+
+_SPOT_BAD = "spot exponent must be >= 0 and its direction not 0,0,0"
 
 
 @dataclass(frozen=True)
@@ -197,6 +258,20 @@ class SpotLight:
     Il: tuple = (1.0, 1.0, 1.0)
     atten: tuple = (1.0, 0.0, 0.0)
 
+    kind: ClassVar[str] = "spot"
+    record: ClassVar[tuple] = ("position", "Il", "direction", "cutoff", "exponent")
+    text: ClassVar[tuple] = ("position", "direction", "cutoff", "exponent", "Il")
+    required: ClassVar[int] = 3
+    fields: ClassVar[dict] = {
+        "position": LightField(VECTOR, "spot position", "x,y,z"),
+        "direction": LightField(DIRECTION, "spot direction", "dx,dy,dz", bad=_SPOT_BAD),
+        "cutoff": LightField(NUMBER, "spot cutoff", "cutoff", default=30.0,
+                             ok=lambda c: 0.0 < c <= 90.0 or c == 180.0,
+                             bad="spot cutoff must be in (0, 90] degrees or 180, got {value:g}"),
+        "exponent": LightField(NUMBER, "spot exponent", "exponent", default=0.0, ok=lambda e: e >= 0.0, bad=_SPOT_BAD),
+        "Il": IL}
+    note: ClassVar[str] = ""
+
 
 @dataclass(frozen=True)
 class Headlight:
@@ -204,6 +279,55 @@ class Headlight:
     (L = -forward, toward the eye), wherever the camera is."""
 
     Il: tuple = (1.0, 1.0, 1.0)
+
+    kind: ClassVar[str] = "headlight"
+    record: ClassVar[tuple] = (None, "Il")   # ['headlight', None, Il]: the slot of the others' vector is empty
+    text: ClassVar[tuple] = ("Il",)
+    required: ClassVar[int] = 0
+    fields: ClassVar[dict] = {"Il": IL}
+    note: ClassVar[str] = "a directional light along the view, attached to the camera"
+
+
+LIGHT_TYPES = {cls.kind: cls for cls in (PointLight, DirectionalLight, SpotLight, Headlight)}
+"""Every light type by its kind, in the order --light's help and the messages list them. The one
+place a new light type is registered (its class declares the rest; pack_lights and the kernel's
+_light give it its physics)."""
+
+
+def light_type(light):
+    """The registered class (LIGHT_TYPES) `light` is an instance of, or None."""
+    return next((cls for cls in LIGHT_TYPES.values() if isinstance(light, cls)), None)
+
+
+def light_usage(cls) -> str:
+    """A light type's --light text form, e.g. spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]]."""
+    metavars = [cls.fields[name].metavar for name in cls.text]
+    optional = metavars[cls.required:]
+    return ":".join([cls.kind] + metavars[:cls.required]) + "".join("[:" + m for m in optional) + "]" * len(optional)
+
+
+def _either(words) -> str:
+    words = list(words)
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def light_kinds() -> str:
+    """The kinds, as messages list them: point, dir, spot or headlight."""
+    return _either(LIGHT_TYPES)
+
+
+def light_forms(notes: bool = False) -> str:
+    """Every light type's --light text form, as messages list them (with `notes`: as --light's help
+    does, each followed by its note in parentheses)."""
+    return _either(light_usage(cls) + (f" ({cls.note})" if notes and cls.note else "") for cls in LIGHT_TYPES.values())
+
+
+def light_keys() -> tuple:
+    """A [[lights]] table's keys: kind, then every light type's fields, vectors, directions,
+    colours, then numbers (each group in LIGHT_TYPES order)."""
+    names = [name for cls in LIGHT_TYPES.values() for name in cls.fields]
+    fields = {name: cls.fields[name] for cls in reversed(LIGHT_TYPES.values()) for name in cls.fields}
+    return ("kind",) + tuple(sorted(dict.fromkeys(names), key=lambda n: WHATS.index(fields[n].what)))
 
 
 def attach(lights, view) -> list:

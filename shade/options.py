@@ -279,42 +279,38 @@ def _colour(v):
 def light_record(light) -> list:
     """A light as shade records it (the form --light's text gives, before the dataclass):
     ['point', position, Il], ['dir', direction, Il], ['spot', position, Il, direction, cutoff,
-    exponent] or ['headlight', None, Il], every vector a list of floats. The attenuation is not
-    part of it: the record has one atten for all (Options.record)."""
-    from .lighting import DirectionalLight, Headlight, PointLight, SpotLight
+    exponent] or ['headlight', None, Il], every vector a list of floats: [kind] and the fields its
+    class's `record` names (lighting.LIGHT_TYPES). The attenuation is not part of it: the record has
+    one atten for all (Options.record)."""
+    from .lighting import light_type
 
-    if isinstance(light, Headlight):
-        return ["headlight", None, _colour(light.Il)]
-    if isinstance(light, DirectionalLight):
-        return ["dir", _floats(light.direction), _colour(light.Il)]
-    if isinstance(light, SpotLight):
-        return ["spot", _floats(light.position), _colour(light.Il), _floats(light.direction), float(light.cutoff),
-                float(light.exponent)]
-    if isinstance(light, PointLight):
-        return ["point", _floats(light.position), _colour(light.Il)]
-    raise ShadeError(f"not a light: {light!r}")
+    cls = light_type(light)
+    if cls is None:
+        raise ShadeError(f"not a light: {light!r}")
+    return [cls.kind] + [None if name is None else _RECORDED[cls.fields[name].what](getattr(light, name))
+                         for name in cls.record]
 
 
 def light_from_record(spec):
     """The light a recorded spec (light_record's form; lists or tuples) stands for; a light
     object is returned as it is."""
-    from .lighting import DirectionalLight, Headlight, PointLight, SpotLight
+    from .lighting import LIGHT_TYPES, light_type
 
-    if isinstance(spec, (DirectionalLight, PointLight, SpotLight, Headlight)):
+    if light_type(spec) is not None:
         return spec
-    sizes = {"headlight": 3, "point": 3, "dir": 3, "spot": 6}
-    if not isinstance(spec, (list, tuple)) or not spec or not isinstance(spec[0], str) or \
-            sizes.get(spec[0]) != len(spec):
+    cls = LIGHT_TYPES.get(spec[0]) if isinstance(spec, (list, tuple)) and spec and isinstance(spec[0], str) else None
+    if cls is None or len(cls.record) + 1 != len(spec):
         raise ShadeError(f"{spec!r} is not a light as shade records one")
-    kind, vec, Il = spec[0], spec[1], tuple(_colour(spec[2]))
-    if kind == "headlight":
-        return Headlight(Il=Il)
-    if kind == "dir":
-        return DirectionalLight(direction=tuple(_floats(vec)), Il=Il)
-    if kind == "point":
-        return PointLight(position=tuple(_floats(vec)), Il=Il)
-    return SpotLight(position=tuple(_floats(vec)), direction=tuple(_floats(spec[3])), cutoff=float(spec[4]),
-                     exponent=float(spec[5]), Il=Il)
+    slots = [(name, value) for name, value in zip(cls.record, spec[1:]) if name is not None]
+    slots.sort(key=lambda slot: cls.fields[slot[0]].what != "colour")  # the colours read first
+    return cls(**{name: _READ[cls.fields[name].what](value) for name, value in slots})
+
+
+# A light field's value as recorded (light_record) and as read back (light_from_record), by what it
+# is (shade.lighting's VECTOR, DIRECTION, COLOUR, NUMBER: this module does not import it to load)
+_RECORDED = {"vector": _floats, "direction": _floats, "colour": _colour, "number": float}
+_READ = {"vector": lambda v: tuple(_floats(v)), "direction": lambda v: tuple(_floats(v)),
+         "colour": lambda v: tuple(_colour(v)), "number": float}
 
 
 def _attenuated(light, atten):

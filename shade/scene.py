@@ -42,7 +42,6 @@ from .errors import ShadeError
 from .mesh import MAX_FACES  # all the meshes of a scene in all, as for one mesh
 from .options import CAMERA_KEYS, MATERIAL_KEYS, OUTPUT_KEYS, RECORDED, Options
 
-LIGHT_KEYS = ("kind", "position", "direction", "Il", "cutoff", "exponent")
 MESH_KEYS = ("file", "shape", "scale", "rotate", "translate", "material")
 # The render options a scene sets at its top level (the camera's in [camera], the lights in
 # [[lights]], the material in [material]) and the output's settings, but for png_compression
@@ -210,12 +209,28 @@ def _table(data, key, path, many=False):
     return value
 
 
+def _light(table: dict, where: str):
+    """One [[lights]] table as its light: kind names the type (lighting.LIGHT_TYPES), the other keys
+    its fields (numbers as float, the rest as _vec: one number or three), a field left out its
+    default (lighting.LightField.default; none: it must be given)."""
+    from .lighting import COLOUR, LIGHT_TYPES, NUMBER, light_keys, light_kinds
+
+    _unknown(table, light_keys(), where)
+    kind = table.get("kind")
+    cls = LIGHT_TYPES.get(kind) if isinstance(kind, str) else None
+    if cls is None:
+        raise ShadeError(f"{where}: kind must be {light_kinds()}, got {kind!r}")
+    fields = sorted(cls.fields.items(), key=lambda item: item[1].what != COLOUR)  # the colours read first
+    return cls(**{name: float(table.get(name, f.default)) if f.what == NUMBER else
+                  _vec(table.get(name, f.default), f"{where} {name}") for name, f in fields})
+
+
 def _load(path) -> Scene:
     try:
         import tomllib
     except ImportError:  # Python 3.10
         import tomli as tomllib
-    from .lighting import DirectionalLight, Headlight, Material, PointLight, SpotLight, check_lights
+    from .lighting import Material, check_lights
 
     path = os.fspath(path)
     text = _read_bytes(path)
@@ -240,23 +255,7 @@ def _load(path) -> Scene:
     tables = _table(data, "lights", path, many=True)
     check_lights(len(tables), f"{path} [[lights]]")  # before any of them is read
     for k, light in enumerate(tables):
-        where = f"{path} [[lights]] {k + 1}"
-        _unknown(light, LIGHT_KEYS, where)
-        kind = light.get("kind")
-        Il = _vec(light.get("Il", 1.0), f"{where} Il")
-        if kind == "point":
-            lights.append(PointLight(position=_vec(light.get("position"), f"{where} position"), Il=Il))
-        elif kind == "dir":
-            lights.append(DirectionalLight(direction=_vec(light.get("direction"), f"{where} direction"), Il=Il))
-        elif kind == "spot":
-            lights.append(SpotLight(position=_vec(light.get("position"), f"{where} position"),
-                                    direction=_vec(light.get("direction"), f"{where} direction"),
-                                    cutoff=float(light.get("cutoff", 30.0)), exponent=float(light.get("exponent", 0.0)),
-                                    Il=Il))
-        elif kind == "headlight":
-            lights.append(Headlight(Il=Il))
-        else:
-            raise ShadeError(f"{where}: kind must be point, dir, spot or headlight, got {kind!r}")
+        lights.append(_light(light, f"{path} [[lights]] {k + 1}"))
     if lights:
         options["lights"] = lights
     meshes = []
