@@ -79,6 +79,8 @@ camera_options = _stack(
 )
 
 lighting_options = _stack(
+    # the light types' forms and notes: shade.lighting.light_forms(notes=True), written out because
+    # --help loads no numpy (tests/test_light_types.py checks that they agree)
     click.option("--light", "lights", type=LightSpec(), multiple=True,
                  help="Add a light (repeatable): point:x,y,z[:r,g,b], dir:dx,dy,dz[:r,g,b] (the direction "
                       "the light travels), spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] or "

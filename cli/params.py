@@ -142,7 +142,8 @@ class Size(click.ParamType):
 
 class LightSpec(click.ParamType):
     """point:x,y,z[:r,g,b] | dir:dx,dy,dz[:r,g,b] | spot:x,y,z:dx,dy,dz:cutoff[:exponent[:r,g,b]] | headlight[:r,g,b]
-    as a PointLight, DirectionalLight, SpotLight or Headlight (its attenuation, --atten, is set
+    as a PointLight, DirectionalLight, SpotLight or Headlight: every light type of
+    shade.lighting.LIGHT_TYPES, read as its class declares (its attenuation, --atten, is set
     where the options are made: shade.options.Options.from_record)."""
 
     name = "KIND:..."

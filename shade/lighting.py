@@ -199,7 +199,9 @@ class LightField:
 
 IL = LightField(COLOUR, "light colour", "r,g,b", default=(1.0, 1.0, 1.0))
 
-# A light type is a frozen dataclass declaring, as ClassVars (see LIGHT_TYPES):
+# A light type is a frozen dataclass declaring, as ClassVars, how it is written (a new one: its class
+# here, its entry in LIGHT_TYPES, its physics in pack_lights and the kernel; and, since --help loads
+# no numpy, its usage in --light's help text, cli/options.py):
 #   kind      its name in --light's text, the recorded spec and a [[lights]] table's kind
 #   record    the dataclass fields of its recorded spec [kind, ...] in order (None: an empty slot,
 #             recorded as null); shade.options.light_record / light_from_record

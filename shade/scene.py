@@ -7,7 +7,7 @@
     [material]                     # ka, kd, ks, ns for every mesh: over the files' materials,
     ks = 0.2                       #   under each mesh's own material below
     [[lights]]                     # kind = point | dir | spot | headlight; position, direction, Il,
-    kind = "point"                 #   cutoff, exponent (as --light takes them)
+    kind = "point"                 #   cutoff, exponent (as --light takes them; lighting.LIGHT_TYPES)
     position = [3, 3, 3]
     [[meshes]]                     # file (relative to the scene file) or shape ("sphere:3" ...)
     file = "knot.obj"
