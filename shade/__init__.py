@@ -19,7 +19,7 @@ NAMES = {
 }
 __all__ = sorted(NAMES) + ["__version__"]
 
-SUBMODULES = ("batch", "camera", "clip", "diagnose", "errors", "files", "framebuffer", "kernels", "lighting",
+SUBMODULES = ("batch", "camera", "clip", "diagnose", "errors", "files", "formats", "framebuffer", "kernels", "lighting",
               "loaders", "mesh", "metadata", "options", "raster", "scene", "shapes", "turntable", "vertex", "views")
 
 

@@ -405,7 +405,7 @@ def _companions(path: str, data: bytes) -> list[str]:
         end = text.find("\n", at)
         return [text[at + 6:end if end >= 0 else None].strip()]
     if ext in (".gltf", ".glb"):
-        from .loaders import gltf_json
+        from .formats import gltf_json
 
         tree = gltf_json(data, ext[1:])
         if tree is None:

@@ -657,8 +657,8 @@ def test_off_headers_in_any_case_are_read(tmp_path):
 
 
 def test_an_index_error_is_called_a_face_index_only_for_faces(tmp_path, monkeypatch):
-    import shade.loaders
-    monkeypatch.setattr(shade.loaders, "_check_gltf", lambda *a: None)  # what trimesh says when nothing checks first
+    import shade.formats
+    monkeypatch.setattr(shade.formats, "check_gltf", lambda *a: None)  # what trimesh says when nothing checks first
     path = gltf(tmp_path / "scene.gltf", c=lambda g: g.update(scene=5))
     line = error_line("render", path, "-o", tmp_path / "x.png")
     assert line.startswith(f"Error: cannot read mesh {path}: ") and "face" not in line
