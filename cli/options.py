@@ -173,16 +173,20 @@ def check_picture(path, hint: str) -> None:
         raise ShadeError(f"output folder does not exist: {folder}")
 
 
-def compile_note(modes) -> None:
+def compile_note(modes, mesh=None, options=None) -> None:
     """One line on a terminal's stderr before a first render waits for the compiler: the kernels
-    of `modes` that Numba's cache lacks (about 10 s each, plus 10 s of shared kernels)."""
+    of `modes` that Numba's cache lacks (about 10 s each, plus 10 s of shared kernels), for the
+    attribute layout of `mesh` drawn with `options` when they are known (a texture, vertex colours
+    that --kd does not replace), else the usual one."""
     import sys
 
     if not sys.stderr.isatty():
         return
     from shade.render import cold_kernels
 
-    cold = cold_kernels(modes)
+    textured = mesh is not None and mesh.uv is not None
+    varying = mesh is not None and mesh.vertex_kd is not None and (options is None or options.material.kd is None)
+    cold = cold_kernels(modes, textured=textured, varying=varying)
     if cold:
         names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
         click.echo(f"compiling the {names} kernels, once: about "

@@ -123,7 +123,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
         loaded = ctx.meta["scene"].mesh(options.normals, max_faces)
     else:  # counted before any face is copied: a shape from its spec, a file as trimesh read it
         loaded = shade.load_mesh(mesh, normals=options.normals, max_faces=max_faces)
-    compile_note((mode,))
+    compile_note((mode,), loaded, options)
     image = shade.render(loaded, options, normals=None)  # the mesh has its normals already
     report(mesh or scene, loaded, image, options.two_sided, verbose)
     if overlay:

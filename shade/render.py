@@ -200,17 +200,17 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1) -> Image:
                  coverage=coverage, background=big.background, normal=normal, opacity=opacity)
 
 
-def cold_kernels(modes=MODES) -> tuple[str, ...]:
-    """The modes whose scan-conversion kernel Numba's cache does not hold yet (each costs 10-20 s
-    to compile on first use). Reads only the kernel's cache index (.nbi): nothing is compiled.
-    A mode already compiled in this process is warm; when the index cannot be read the way this
-    Numba version keeps it, every mode counts as warm (say nothing rather than something false).
-    A mode's kernel here is that of its usual layout: untextured, kd uniform over each face."""
+def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> tuple[str, ...]:
+    """The modes whose scan-conversion kernel for the layout (vertex.Layout.of: textured, kd
+    varying within faces) Numba's cache does not hold yet (each costs about 10 s to compile on
+    first use). Reads only the kernel's cache index (.nbi): nothing is compiled. A mode already
+    compiled in this process is warm; when the index cannot be read the way this Numba version
+    keeps it, every mode counts as warm (say nothing rather than something false)."""
     from .kernels.raster import draw_kernel
 
     out = []
     for m in modes:
-        kernel = draw_kernel(_choice(m, MODES, "mode"), Layout.of(m))
+        kernel = draw_kernel(_choice(m, MODES, "mode"), Layout.of(m, textured, varying))
         if kernel.overloads:
             continue
         try:

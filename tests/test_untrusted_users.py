@@ -134,17 +134,17 @@ def test_render_docstring_lists_every_argument():
 
 def test_cold_kernels_reads_the_cache_index_only(tmp_path):
     code = "from shade.render import cold_kernels; import shade.kernels.raster as r; print(cold_kernels()); " \
-           "print(sum(len(k.overloads) for k in r.DRAW.values()))"
+           "print(sum(len(k.overloads) for k in r.DRAW.values())); print(cold_kernels(textured=True, varying=True))"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
     # cwd=tmp_path: the shade this test imports (installed or editable), never ./shade of a checkout,
     # whose other source stamps would make Numba's index stale
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    assert p.stdout.split("\n")[:2] == ["('flat', 'gouraud', 'phong')", "0"]  # nothing compiled to find out
-    shade.warmup()  # fills the usual cache if it is cold
+    assert p.stdout.split("\n")[:3] == ["('flat', 'gouraud', 'phong')", "0", "('flat', 'gouraud', 'phong')"]
+    shade.warmup()  # fills the usual cache if it is cold: every layout
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    assert p.stdout.split("\n")[:2] == ["()", "0"]
+    assert p.stdout.split("\n")[:3] == ["()", "0", "()"]  # nothing compiled to find out
 
 
 def first_line_on_a_terminal(tmp_path, *args):
@@ -184,7 +184,7 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
     assert line == "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)"
     # not a terminal (CliRunner), or a warm cache: nothing
     r = sys.modules["shade.render"]
-    monkeypatch.setattr(r, "cold_kernels", lambda modes: tuple(modes))
+    monkeypatch.setattr(r, "cold_kernels", lambda modes, **layout: tuple(modes))
     res = run("render", "sphere:1", "--size", "8x6", "-o", tmp_path / "o.png")
     assert res.exit_code == 0 and res.stderr == ""
     from shade_cli.options import compile_note
@@ -193,7 +193,7 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
     compile_note(("flat", "phong"))
     assert capsys.readouterr().err == ("compiling the flat and phong kernels, once: about 30 s ('shade warmup' "
                                        "compiles them all)\n")
-    monkeypatch.setattr(r, "cold_kernels", lambda modes: ())
+    monkeypatch.setattr(r, "cold_kernels", lambda modes, **layout: ())
     compile_note(("flat", "phong"))
     assert capsys.readouterr().err == ""
 
@@ -330,3 +330,15 @@ def test_readme_error_table_shows_what_the_cli_prints(tmp_path):
     assert list(tmp_path.iterdir()) == []
     (line,) = [s for s in readme.splitlines() if "`shade warmup` compiles them all" in s]
     assert not line.endswith("ahead.")  # the sentence goes on: ahead of time, and how long
+
+
+def test_a_textured_mesh_is_announced_when_only_the_plain_kernels_are_warm(tmp_path):
+    # the note asks the cache for the kernel of the mesh's own layout (textured here), not the usual one
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
+    exe = os.path.join(os.path.dirname(sys.executable), "shade")
+    p = subprocess.run([exe, "render", "sphere:1", "--mode", "gouraud", "--size", "8x6", "-o", tmp_path / "a.png"],
+                       capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert first_line_on_a_terminal(tmp_path, "render", MESHES / "checker_cube.obj", "--mode", "gouraud", "--size",
+                                    "8x6", "-o", tmp_path / "b.png") == (
+        "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)")
