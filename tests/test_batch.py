@@ -169,7 +169,7 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
     import sys
     import time
 
-    for k in range(30):
+    for k in range(120):  # far more than can finish while the test is descheduled, on a loaded machine
         shutil.copy(MESHES / "knot.obj", tree / f"k{k:02d}.obj")
     out = tmp_path / "out"
     shade_exe = os.path.join(os.path.dirname(sys.executable), "shade")
@@ -182,9 +182,9 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
         time.sleep(0.05)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=60)
-    assert p.returncode == 130 and "interrupted:" in stderr and "rerun to go on" in stderr
+    assert p.returncode == 130 and "interrupted:" in stderr and "rerun to go on" in stderr, (p.returncode, stderr[-2000:])
     lines = (out / "manifest.jsonl").read_text().splitlines()
-    assert 3 <= len(lines) < 33
+    assert 3 <= len(lines) < 123
     for line in lines:
         r = json.loads(line)  # whole lines only
         for path in r.get("outputs", []):
@@ -192,7 +192,7 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
     assert not [f for f in os.listdir(out) if f.endswith(".part")]  # no temporary file left
     r = run("batch", tree, "-o", out, "--size", "400x300", "--workers", "0", "-q")
     done = sum(json.loads(line)["status"] == "ok" for line in lines)
-    assert f"{32 - done} ok, 1 failed, {done} skipped" in r.stdout  # the rerun goes on where it stopped
+    assert f"{122 - done} ok, 1 failed, {done} skipped" in r.stdout  # the rerun goes on where it stopped
 
 
 def test_the_library_writes_each_result_and_its_manifest_line(tree, tmp_path):

@@ -328,7 +328,7 @@ def test_readme_error_table_shows_what_the_cli_prints(tmp_path):
     r = run("render", "sphere:1", "--fov", "0", "-o", tmp_path / "o.png")
     assert r.exit_code == 2 and r.stderr == fov.replace("'shade render", "'cli render") + "\n"
     assert list(tmp_path.iterdir()) == []
-    (line,) = [s for s in readme.splitlines() if "`shade warmup` compiles them all" in s]
+    (line,) = [s for s in readme.splitlines() if "a second. `shade warmup` compiles every kernel" in s]
     assert not line.endswith("ahead.")  # the sentence goes on: ahead of time, and how long
 
 
