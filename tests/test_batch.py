@@ -169,12 +169,14 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
     import sys
     import time
 
-    for k in range(120):  # far more than can finish while the test is descheduled, on a loaded machine
+    for k in range(30):
         shutil.copy(MESHES / "knot.obj", tree / f"k{k:02d}.obj")
     out = tmp_path / "out"
     shade_exe = os.path.join(os.path.dirname(sys.executable), "shade")
+    # SIGINT as a terminal's Ctrl-C delivers it, even when this run's shell ignores it (a background job)
     p = subprocess.Popen([shade_exe, "batch", str(tree), "-o", str(out), "--size", "400x300", "--workers", "0"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 60
     while time.time() < deadline and not (out / "manifest.jsonl").exists():
         time.sleep(0.05)
@@ -184,7 +186,7 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
     stdout, stderr = p.communicate(timeout=60)
     assert p.returncode == 130 and "interrupted:" in stderr and "rerun to go on" in stderr, (p.returncode, stderr[-2000:])
     lines = (out / "manifest.jsonl").read_text().splitlines()
-    assert 3 <= len(lines) < 123
+    assert 3 <= len(lines) < 33
     for line in lines:
         r = json.loads(line)  # whole lines only
         for path in r.get("outputs", []):
@@ -192,7 +194,7 @@ def test_ctrl_c_leaves_only_finished_work(tree, tmp_path):
     assert not [f for f in os.listdir(out) if f.endswith(".part")]  # no temporary file left
     r = run("batch", tree, "-o", out, "--size", "400x300", "--workers", "0", "-q")
     done = sum(json.loads(line)["status"] == "ok" for line in lines)
-    assert f"{122 - done} ok, 1 failed, {done} skipped" in r.stdout  # the rerun goes on where it stopped
+    assert f"{32 - done} ok, 1 failed, {done} skipped" in r.stdout  # the rerun goes on where it stopped
 
 
 def test_the_library_writes_each_result_and_its_manifest_line(tree, tmp_path):
