@@ -131,11 +131,16 @@ def material_tables(mesh, material: Material | None):
     varies within faces (vertex colours), so that Phong interpolates it; and the textures packed
     (pack_textures)."""
     top = (material or Material()).checked()
-    cache = mesh.__dict__.setdefault("_material_tables", {})  # a turntable or a benchmark asks again and again
-    if top not in cache:
+    # a turntable or a benchmark asks again and again; the texture by identity (Material's equality
+    # leaves it out), which the cached Material keeps alive, so its id cannot be reused meanwhile
+    key = (top, id(top.texture))
+    cache = mesh.__dict__.setdefault("_material_tables", {})
+    tables = cache.get(key)
+    if tables is None:  # (kept in a local: another thread's clear() cannot take it away)
+        tables = _tables(mesh, top)
         cache.clear()
-        cache[top] = _tables(mesh, top)
-    return cache[top]
+        cache[key] = tables
+    return tables
 
 
 def _tables(mesh, top):

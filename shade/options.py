@@ -153,12 +153,18 @@ class Options:
         put("ambient", rgb(self.ambient, "ambient Ia"))
         put("material", (self.material or Material()).checked())
         if self.lights is not None:
-            put("lights", tuple(self.lights))
+            put("lights", tuple(_plain(l) if dataclasses.is_dataclass(l) and not isinstance(l, type) else l
+                                for l in self.lights))
             check_lights(len(self.lights))  # before any mesh is loaded (pack_lights checks it again)
         if self.threads is not None and not (isinstance(self.threads, int) and 1 <= self.threads <= MAX_THREADS):
             raise ShadeError(f"threads must be a whole number from 1 to {MAX_THREADS}, got {self.threads!r}")
         if self.normals is not None:
             _choice(self.normals, NORMALS, "normals method")
+        if self.crease is not None:
+            c = self.crease
+            if isinstance(c, bool) or not isinstance(c, numbers.Real) or not 0.0 <= c <= 180.0:
+                raise ShadeError(f"crease angle must be from 0 to 180 degrees, got {c!r}")  # as Mesh.with_crease
+            put("crease", float(c))
         if self.camera is None:
             put("camera", Camera())
         elif not isinstance(self.camera, Camera):
@@ -170,7 +176,12 @@ class Options:
     @classmethod
     def of(cls, options: "Options | None" = None, **fields) -> "Options":
         """`options` (default Options()) with `fields` replaced: what shade.render(mesh, options,
-        **kwargs) renders. An unknown field name is a TypeError, as for any function."""
+        **kwargs) renders. `options` may also be a mode's name, as render(mesh, "flat") has always
+        been written. An unknown field name is a TypeError, as for any function."""
+        if isinstance(options, str):
+            if "mode" in fields:
+                raise TypeError("the mode is given twice: as the second argument and as mode=")
+            options, fields = None, dict(fields, mode=options)
         names = {f.name for f in dataclasses.fields(cls)}
         for name in fields:
             if name not in names:
@@ -240,22 +251,32 @@ class Options:
         """A digest of the record and `modes`: the same for equal options in any process and any
         Python (canonical JSON: sorted keys, floats as repr writes them), different when any
         recorded option differs. threads and max_pixels do not change the pixels, so not the key."""
-        text = json.dumps([list(modes), self.record()], sort_keys=True, separators=(",", ":"), allow_nan=False)
+        try:
+            text = json.dumps([list(modes), self.record()], sort_keys=True, separators=(",", ":"), allow_nan=False)
+        except ValueError:  # inf or NaN (a camera's far = inf): JSON has no such number
+            raise ShadeError("options with an infinite or NaN number (camera, lights) have no record and no "
+                             "key; give finite numbers") from None
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _plain(camera):
-    """The camera with its numbers as floats and its vectors as tuples of floats, so that equal
-    cameras compare equal (eye=[0, 0, 4] and eye=(0.0, 0.0, 4.0)); what is not a number is left
-    for camera.resolve to refuse with its own message."""
+def _plain(obj):
+    """The camera (or light) with its numbers as floats and its vectors (lists, tuples, numpy
+    arrays) as tuples of floats, so that equal settings compare and hash equal (eye=[0, 0, 4],
+    np.array([0, 0, 4]) and (0.0, 0.0, 4.0)); what is not a number is left for the camera or
+    pack_lights to refuse with its own message."""
+    def real(x):
+        return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
     changes = {}
-    for f in dataclasses.fields(camera):
-        v = getattr(camera, f.name)
-        if isinstance(v, numbers.Real) and not isinstance(v, bool):
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if real(v):
             changes[f.name] = float(v)
-        elif isinstance(v, (list, tuple)) and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in v):
-            changes[f.name] = tuple(float(x) for x in v)
-    return dataclasses.replace(camera, **changes)
+        elif isinstance(v, (list, tuple)) or type(v).__name__ == "ndarray":
+            items = list(v.ravel()) if type(v).__name__ == "ndarray" else list(v)
+            if all(real(x) for x in items):
+                changes[f.name] = tuple(float(x) for x in items)
+    return dataclasses.replace(obj, **changes)
 
 
 def _float(x):

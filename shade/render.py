@@ -75,8 +75,9 @@ def render(mesh, options: Options | None = None, **kwargs) -> Image:
     Args:
         mesh: a mesh file path (OBJ, PLY, STL, OFF, GLB/glTF ... anything trimesh reads), a
             built-in shape ('sphere:K', 'torus:NU,NV', 'cube'), a trimesh.Trimesh or a shade.Mesh.
-        options: a shade.options.Options holding every argument below, checked once; None
-            (default) is Options(). The keyword arguments (the names below) replace its fields.
+        options: a shade.Options holding every argument below, checked once; None (default) is
+            Options(); a mode's name ('flat' ...) is Options(mode=it). The keyword arguments (the
+            names below) replace its fields.
         mode: 'flat' (one intensity per triangle, lit at its centroid with the face normal),
             'gouraud' (lit at the vertices, intensities interpolated) or 'phong' (normals
             interpolated, renormalised and lit at every pixel). Default 'phong'.

@@ -276,3 +276,11 @@ def test_help_teaches():
     for words in ("|I - I_exact|", "Mach bands", "first difference", "PSNR = 20 log10(1/RMS)", "Examples:",
                   "shade error --profile 60", "<output stem>_profile.png", "--light"):
         assert words in " ".join(r.output.split()), words
+
+
+def test_error_maps_refuse_supersampling():
+    from shade.views.error import error_maps
+
+    with pytest.raises(shade.ShadeError) as e:
+        error_maps(levels=(0,), size=(8, 6), ssaa=2)
+    assert str(e.value) == "error_maps compares each pixel centre's colour with the exact sphere's; it takes ssaa=1"

@@ -15,7 +15,7 @@ from shade.options import (MACHINE_KEYS, OUTPUT_KEYS, RECORDED, Options, light_f
 from shade.framebuffer import read_metadata
 from shade.scene import load_scene
 
-from conftest import run
+from conftest import MESHES, run
 
 RICH = dict(mode="gouraud", size=(40, 30), ssaa=2, camera=shade.Camera(eye=(0.0, 1.0, 4.0), target=(0.0, 0.0, 0.0),
                                                                       fov=40.0, near=1.0, far=9.0),
@@ -205,3 +205,43 @@ def test_the_choices_the_pipeline_still_names_are_the_options():
     assert vertex.MODES is options.MODES and mesh.NORMALS is options.NORMALS
     assert lighting.SPECULAR is options.SPECULAR and lighting.VIEWER is options.VIEWER
     assert MAX_PIXELS is options.MAX_PIXELS and CULL is options.CULL
+
+
+def test_numpy_vectors_and_lists_make_equal_hashable_options():
+    import numpy as np
+
+    from shade.lighting import PointLight
+
+    a = Options(camera=shade.Camera(eye=np.array([0.0, 0, 4])), lights=[PointLight(position=np.array([1, 2, 3]))])
+    b = Options(camera=shade.Camera(eye=(0, 0, 4)), lights=(PointLight(position=[1.0, 2.0, 3.0]),))
+    assert a == b and hash(a) == hash(b) and a.key() == b.key()
+
+
+def test_the_mode_may_still_be_the_second_argument():
+    mesh = shade.load_mesh("sphere:1")
+    flat = shade.render(mesh, "flat", size=(16, 12))
+    assert flat.stats["mode"] == "flat"
+    assert flat.color.tobytes() == shade.render(mesh, mode="flat", size=(16, 12)).color.tobytes()
+    with pytest.raises(TypeError, match="the mode is given twice"):
+        shade.render(mesh, "flat", mode="phong")
+
+
+@pytest.mark.parametrize("crease", [-5, float("nan"), "abc", 181, True])
+def test_a_bad_crease_is_refused_when_the_options_are_made(crease):
+    with pytest.raises(shade.ShadeError) as e:
+        Options(crease=crease)
+    assert str(e.value) == f"crease angle must be from 0 to 180 degrees, got {crease!r}"
+
+
+def test_options_that_json_cannot_hold_have_no_key():
+    with pytest.raises(shade.ShadeError, match="infinite or NaN number"):
+        Options(camera=shade.Camera(far=float("inf"))).key()
+
+
+def test_the_texture_of_a_material_is_not_taken_from_an_earlier_render():
+    import numpy as np
+
+    mesh = shade.load_mesh(MESHES / "checker_cube.obj")
+    dark = shade.render(mesh, material=shade.Material(texture=np.zeros((2, 2, 3))), size=(32, 24))
+    light = shade.render(mesh, material=shade.Material(texture=np.ones((2, 2, 3))), size=(32, 24))
+    assert light.color[light.mask].mean() > dark.color[dark.mask].mean() + 0.1

@@ -21,6 +21,7 @@ the bins (Bins), the material tables and the lights (shade.lighting.Materials, L
 buffers (Buffers), the trace log (TraceLog) and the worker's scratch space (Scratch).
 """
 import math
+import threading
 from typing import NamedTuple
 
 import numpy as np
@@ -412,6 +413,7 @@ def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, color):
 
 DRAW = {}
 """The draw kernels built so far, by (mode, layout, trace) (draw_kernel)."""
+_BUILDING = threading.Lock()
 
 
 def draw_kernel(mode, layout, trace=False):
@@ -421,7 +423,10 @@ def draw_kernel(mode, layout, trace=False):
     key = (mode, layout, trace)
     kernel = DRAW.get(key)
     if kernel is None:
-        kernel = DRAW[key] = make_draw(mode, layout, trace)
+        with _BUILDING:  # two threads rendering at once build (and so compile) a kernel once
+            kernel = DRAW.get(key)
+            if kernel is None:
+                kernel = DRAW[key] = make_draw(mode, layout, trace)
     return kernel
 
 

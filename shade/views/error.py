@@ -189,6 +189,8 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), options: Optio
         if key in render_kwargs:
             raise ShadeError(f"error_maps sets {key} itself; pass levels=, modes= and size= instead")
     o = Options.of(options, size=size, **render_kwargs)
+    if o.ssaa != 1:
+        raise ShadeError("error_maps compares each pixel centre's colour with the exact sphere's; it takes ssaa=1")
     if o.camera.ortho or o.camera.fit is not None:
         raise ShadeError("shade error casts perspective rays and frames the unit sphere itself; drop --ortho and --fit")
     normals = o.normals or "mean"
