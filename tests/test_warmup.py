@@ -1,11 +1,14 @@
-"""shade warmup compiles every kernel a command can run: afterwards no render, trace, error map,
-comparison, turntable or batch of any mode and attribute layout compiles anything more."""
+"""shade warmup compiles every kernel a command can run into Numba's cache: afterwards no render,
+trace, error map, comparison, turntable or batch of any mode and attribute layout, in another
+process, compiles anything more."""
 import subprocess
 import sys
 
 from conftest import MESHES
 
-# Runs in a fresh interpreter with an empty Numba cache: warmup, then everything a user can reach.
+# Runs in a fresh interpreter after warmup ran in another one, on the same (at first empty) Numba
+# cache: everything a user can reach, listening for compiles (Numba announces only real ones, not
+# loads from the cache).
 SCRIPT = r'''
 import importlib, json, pkgutil, sys
 from pathlib import Path
@@ -23,7 +26,7 @@ meshes, out = Path(sys.argv[1]), Path(sys.argv[2])
 
 def compiled():
     """(where, signature) of every kernel signature compiled or loaded so far: the dispatchers in
-    shade.kernels.* modules, also inside their dicts, lists and tuples (DRAW, TRACE ...)."""
+    shade.kernels.* modules, also inside their dicts, lists and tuples (DRAW ...)."""
     found = set()
 
     def walk(where, value, depth):
@@ -43,10 +46,6 @@ def compiled():
     return found
 
 
-times = shade.warmup()
-warm = compiled()
-assert warm, "warmup compiled nothing that this test can see"
-print(json.dumps({"kernels": len(warm), "steps": sorted(times)}))
 
 def cli(*args):
     r = CliRunner().invoke(__import__("shade_cli.main", fromlist=["cli"]).cli, [str(a) for a in args])
@@ -103,7 +102,7 @@ with event.install_recorder("numba:compile") as recorder:
     cli("batch", meshes / "cube.obj", meshes / "checker_cube.obj", "-o", out / "batch", "--workers", "0",
         "--size", "16x12", "--mode", "flat,gouraud,phong", "--sheet", out / "sheet.png")
 
-print(json.dumps({"new": sorted(map(list, compiled() - warm)),
+print(json.dumps({"kernels": len(compiled()),
                   "compiled": sorted({str(e.data["dispatcher"].py_func.__qualname__) + str(e.data["args"])
                                       for _, e in recorder.buffer if e.is_start})}))
 '''
@@ -116,9 +115,12 @@ def test_nothing_compiles_after_warmup(tmp_path):
     (tmp_path / "script.py").write_text(SCRIPT)
     (tmp_path / "out").mkdir()
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    warm = subprocess.run([sys.executable, "-c", "import json, shade; print(json.dumps(sorted(shade.warmup())))"],
+                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=900)
+    assert warm.returncode == 0, warm.stderr[-3000:]
+    assert json.loads(warm.stdout) == ["cache", "error", "flat", "gouraud", "phong", "resolve", "trace"]
     p = subprocess.run([sys.executable, "script.py", str(MESHES), str(tmp_path / "out")], capture_output=True,
                        text=True, env=env, cwd=tmp_path, timeout=900)
     assert p.returncode == 0, p.stderr[-3000:]
-    first, last = (json.loads(line) for line in p.stdout.splitlines()[-2:])
-    assert first["steps"] == ["cache", "error", "flat", "gouraud", "phong", "resolve", "trace"]
-    assert last == {"new": [], "compiled": []}
+    last = json.loads(p.stdout.splitlines()[-1])
+    assert last["kernels"] > 20 and last["compiled"] == []  # every kernel loaded from the cache warmup filled
