@@ -260,8 +260,8 @@ def markdown(r: dict) -> str:
                   f"`shade --help`: {p['shade_help_s']:.2f} s; pyrender {p['pyrender']}; pyvista {p['pyvista']}."]
         c = r["compile_empty_cache_s"]
         lines += [f"First run ever (empty JIT cache): `shade render knot.obj` (Phong) {c['first_render_process']:.1f} s, "
-                  f"whole process; `shade.warmup()` of every mode in a fresh process {c['process_total']:.1f} s "
-                  f"(flat {c['flat']:.1f}, gouraud {c['gouraud']:.1f}, phong {c['phong']:.1f}, resolve {c['resolve']:.1f})."]
+                  f"whole process; `shade.warmup()` of every kernel in a fresh process {c['process_total']:.1f} s "
+                  f"({', '.join(f'{k} {v:.1f}' for k, v in c.items() if k not in ('process_total', 'first_render_process'))})."]
     return "\n".join(lines) + "\n"
 
 

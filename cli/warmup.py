@@ -6,7 +6,7 @@ import click
 
 @click.command()
 def warmup():
-    """Compile every kernel now (about a minute, once), so that no command waits for the compiler.
+    """Compile every kernel now (about 1.5 minutes, once), so that no command waits for the compiler.
 
     Renders tiny meshes in every mode and attribute layout (plain, textured, vertex colours),
     with the normal map and supersampling, resolves them to 8 bits, traces a face in each mode
