@@ -127,7 +127,7 @@ def peak_memory(level: int, size) -> dict:
     """Peak resident memory of a Phong render of an icosphere at `size`: freed heap is returned
     to the system and the high-water mark reset (/proc/self/clear_refs) after loading, then the
     mark is read after rendering."""
-    from shade.render import BYTES_PER_PIXEL  # the output buffers a pixel costs, as render() counts them
+    from shade.options import BYTES_PER_PIXEL  # the output buffers a pixel costs, as render() counts them
 
     code = f"""
 import re, trimesh, shade

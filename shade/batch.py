@@ -138,12 +138,6 @@ class Task:
     metadata: dict = field(default_factory=dict)
 
 
-def options_key(modes, options: Options) -> str:
-    """The resume key: a digest of the options' record and the modes (Options.key), the same in
-    every process and Python for equal options."""
-    return options.key(modes)
-
-
 def digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
@@ -176,7 +170,7 @@ def plan(paths, outdir: str, modes, template: str, options: Options, force: bool
     here, before any work: inside OUTDIR, none for two meshes, none an input; nor is the --sheet
     one of them, an input or the manifest. A mesh counts as done only when its manifest line says
     so with these options and every image still holds the bytes written then."""
-    key = options_key(modes, options)
+    key = options.key(modes)  # the resume key: the same in every process for equal options
     root = os.path.realpath(outdir)
     inputs = {os.path.realpath(p): p for p in paths}
     taken = {os.path.join(root, MANIFEST): "the manifest", os.path.join(root, LOCK): "the lock file"}

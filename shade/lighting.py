@@ -71,7 +71,6 @@ class Lighting(NamedTuple):
     materials: Materials
     lights: Lights
 
-from .options import AMBIENT as Ia_DEFAULT, SPECULAR, VIEWER  # noqa: F401  (defined once, with the options)
 
 MAX_LIGHTS = 64  # every light is a term at every pixel (or vertex): the cost is pixels x lights. OpenGL has 8
 

@@ -11,8 +11,8 @@ from .errors import ShadeError
 from .framebuffer import Image
 from .lighting import Lighting, Lights, Material, attach, default_lights, material_tables, pack_lights
 from .mesh import Mesh, load_mesh
-from .options import (AUX, BYTES_PER_PIXEL, CULL, HARD_MAX_PIXELS, INTERP, MAX_PIXELS, MAX_SIDE, MAX_SSAA,  # noqa: F401
-                      MAX_THREADS, SPECULAR, VIEWER, Options, _choice, _size, check_size)
+from .options import (BYTES_PER_PIXEL, CULL, INTERP, MAX_PIXELS, SPECULAR, VIEWER, Options, _choice,  # noqa: F401
+                      check_size)
 from .vertex import MODES, Layout, clip_coordinates, vertex_stage
 
 
@@ -58,7 +58,7 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
         mesh = mesh.with_normals(normals)
     if crease is not None:
         mesh = mesh.with_crease(crease)
-    view = resolve(camera or Camera(), mesh.bounds, W, H, mesh.vertices)
+    view = resolve(camera, mesh.bounds, W, H, mesh.vertices)
     lighting = Lighting(material_tables(mesh, mat), Lights(
         table=pack_lights(default_lights(view) if lights is None else attach(lights, view)), Ia=Ia, eye=view.eye,
         Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided)))

@@ -199,11 +199,10 @@ def test_the_options_module_loads_no_heavy_module():
 
 def test_the_choices_the_pipeline_still_names_are_the_options():
     # the pipeline's modules name the options' own tuples (one definition each)
-    from shade import lighting, mesh, options, vertex
-    from shade.render import CULL, MAX_PIXELS  # the module's names (shade.render is the function)
+    from shade import mesh, options, vertex
+    from shade.render import CULL, MAX_PIXELS  # the module's names (shade.render is the function), still importable
 
     assert vertex.MODES is options.MODES and mesh.NORMALS is options.NORMALS
-    assert lighting.SPECULAR is options.SPECULAR and lighting.VIEWER is options.VIEWER
     assert MAX_PIXELS is options.MAX_PIXELS and CULL is options.CULL
 
 

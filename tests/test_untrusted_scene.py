@@ -239,7 +239,7 @@ def test_a_scene_size_is_checked_like_the_command_line_one(tmp_path):
 
 
 def test_the_cli_ceiling_is_the_librarys():
-    from shade.render import HARD_MAX_PIXELS, MAX_SIDE
+    from shade.options import HARD_MAX_PIXELS, MAX_SIDE
     from shade_cli import params
     from shade_cli.options import surface_options
 

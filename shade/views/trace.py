@@ -281,7 +281,7 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting, layout, ti
     alone, one worker."""
     from ..kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, MAXV, OUTSIDE
     from ..kernels.raster import BAND, Bins, Buffers, TraceLog, draw_kernel, scratch
-    from ..vertex import MODES
+    from ..options import MODES
 
     W, H = size
     status = int(s.status[face])
@@ -354,9 +354,9 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     from ..kernels import launch
     from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
-    from ..lighting import (DEFAULT_MATERIAL, SPECULAR, DirectionalLight, Ia_DEFAULT, Lighting, Lights, Material,
-                            Materials, pack_lights, rgb)
-    from ..vertex import MODES, Layout
+    from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, Materials, pack_lights, rgb
+    from ..options import AMBIENT as Ia_DEFAULT, MODES, SPECULAR
+    from ..vertex import Layout
 
     P2 = _array(xy, (3, 2), "xy: three screen points x,y")
     if (intensities is None) == (normals is None):
