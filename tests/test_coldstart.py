@@ -1,7 +1,6 @@
 """Cold start: the command line loads no heavy module for --help, kernels warm up on demand,
 the JIT cache falls back to a per-user folder, PNG compression is the user's choice."""
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -64,14 +63,6 @@ def test_the_function_render_wins_over_its_module(tmp_path):
     code = ("import sys, shade.render; from shade.render import check_size; "
             "print(shade.render is sys.modules['shade.render'].render, 'render' in dir(shade))")
     assert _heavy(code, tmp_path) == ["True True"]
-
-
-def test_warmup_reports_every_step():
-    r = CliRunner().invoke(cli, ["warmup"])
-    assert r.exit_code == 0 and r.stdout == ""
-    head, steps, cache = re.fullmatch(r"(kernels ready in [0-9.]+ s) \((.*)\); cache: (.*)\n", r.stderr).groups()
-    assert [s.rsplit(" ", 2)[0] for s in steps.split(", ")] == ["flat", "gouraud", "phong", "resolve", "trace", "error"]
-    assert os.path.isdir(cache)
 
 
 def test_png_compression_changes_the_file_not_the_pixels(tmp_path):

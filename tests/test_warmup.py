@@ -1,6 +1,8 @@
-"""shade warmup compiles every kernel a command can run into Numba's cache: afterwards no render,
-trace, error map, comparison, turntable or batch of any mode and attribute layout, in another
-process, compiles anything more."""
+"""`shade warmup` compiles every kernel a command can run into Numba's cache and reports each step:
+afterwards no render, trace, error map, comparison, turntable or batch of any mode and attribute
+layout, in another process, compiles anything more."""
+import os
+import re
 import subprocess
 import sys
 
@@ -110,15 +112,17 @@ print(json.dumps({"kernels": len(compiled()),
 
 def test_nothing_compiles_after_warmup(tmp_path):
     import json
-    import os
 
     (tmp_path / "script.py").write_text(SCRIPT)
     (tmp_path / "out").mkdir()
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    warm = subprocess.run([sys.executable, "-c", "import json, shade; print(json.dumps(sorted(shade.warmup())))"],
-                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=900)
-    assert warm.returncode == 0, warm.stderr[-3000:]
-    assert json.loads(warm.stdout) == ["cache", "error", "flat", "gouraud", "phong", "resolve", "trace"]
+    # the command itself, which reports each step and the cache folder on stderr
+    warm = subprocess.run([os.path.join(os.path.dirname(sys.executable), "shade"), "warmup"], capture_output=True,
+                          text=True, env=env, cwd=tmp_path, timeout=900)
+    assert warm.returncode == 0 and warm.stdout == "", warm.stderr[-3000:]
+    steps, cache = re.fullmatch(r"kernels ready in [0-9.]+ s \((.*)\); cache: (.*)\n", warm.stderr).groups()
+    assert [s.rsplit(" ", 2)[0] for s in steps.split(", ")] == ["flat", "gouraud", "phong", "resolve", "trace", "error"]
+    assert cache.startswith(str(tmp_path / "cache")) and os.path.isdir(cache)
     p = subprocess.run([sys.executable, "script.py", str(MESHES), str(tmp_path / "out")], capture_output=True,
                        text=True, env=env, cwd=tmp_path, timeout=900)
     assert p.returncode == 0, p.stderr[-3000:]
