@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .kernels import launch
-from .kernels.raster import BAND, Bins, Buffers, TraceLog, count_bands, draw_kernel, fill_bands, scratch
+from .kernels.raster import BAND, PHONG, Bins, Buffers, TraceLog, count_bands, draw_kernel, fill_bands, scratch
 
 
 def bin_faces(r0, r1, H: int, workers: int = 1):
@@ -37,5 +37,5 @@ def draw(mode: int, layout, workers: int, s, faces, face_rgb, lighting, backgrou
     out = Buffers(np.asarray(background, np.float32), color, depth, face, fragments, mask,
                   np.zeros((workers, 2), np.int64))
     launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG,
-           scratch=lambda: (scratch(layout.width, depth.shape[1]),))
+           scratch=lambda: (scratch(layout.width, depth.shape[1], mode == PHONG),))
     return tuple(int(t) for t in out.totals.sum(axis=0))

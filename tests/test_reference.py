@@ -1,5 +1,8 @@
 """The optimised pipeline (parallel setup, binning, triangle fast path, fused clear/resolve)
-gives exactly the bytes of the straightforward reference path (shade/kernels/reference.py)."""
+gives exactly the bytes of the straightforward reference path (shade/kernels/reference.py), but
+for Phong's colours, which the renderer lights in float32 vector code after the depth test
+(kernels/lighting.py light_row) and the reference path in float64 per fragment: they agree to
+PHONG_ATOL (see same_colour)."""
 import dataclasses
 
 import numpy as np
@@ -61,6 +64,25 @@ SCENES = {
 }
 
 
+PHONG_ATOL = 2.0 ** -16
+"""How far Phong's deferred float32 colour may lie from the reference path's float64 one. float32
+carries 24 bits; the model's worst amplifier is the specular power, whose relative error is ns times
+that of V.R (ns = 32 here: 5 bits), and the pass rounds a few dozen times: about 2^-17 at worst
+(measured: 5.8e-6). 2^-16 is 1/256 of an 8-bit step, so at most the rare value within 2^-16 of a
+rounding boundary moves by one level in an 8-bit image."""
+
+
+def same_colour(mode, color, reference):
+    """The renderer's colour is the reference path's: byte for byte, Phong within PHONG_ATOL, and
+    Phong's 8-bit image the reference's but for at most 1 pixel in 1000, by one level."""
+    if mode != "phong":
+        assert color.tobytes() == reference.tobytes()
+        return
+    assert np.abs(color.astype(np.float64) - reference).max() <= PHONG_ATOL
+    q = np.floor(255 * color.astype(np.float64) + 0.5) - np.floor(255 * reference.astype(np.float64) + 0.5)
+    assert np.abs(q).max() <= 1 and np.count_nonzero(q) <= color.size // 1000
+
+
 @pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
 @pytest.mark.parametrize("scene", SCENES)
 def test_optimised_output_equals_the_reference_path(scene, mode):
@@ -71,7 +93,7 @@ def test_optimised_output_equals_the_reference_path(scene, mode):
                        cull=("none", "back", "front")[cull], two_sided=two_sided)
     color, depth, face, frags, _ = reference_render(mesh, mode, size, camera, interp, cull, two_sided)
     assert img.mask.sum() > 1000
-    assert img.color.tobytes() == color.tobytes()
+    same_colour(mode, img.color, color)
     assert img.depth.tobytes() == depth.tobytes()
     assert img.face.tobytes() == face.tobytes()
     assert img.fragments.tobytes() == frags.tobytes()
@@ -108,7 +130,7 @@ def test_every_attribute_layout_equals_the_reference_path(layout, mode, interp):
     img = shade.render(mesh, mode=mode, size=size, camera=camera, interp=interp, aux=("normals",), threads=2)
     color, depth, face, frags, normal = reference_render(mesh, mode, size, camera, interp)
     assert img.mask.sum() > 500
-    assert img.color.tobytes() == color.tobytes()
+    same_colour(mode, img.color, color)
     assert img.depth.tobytes() == depth.tobytes()
     assert img.face.tobytes() == face.tobytes()
     assert img.fragments.tobytes() == frags.tobytes()

@@ -1,8 +1,11 @@
 """Numba kernels: plain @njit functions over contiguous arrays and scalars.
 
-Dtype policy: geometry, attributes and lighting in float64; the colour buffer is float32,
-the depth buffer float64 (so the strict less-than test compares like with like).
-No fastmath: the pixels must be the same on every run and for every thread count.
+Dtype policy: geometry, attributes and per-vertex and per-face lighting in float64; Phong's
+per-pixel lighting (kernels/lighting.py light_row) in float32, as vector code; the colour buffer
+is float32, the depth buffer float64 (so the strict less-than test compares like with like).
+fastmath only as 'contract' (fused multiply-adds) in light_row: a pixel's bits must not depend on
+whether it falls in a loop's vector body or its scalar remainder (reassociation would let them), so
+the pixels are the same on every run, for every thread count, and in a trace of one face.
 
 The JIT cache: Numba checks only the source file of the function it loads, so a kernel that
 inlines code from another module (illuminate, _edge) could be served stale after an upgrade, and

@@ -12,6 +12,8 @@ A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
 """
 import math
 
+import numpy as np
+
 from ..lighting import DIRECTIONAL, SPOT
 from . import jit
 
@@ -179,3 +181,197 @@ def sample_points(w, workers, uv, M, tex, tinfo, out):
     n = uv.shape[0]
     for i in range(w * n // workers, (w + 1) * n // workers):
         out[i, 0], out[i, 1], out[i, 2] = texel(tex, tinfo, M[i], uv[i, 0], uv[i, 1])
+
+
+FAST = {"contract"}
+"""The deferred pass's fastmath flags: fused multiply-adds only. The loops are vector code without
+any (none is a reduction); reassociation or approximate functions would make a pixel's bits depend
+on whether it falls in a loop's vector body or its scalar remainder, so a trace of one face would
+not give the rendered pixel's bits."""
+
+GBUF = 12
+"""The deferred G-buffer's float32 channels per pixel: N (interpolated, not yet unit), P, kd and T,
+the texture's colour (textured Phong only)."""
+
+WORK = 16
+"""The float32 work rows of the deferred pass (light_row): V, D, S, ka Ia, ks, ns."""
+
+CHUNK = 256
+"""Pixels lit together (light_row): the work rows of a chunk stay in the L1 cache."""
+
+TINY = 2.0 ** -63
+"""The smallest power _powi gives: its square is float32's smallest normal number, 2^-126."""
+
+
+@jit(inline="always")
+def _powi(x, k):
+    """x^k for a whole k from 0 to 2047, x in [0, 1], x^0 = 1 (power()): repeated squaring unrolled
+    over the 11 bits, the same products in the same order, branch-free; x is squared only while k
+    has higher bits. Every square and product is kept at least TINY (2^-63), so none is subnormal
+    (a subnormal product costs a hundred cycles or more on x86): a power below 2^-63 (about 1e-19)
+    comes out as 2^-63."""
+    tiny = np.float32(TINY)
+    x = max(x, tiny)
+    r = x if k & 1 else np.float32(1.0)
+    for bit in range(1, 11):  # a constant trip count: unrolled, so the pixel loop stays vector code
+        x = max(x * x, tiny) if k >> bit else x
+        r = max(r * x, tiny) if (k >> bit) & 1 else r
+    return r
+
+
+@jit(inline="always")
+def _light_pixel(i, whole, spot, blinn, G, V, M, acc, light, k):
+    """One light's term at pixel i, added to the diffuse D and specular S rows: straight-line code
+    for every kind of light, so the pixel loop is vector code. L = normalize(Pl - pw P) (a
+    directional light: Pl = -direction, pw = 0, so d = 1 and fatt = 1), fatt = min(1, 1/(a0 + a1 d
+    + a2 d^2)), spot = [-L.D >= cut] max(-L.D, 0)^ex (not a spot: cut = -2, ex = 0); then
+    fatt spot Il (kd N.L + ks s^ns) where N.L > 0, s = V.R (R = 2 (N.L) N - L) or N.H (blinn).
+    whole: the exponents are whole numbers (_powi), else pow; both are constants where this is
+    inlined. G: the rows N, P, kd; V: V; M: ks, ns; acc: D and S; light: the light's float32
+    numbers (Pl, pw, a0 a1 a2, D, cut, ex, Il); k: ex as a whole number."""
+    zero, one, two = np.float32(0.0), np.float32(1.0), np.float32(2.0)
+    Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb = G
+    Vx, Vy, Vz = V
+    Kr, Kg, Kb, E = M
+    Dr, Dg, Db, Sr, Sg, Sb = acc
+    plx, ply, plz, pw, a0, a1, a2, dx, dy, dz, cut, ex, il0, il1, il2 = light
+    qx, qy, qz = plx - pw * Px[i], ply - pw * Py[i], plz - pw * Pz[i]
+    d = math.sqrt(qx * qx + qy * qy + qz * qz)
+    idd = one / d if d > zero else zero  # a light on the surface point: L undefined, no light
+    lx, ly, lz = qx * idd, qy * idd, qz * idd
+    f = min(one, one / (a0 + a1 * d + a2 * d * d)) if d > zero else zero
+    if spot:
+        c = -(lx * dx + ly * dy + lz * dz)
+        sp = _powi(max(c, zero), k) if whole else max(c, zero) ** ex
+        f = f * sp if c >= cut else zero
+    nx, ny, nz = Nx[i], Ny[i], Nz[i]
+    nl = nx * lx + ny * ly + nz * lz
+    vx, vy, vz = Vx[i], Vy[i], Vz[i]
+    if blinn:
+        hx, hy, hz = lx + vx, ly + vy, lz + vz
+        hl = math.sqrt(hx * hx + hy * hy + hz * hz)
+        x = max((nx * hx + ny * hy + nz * hz) / hl if hl > zero else zero, zero)
+    else:
+        rx, ry, rz = two * nl * nx - lx, two * nl * ny - ly, two * nl * nz - lz
+        x = max(rx * vx + ry * vy + rz * vz, zero)
+    s = _powi(x, np.int32(E[i])) if whole else x ** E[i]
+    f = f if nl > zero else zero
+    fr, fg, fb = f * il0, f * il1, f * il2
+    Dr[i] += fr * kr[i] * nl
+    Dg[i] += fg * kg[i] * nl
+    Db[i] += fb * kb[i] * nl
+    Sr[i] += fr * Kr[i] * s
+    Sg[i] += fg * Kg[i] * s
+    Sb[i] += fb * Kb[i] * s
+
+
+@jit(nogil=True, _nrt=False, fastmath=FAST)
+def light_row(g, lo, hi, face, mat, lights, textured, w):
+    """Phong's lighting, deferred: the pixels [lo, hi) of one band row whose G-buffer g holds, per
+    pixel, the fragment that passed the depth test (GBUF rows: N, P, kd, T); the colour replaces N
+    in g's rows 0-2. The formula of _light,
+
+        I = clamp(ka Ia + sum_l fatt_l spot_l Il (kd max(N.L, 0) + [N.L > 0] ks max(V.R, 0)^ns))
+
+    (textured: min(1, T clamp(ka Ia + diffuse) + clamp(specular))), evaluated in float32 with the
+    lights' loop outside the pixels' and every pixel loop branch-free (_light_pixel), so that it is
+    vector code. w: WORK float32 rows of scratch, as wide as the row."""
+    zero, one = np.float32(0.0), np.float32(1.0)
+    ka, ks, ns, fmat, Ia = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia
+    table = lights.table
+    whole = True  # every exponent a whole number up to 1024: repeated squaring (_powi), else pow
+    for m in range(ns.shape[0]):
+        whole = whole and int(ns[m]) == ns[m] and ns[m] <= 1024
+    for l in range(table.shape[0]):
+        e = table[l].exponent
+        whole = whole and (table[l].kind != SPOT or (int(e) == e and e <= 1024))
+    ia0, ia1, ia2 = np.float32(Ia[0]), np.float32(Ia[1]), np.float32(Ia[2])
+    vdx, vdy, vdz = np.float32(lights.Vd[0]), np.float32(lights.Vd[1]), np.float32(lights.Vd[2])
+    ex, ey, ez = np.float32(lights.eye[0]), np.float32(lights.eye[1]), np.float32(lights.eye[2])
+    local, two_sided, blinn = not lights.infinite, lights.two_sided, lights.blinn
+    for c0 in range(lo, hi, CHUNK):
+        c1 = min(hi, c0 + CHUNK)
+        # every loop below runs i from 0 over views that start at c0: indices known to be >= 0
+        # carry no wraparound check, which would keep the loops scalar
+        n = c1 - c0
+        Nx, Ny, Nz, Px, Py, Pz = g[0, c0:c1], g[1, c0:c1], g[2, c0:c1], g[3, c0:c1], g[4, c0:c1], g[5, c0:c1]
+        kr, kg, kb, Tr, Tg, Tb = g[6, c0:c1], g[7, c0:c1], g[8, c0:c1], g[9, c0:c1], g[10, c0:c1], g[11, c0:c1]
+        fc = face[c0:c1]
+        Vx, Vy, Vz, Dr, Dg, Db, Sr, Sg = w[0, :n], w[1, :n], w[2, :n], w[3, :n], w[4, :n], w[5, :n], w[6, :n], w[7, :n]
+        Sb, Ar, Ag, Ab, Kr, Kg, Kb, E = w[8, :n], w[9, :n], w[10, :n], w[11, :n], w[12, :n], w[13, :n], w[14, :n], w[15, :n]
+        # each pixel's material: ka Ia, ks, ns
+        if ka.shape[0] == 1:  # one material: the same for every pixel (vector stores)
+            a0, a1, a2 = np.float32(ka[0, 0]) * ia0, np.float32(ka[0, 1]) * ia1, np.float32(ka[0, 2]) * ia2
+            s0, s1, s2, e0 = np.float32(ks[0, 0]), np.float32(ks[0, 1]), np.float32(ks[0, 2]), np.float32(ns[0])
+            for i in range(n):
+                Ar[i], Ag[i], Ab[i], Kr[i], Kg[i], Kb[i], E[i] = a0, a1, a2, s0, s1, s2, e0
+        else:  # scalar code: gathers
+            for i in range(n):
+                f = fc[i]
+                m = fmat[f if f >= 0 else 0]
+                Ar[i] = np.float32(ka[m, 0]) * ia0
+                Ag[i] = np.float32(ka[m, 1]) * ia1
+                Ab[i] = np.float32(ka[m, 2]) * ia2
+                Kr[i], Kg[i], Kb[i] = np.float32(ks[m, 0]), np.float32(ks[m, 1]), np.float32(ks[m, 2])
+                E[i] = np.float32(ns[m])
+        # N / |N| (zero stays zero: then N.L = 0, ambient only); V = normalize(eye - P) for the
+        # local viewer (Vd where P is the eye), else Vd; two-sided: N toward the viewer where N.V < 0
+        for i in range(n):
+            x, y, z = Nx[i], Ny[i], Nz[i]
+            nn = math.sqrt(x * x + y * y + z * z)
+            inv = one / nn if nn > zero else zero
+            x, y, z = x * inv, y * inv, z * inv
+            qx, qy, qz = ex - Px[i], ey - Py[i], ez - Pz[i]
+            el = math.sqrt(qx * qx + qy * qy + qz * qz)
+            ie = one / el if el > zero else zero
+            vx = qx * ie if local and el > zero else vdx
+            vy = qy * ie if local and el > zero else vdy
+            vz = qz * ie if local and el > zero else vdz
+            flip = -one if two_sided and x * vx + y * vy + z * vz < zero else one
+            Nx[i], Ny[i], Nz[i] = x * flip, y * flip, z * flip
+            Vx[i], Vy[i], Vz[i] = vx, vy, vz
+            Dr[i] = Dg[i] = Db[i] = Sr[i] = Sg[i] = Sb[i] = zero
+        for l in range(table.shape[0]):
+            light = table[l]
+            spot = light.kind == SPOT
+            if light.kind == DIRECTIONAL:  # L = -direction: the point light at -direction, P weighted 0
+                plx, ply, plz = (-np.float32(light.direction[0]), -np.float32(light.direction[1]),
+                                 -np.float32(light.direction[2]))
+                pw, q0, q1, q2 = zero, one, zero, zero
+            else:
+                plx, ply, plz = (np.float32(light.position[0]), np.float32(light.position[1]),
+                                 np.float32(light.position[2]))
+                pw, q0, q1, q2 = one, np.float32(light.atten[0]), np.float32(light.atten[1]), np.float32(light.atten[2])
+            dx, dy, dz = np.float32(light.direction[0]), np.float32(light.direction[1]), np.float32(light.direction[2])
+            cut, ex_ = np.float32(light.cos_cutoff), np.float32(light.exponent)
+            k = np.int32(light.exponent) if whole else np.int32(0)
+            il0, il1, il2 = np.float32(light.Il[0]), np.float32(light.Il[1]), np.float32(light.Il[2])
+            lp = (plx, ply, plz, pw, q0, q1, q2, dx, dy, dz, cut, ex_, il0, il1, il2)
+            G, V, M, acc = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E), (Dr, Dg, Db, Sr, Sg, Sb)
+            # each combination its own loop, with whole, spot and blinn constants in it
+            if whole and not spot and not blinn:
+                for i in range(n):
+                    _light_pixel(i, True, False, False, G, V, M, acc, lp, k)
+            elif whole and not spot:
+                for i in range(n):
+                    _light_pixel(i, True, False, True, G, V, M, acc, lp, k)
+            elif whole and not blinn:
+                for i in range(n):
+                    _light_pixel(i, True, True, False, G, V, M, acc, lp, k)
+            elif whole:
+                for i in range(n):
+                    _light_pixel(i, True, True, True, G, V, M, acc, lp, k)
+            else:  # an exponent that is not a whole number up to 1024: pow, scalar code
+                for i in range(n):
+                    _light_pixel(i, False, spot, blinn, G, V, M, acc, lp, k)
+        # the colour, into the rows of N (no longer needed)
+        if textured:
+            for i in range(n):
+                Nx[i] = min(one, Tr[i] * min(max(Ar[i] + Dr[i], zero), one) + min(max(Sr[i], zero), one))
+                Ny[i] = min(one, Tg[i] * min(max(Ag[i] + Dg[i], zero), one) + min(max(Sg[i], zero), one))
+                Nz[i] = min(one, Tb[i] * min(max(Ab[i] + Db[i], zero), one) + min(max(Sb[i], zero), one))
+        else:
+            for i in range(n):
+                Nx[i] = min(max(Ar[i] + Dr[i] + Sr[i], zero), one)
+                Ny[i] = min(max(Ag[i] + Dg[i] + Sg[i], zero), one)
+                Nz[i] = min(max(Ab[i] + Db[i] + Sb[i], zero), one)

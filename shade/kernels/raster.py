@@ -9,7 +9,13 @@ and finally a = a' / q (q = 1 in screen-space mode). Fill rule top-left: a pixel
 (x + 0.5, y + 0.5) belongs to a span when y0 <= yc < y1 and x4 <= xc < x5.
 
 Rows are split into fixed bands of BAND rows, each written by one thread that visits the
-polygons in index order, so the pixels do not depend on the number of threads.
+polygons in index order, so the pixels do not depend on the number of threads. A band's pixels
+live in its G-buffer (Scratch.gbuf, float32 rows) until the band is done: every fragment of a span
+is shaded and kept where it passes the depth test, branch-free, so the span loop is vector code
+(fragment(): flat, Gouraud and the normal map write their colour; Phong, deferred, writes N, P,
+kd and the texture's colour (_store), and light_row lights the visible pixels row by row once the
+band's faces are drawn: the lighting runs once per pixel, not once per fragment, in float32 vector
+code). Then the band's colour, depth and coverage go to the frame's buffers.
 
 `draw_kernel(mode, layout)` builds one kernel per mode and attribute layout (shade.vertex.Layout:
 the columns of N, P, kd, uv ... in the attributes), both compile-time constants: the choice is
@@ -28,7 +34,7 @@ import numpy as np
 
 from . import jit
 from .clip import MAXV
-from .lighting import _clamp01, _light, illuminate, texel
+from .lighting import GBUF, WORK, _clamp01, _light, illuminate, light_row, texel
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
@@ -67,12 +73,17 @@ class TraceLog(NamedTuple):
 
 class Scratch(NamedTuple):
     """One worker's scratch space (scratch()): edge rows, order, active edges and ends (int),
-    edge values and the span's I4, dI (float), edge attributes a', da' and the band's z rows."""
+    edge values and the span's I4, dI (float), edge attributes a', da' and the band's z rows;
+    Phong's deferred lighting: the band's G-buffer (BAND x GBUF x W float32), each band row's
+    extent of drawn spans [lo, hi) and the lighting pass's work rows (WORK x W float32)."""
 
     i: np.ndarray
     f: np.ndarray
     a: np.ndarray
     zbuf: np.ndarray
+    gbuf: np.ndarray
+    extent: np.ndarray
+    work: np.ndarray
 
 
 @jit(inline="always")
@@ -162,7 +173,8 @@ def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lig
     a = (I4 + t dI) / q (q = 1/w interpolated; 1 in screen space), in the columns of the layout
     (cI ... cuv, -1 where absent; constants of the calling kernel, like mode, so each kernel keeps
     only its own path). The one place a mode's per-pixel shading is written, for the renderer,
-    the trace and the reference path:
+    the trace and the reference path (Phong: the reference path's, lit per fragment in float64;
+    the renderer and the trace light Phong deferred, by light_row, the same formula in float32):
       FLAT     the face's colour (lit once, at its centroid)
       GOURAUD  Ip, the interpolated intensity; textured: min(1, texture(uv) I + S)
       NORMAL   N / |N| (the normal map)
@@ -199,6 +211,30 @@ def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lig
     return illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights)
 
 
+@jit(inline="always")
+def _store(g, i, keep, cN, cP, ckd, cuv, f, t, q, I4, dI, mat):
+    """Phong's fragment at t along the span into pixel i of the G-buffer row g (GBUF channels) where
+    keep (it passed the depth test): N and P as a = (I4 + t dI) / q, kd (interpolated where it
+    varies, else the face's) and, textured, the texture's colour T at uv; light_row lights the
+    pixels once the band's faces are drawn."""
+    w = 1.0 / q
+    for c in range(3):
+        g[c, i] = np.float32((I4[cN + c] + t * dI[cN + c]) * w) if keep else g[c, i]
+        g[3 + c, i] = np.float32((I4[cP + c] + t * dI[cP + c]) * w) if keep else g[3 + c, i]
+    if ckd >= 0:
+        for c in range(3):
+            g[6 + c, i] = np.float32((I4[ckd + c] + t * dI[ckd + c]) * w) if keep else g[6 + c, i]
+    else:
+        for c in range(3):
+            g[6 + c, i] = np.float32(mat.fkd[f, c]) if keep else g[6 + c, i]
+    if cuv >= 0:
+        tr, tg, tb = texel(mat.tex, mat.tinfo, mat.fmat[f], (I4[cuv] + t * dI[cuv]) * w,
+                           (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+        g[9, i] = np.float32(tr) if keep else g[9, i]
+        g[10, i] = np.float32(tg) if keep else g[10, i]
+        g[11, i] = np.float32(tb) if keep else g[11, i]
+
+
 def make_draw(mode, layout, trace=False):
     """The scan-conversion kernel for one mode (FLAT, GOURAUD, PHONG or NORMAL) and attribute
     layout (shade.vertex.Layout). With trace=True, the same kernel also writes down its edge
@@ -206,6 +242,7 @@ def make_draw(mode, layout, trace=False):
     not a second implementation's."""
     # the columns of the attributes, constants in the kernel's code (-1: not in this layout)
     cI, cS, cN, cP, ckd, cuv = layout.I, layout.S, layout.N, layout.P, layout.kd, layout.uv
+    deferred = mode == PHONG  # Phong lights the visible fragments after the band's faces (light_row)
 
     @jit(_nrt=False, nogil=True)
     def draw(worker, workers, faces, s, bins, face_rgb, mat, lights, out, log, tmp):
@@ -225,6 +262,7 @@ def make_draw(mode, layout, trace=False):
                                                           out.frags, out.mask)
         log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
         iscratch, fscratch, ascratch, zbuf = tmp.i, tmp.f, tmp.a, tmp.zbuf
+        gbuf, extent, work = tmp.gbuf, tmp.extent, tmp.work
         H, W = depth.shape
         K = sa.shape[1]
         nbands = (H + BAND - 1) // BAND
@@ -238,12 +276,13 @@ def make_draw(mode, layout, trace=False):
         for band in range(worker, nbands, workers):
             b0 = band * BAND
             b1 = min(H, b0 + BAND)
+            if deferred:
+                for r in range(b1 - b0):
+                    extent[0, r], extent[1, r] = W, 0
+                logged = nlog[2]
             for y in range(b0, b1):
                 for i in range(W):
                     zbuf[y - b0, i] = np.inf
-                    color[y, i, 0] = background[0]
-                    color[y, i, 1] = background[1]
-                    color[y, i, 2] = background[2]
                     face_id[y, i] = -1
                     frags[y, i] = 0
             for item in range(band_off[band], band_off[band + 1]):
@@ -343,6 +382,30 @@ def make_draw(mode, layout, trace=False):
                         if trace:
                             _log_span(log_s, nlog[1], y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, k5)
                             nlog[1] += 1
+                        g = gbuf[y - b0]
+                        if deferred and i0 < i1:
+                            extent[0, y - b0] = min(extent[0, y - b0], i0)
+                            extent[1, y - b0] = max(extent[1, y - b0], i1)
+                        if not trace:
+                            # Branch-free, so that it is vector code: every fragment is shaded and
+                            # kept where it passes the depth test. An unsigned i carries no
+                            # wraparound check; i + 0.5 is the same number as for a signed i.
+                            for i in range(np.uint64(max(i0, 0)), np.uint64(max(i1, 0))):
+                                t = i + 0.5 - x4
+                                zp = z4 + t * dzx
+                                frags[y, i] += 1
+                                keep = zp < zrow[i]  # the depth test: strict, the earlier face wins ties
+                                zrow[i] = zp if keep else zrow[i]
+                                face_id[y, i] = f if keep else face_id[y, i]
+                                if deferred:
+                                    _store(g, i, keep, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat)
+                                else:
+                                    r, gg, b = fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI,
+                                                        face_rgb, mat, lights)
+                                    g[0, i] = r if keep else g[0, i]
+                                    g[1, i] = gg if keep else g[1, i]
+                                    g[2, i] = b if keep else g[2, i]
+                            continue
                         for i in range(i0, i1):
                             t = i + 0.5 - x4
                             zp = z4 + t * dzx
@@ -351,11 +414,30 @@ def make_draw(mode, layout, trace=False):
                                 continue  # depth test before any shading
                             zrow[i] = zp
                             face_id[y, i] = f
-                            color[y, i, 0], color[y, i, 1], color[y, i, 2] = fragment(
-                                mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
-                            if trace:
-                                _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, color)
-                                nlog[2] += 1
+                            if deferred:
+                                _store(g, i, True, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat)
+                            else:
+                                g[0, i], g[1, i], g[2, i] = fragment(
+                                    mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
+                            _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, g)
+                            nlog[2] += 1
+            if deferred:  # the band's visible fragments lit, row by row: their colour into g's rows 0-2
+                for y in range(b0, b1):
+                    if extent[0, y - b0] < extent[1, y - b0]:
+                        light_row(gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat, lights,
+                                  cuv >= 0, work)
+            for y in range(b0, b1):
+                g = gbuf[y - b0]
+                for i in range(W):
+                    covered = face_id[y, i] >= 0
+                    color[y, i, 0] = g[0, i] if covered else background[0]
+                    color[y, i, 1] = g[1, i] if covered else background[1]
+                    color[y, i, 2] = g[2, i] if covered else background[2]
+            if trace and deferred:  # the trace's fragments get the colour the lighting gave them
+                for row in range(logged, nlog[2]):
+                    y, i = int(log_p[row, 0]), int(log_p[row, 1])
+                    for c in range(3):
+                        log_p[row, log_p.shape[1] - 3 + c] = color[y, i, c]
             for y in range(b0, b1):
                 for i in range(W):
                     depth[y, i] = zbuf[y - b0, i]
@@ -392,7 +474,7 @@ def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, 
 
 
 @jit(inline="always")
-def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, color):
+def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, g):
     """Trace: a fragment as [y, i, t, z, q, a(K) = a'/q, N/|N| (3, Phong only: N from column cN),
     rgb(3)]: the interpolated values exactly as the kernel computes them (the same expressions,
     the same order)."""
@@ -406,9 +488,9 @@ def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, color):
         nx, ny, nz = log[row, 5 + cN], log[row, 6 + cN], log[row, 7 + cN]
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
         log[row, 5 + K], log[row, 6 + K], log[row, 7 + K] = nx / nn, ny / nn, nz / nn
-    log[row, log.shape[1] - 3] = color[y, i, 0]
-    log[row, log.shape[1] - 2] = color[y, i, 1]
-    log[row, log.shape[1] - 1] = color[y, i, 2]
+    log[row, log.shape[1] - 3] = g[0, i]  # Phong's: filled in once the band is lit
+    log[row, log.shape[1] - 2] = g[1, i]
+    log[row, log.shape[1] - 1] = g[2, i]
 
 
 DRAW = {}
@@ -430,8 +512,10 @@ def draw_kernel(mode, layout, trace=False):
     return kernel
 
 
-def scratch(K, W):
+def scratch(K, W, deferred=False):
     """One worker's scratch space for the draw kernel (Scratch): edge rows and order, edge values,
-    attributes, z rows."""
+    attributes, z rows; deferred (Phong): the G-buffer, extents and work rows (zeros: pixels a span
+    leaves out of the G-buffer hold finite values, lit and then dropped)."""
     return Scratch(np.empty((6, MAXV), np.int64), np.empty((9, max(MAXV, K))), np.empty((2, MAXV, K)),
-                   np.empty((BAND, W)))
+                   np.empty((BAND, W)), np.zeros((BAND, GBUF if deferred else 3, W), np.float32),
+                   np.empty((2, BAND), np.int64), np.zeros((WORK, W if deferred else 1), np.float32))
