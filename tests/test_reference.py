@@ -12,7 +12,7 @@ import shade
 from shade.camera import Camera, resolve
 from shade.kernels.raster import NORMAL
 from shade.kernels.reference import assemble, reference_draw
-from shade.lighting import Lighting, Lights, Material, default_lights, material_tables, pack_lights
+from shade.lighting import Lighting, Lights, Material, attach, default_lights, material_tables, pack_lights
 from shade.vertex import MODES, NORMAL_MAP, clip_coordinates, vertex_stage
 from conftest import MESHES
 
@@ -28,12 +28,14 @@ def columns(mesh, mode, varying):
     return -1, -1
 
 
-def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two_sided=False):
+def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two_sided=False, lights=None,
+                     blinn=False, infinite=False, material=Material()):
     W, H = size
     view = resolve(camera, mesh.bounds, W, H)
-    materials = material_tables(mesh, Material())
-    lighting = Lighting(materials, Lights(pack_lights(default_lights(view)), Ia=np.full(3, 0.2), eye=view.eye,
-                                          Vd=-view.forward, blinn=False, infinite=False, two_sided=two_sided))
+    materials = material_tables(mesh, material)
+    table = pack_lights(default_lights(view) if lights is None else attach(lights, view))
+    lighting = Lighting(materials, Lights(table, Ia=np.full(3, 0.2), eye=view.eye, Vd=-view.forward, blinn=blinn,
+                                          infinite=infinite, two_sided=two_sided))
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting)
     assert (layout.kd, layout.uv) == columns(mesh, mode, materials.varying)
@@ -140,3 +142,32 @@ def test_every_attribute_layout_equals_the_reference_path(layout, mode, interp):
         assert img.stats["clipped"] > 0
     if mode != "flat" and ("textured" in layout or "colours" in layout):
         assert len(np.unique(img.color[img.mask], axis=0)) > 100  # the texture or the colours show
+
+
+LIGHTS = [shade.PointLight(position=(2, 2, 3), Il=(1, 0.8, 0.6), atten=(1, 0.1, 0.01)),
+          shade.SpotLight(position=(0, 3, 2), direction=(0, -1, -0.5), cutoff=40, exponent=4),
+          shade.SpotLight(position=(2, 0, 3), direction=(-0.5, 0, -1), cutoff=25, exponent=2.5),
+          shade.DirectionalLight(direction=(1, -1, -1), Il=(0.3, 0.3, 0.5)), shade.Headlight(Il=(0.2, 0.2, 0.2))]
+VARIANTS = {  # what Phong's deferred pass branches on: light kinds, exponents, viewer, specular, sides
+    "every light kind": dict(lights=LIGHTS),
+    "blinn, two-sided": dict(lights=LIGHTS, blinn=True, two_sided=True),
+    "distant viewer, ns 7.5": dict(infinite=True, material=Material(ns=7.5)),
+    "ns 0, no specular": dict(material=Material(ns=0, ks=(0, 0, 0))),
+    "ns 1024": dict(material=Material(ns=1024)),
+}
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_deferred_phong_equals_the_reference_path_for_every_light_and_option(variant):
+    kw = VARIANTS[variant]
+    mesh = shade.load_mesh(MESHES / "room.obj")  # several materials, so the pass gathers them per pixel
+    camera = Camera(azimuth=40, elevation=30)
+    size = (120, 90)
+    opts = dict(lights=kw.get("lights"), specular="blinn" if kw.get("blinn") else "phong",
+                viewer="infinite" if kw.get("infinite") else "local", two_sided=kw.get("two_sided", False),
+                material=kw.get("material"))
+    img = shade.render(mesh, mode="phong", size=size, camera=camera, **opts)
+    color, depth, face, frags, _ = reference_render(mesh, "phong", size, camera, **kw)
+    assert img.mask.sum() > 2000 and len(np.unique(img.color[img.mask], axis=0)) > 500
+    same_colour("phong", img.color, color)
+    assert img.face.tobytes() == face.tobytes()  # the same surviving fragment at every pixel
