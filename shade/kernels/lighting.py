@@ -193,8 +193,8 @@ GBUF = 12
 """The deferred G-buffer's float32 channels per pixel: N (interpolated, not yet unit), P, kd and T,
 the texture's colour (textured Phong only)."""
 
-WORK = 16
-"""The float32 work rows of the deferred pass (light_row): V, D, S, ka Ia, ks, ns."""
+WORK = 17
+"""The float32 work rows of the deferred pass (light_row): V, D, S, ka Ia, ks, ns, the spot factor."""
 
 CHUNK = 256
 """Pixels lit together (light_row): the work rows of a chunk stay in the L1 cache."""
@@ -220,30 +220,32 @@ def _powi(x, k):
 
 
 @jit(inline="always")
-def _light_pixel(i, whole, spot, blinn, G, V, M, acc, light, k):
-    """One light's term at pixel i, added to the diffuse D and specular S rows: straight-line code
-    for every kind of light, so the pixel loop is vector code. L = normalize(Pl - pw P) (a
-    directional light: Pl = -direction, pw = 0, so d = 1 and fatt = 1), fatt = min(1, 1/(a0 + a1 d
-    + a2 d^2)), spot = [-L.D >= cut] max(-L.D, 0)^ex (not a spot: cut = -2, ex = 0); then
-    fatt spot Il (kd N.L + ks s^ns) where N.L > 0, s = V.R (R = 2 (N.L) N - L) or N.H (blinn).
-    whole: the exponents are whole numbers (_powi), else pow; both are constants where this is
-    inlined. G: the rows N, P, kd; V: V; M: ks, ns; acc: D and S; light: the light's float32
-    numbers (Pl, pw, a0 a1 a2, D, cut, ex, Il); k: ex as a whole number."""
+def _to_light(i, Px, Py, Pz, plx, ply, plz, pw):
+    """L = (Pl - pw P) / d toward the light from pixel i, and d = |Pl - pw P| (a directional light:
+    Pl = -direction, pw = 0, so d = 1); L = 0 where d = 0 (the light on the surface point)."""
+    zero, one = np.float32(0.0), np.float32(1.0)
+    qx, qy, qz = plx - pw * Px[i], ply - pw * Py[i], plz - pw * Pz[i]
+    d = math.sqrt(qx * qx + qy * qy + qz * qz)
+    idd = one / d if d > zero else zero
+    return qx * idd, qy * idd, qz * idd, d
+
+
+@jit(inline="always")
+def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
+    """One light's term at pixel i, added to the diffuse and specular rows acc: straight-line code
+    for every kind of light, so the pixel loop is vector code:
+        fatt F[i] Il (kd N.L + ks s^ns) where N.L > 0
+    with L, d from _to_light, fatt = min(1, 1/(a0 + a1 d + a2 d^2)) (0 where d = 0), F[i] the spot
+    factor (1 for other lights), s = max(V.R, 0) (R = 2 (N.L) N - L) or max(N.H, 0) (blinn).
+    whole: every ns a whole number (_powi), else pow; whole and blinn are constants where this is
+    inlined. G: the rows N, P, kd; V: V; M: ks, ns; light: its float32 numbers (Pl, pw, a0 a1 a2, Il)."""
     zero, one, two = np.float32(0.0), np.float32(1.0), np.float32(2.0)
     Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb = G
     Vx, Vy, Vz = V
     Kr, Kg, Kb, E = M
     Dr, Dg, Db, Sr, Sg, Sb = acc
-    plx, ply, plz, pw, a0, a1, a2, dx, dy, dz, cut, ex, il0, il1, il2 = light
-    qx, qy, qz = plx - pw * Px[i], ply - pw * Py[i], plz - pw * Pz[i]
-    d = math.sqrt(qx * qx + qy * qy + qz * qz)
-    idd = one / d if d > zero else zero  # a light on the surface point: L undefined, no light
-    lx, ly, lz = qx * idd, qy * idd, qz * idd
-    f = min(one, one / (a0 + a1 * d + a2 * d * d)) if d > zero else zero
-    if spot:
-        c = -(lx * dx + ly * dy + lz * dz)
-        sp = _powi(max(c, zero), k) if whole else max(c, zero) ** ex
-        f = f * sp if c >= cut else zero
+    plx, ply, plz, pw, a0, a1, a2, il0, il1, il2 = light
+    lx, ly, lz, d = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
     nx, ny, nz = Nx[i], Ny[i], Nz[i]
     nl = nx * lx + ny * ly + nz * lz
     vx, vy, vz = Vx[i], Vy[i], Vz[i]
@@ -255,7 +257,7 @@ def _light_pixel(i, whole, spot, blinn, G, V, M, acc, light, k):
         rx, ry, rz = two * nl * nx - lx, two * nl * ny - ly, two * nl * nz - lz
         x = max(rx * vx + ry * vy + rz * vz, zero)
     s = _powi(x, np.int32(E[i])) if whole else x ** E[i]
-    f = f if nl > zero else zero
+    f = min(one, one / (a0 + a1 * d + a2 * d * d)) * F[i] if d > zero and nl > zero else zero
     fr, fg, fb = f * il0, f * il1, f * il2
     Dr[i] += fr * kr[i] * nl
     Dg[i] += fg * kg[i] * nl
@@ -279,12 +281,9 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
     zero, one = np.float32(0.0), np.float32(1.0)
     ka, ks, ns, fmat, Ia = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia
     table = lights.table
-    whole = True  # every exponent a whole number up to 1024: repeated squaring (_powi), else pow
+    whole = True  # every ns a whole number up to 1024: repeated squaring (_powi), else pow
     for m in range(ns.shape[0]):
         whole = whole and int(ns[m]) == ns[m] and ns[m] <= 1024
-    for l in range(table.shape[0]):
-        e = table[l].exponent
-        whole = whole and (table[l].kind != SPOT or (int(e) == e and e <= 1024))
     ia0, ia1, ia2 = np.float32(Ia[0]), np.float32(Ia[1]), np.float32(Ia[2])
     vdx, vdy, vdz = np.float32(lights.Vd[0]), np.float32(lights.Vd[1]), np.float32(lights.Vd[2])
     ex, ey, ez = np.float32(lights.eye[0]), np.float32(lights.eye[1]), np.float32(lights.eye[2])
@@ -299,6 +298,7 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
         fc = face[c0:c1]
         Vx, Vy, Vz, Dr, Dg, Db, Sr, Sg = w[0, :n], w[1, :n], w[2, :n], w[3, :n], w[4, :n], w[5, :n], w[6, :n], w[7, :n]
         Sb, Ar, Ag, Ab, Kr, Kg, Kb, E = w[8, :n], w[9, :n], w[10, :n], w[11, :n], w[12, :n], w[13, :n], w[14, :n], w[15, :n]
+        F = w[16, :n]
         # each pixel's material: ka Ia, ks, ns
         if ka.shape[0] == 1:  # one material: the same for every pixel (vector stores)
             a0, a1, a2 = np.float32(ka[0, 0]) * ia0, np.float32(ka[0, 1]) * ia1, np.float32(ka[0, 2]) * ia2
@@ -333,7 +333,6 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
             Dr[i] = Dg[i] = Db[i] = Sr[i] = Sg[i] = Sb[i] = zero
         for l in range(table.shape[0]):
             light = table[l]
-            spot = light.kind == SPOT
             if light.kind == DIRECTIONAL:  # L = -direction: the point light at -direction, P weighted 0
                 plx, ply, plz = (-np.float32(light.direction[0]), -np.float32(light.direction[1]),
                                  -np.float32(light.direction[2]))
@@ -342,28 +341,35 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
                 plx, ply, plz = (np.float32(light.position[0]), np.float32(light.position[1]),
                                  np.float32(light.position[2]))
                 pw, q0, q1, q2 = one, np.float32(light.atten[0]), np.float32(light.atten[1]), np.float32(light.atten[2])
-            dx, dy, dz = np.float32(light.direction[0]), np.float32(light.direction[1]), np.float32(light.direction[2])
-            cut, ex_ = np.float32(light.cos_cutoff), np.float32(light.exponent)
-            k = np.int32(light.exponent) if whole else np.int32(0)
-            il0, il1, il2 = np.float32(light.Il[0]), np.float32(light.Il[1]), np.float32(light.Il[2])
-            lp = (plx, ply, plz, pw, q0, q1, q2, dx, dy, dz, cut, ex_, il0, il1, il2)
+            if light.kind == SPOT:  # F = spot = max(-L.D, 0)^exponent inside the cone, else 0
+                dx, dy, dz = np.float32(light.direction[0]), np.float32(light.direction[1]), np.float32(light.direction[2])
+                cut, e = np.float32(light.cos_cutoff), light.exponent
+                k, ef = np.int32(e), np.float32(e)
+                if int(e) == e and e <= 1024:
+                    for i in range(n):
+                        lx, ly, lz, _ = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
+                        c = -(lx * dx + ly * dy + lz * dz)
+                        F[i] = _powi(max(c, zero), k) if c >= cut else zero
+                else:
+                    for i in range(n):
+                        lx, ly, lz, _ = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
+                        c = -(lx * dx + ly * dy + lz * dz)
+                        F[i] = max(c, zero) ** ef if c >= cut else zero
+            else:
+                for i in range(n):
+                    F[i] = one
+            lp = (plx, ply, plz, pw, q0, q1, q2, np.float32(light.Il[0]), np.float32(light.Il[1]),
+                  np.float32(light.Il[2]))
             G, V, M, acc = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E), (Dr, Dg, Db, Sr, Sg, Sb)
-            # each combination its own loop, with whole, spot and blinn constants in it
-            if whole and not spot and not blinn:
+            if whole and not blinn:  # each its own loop, with whole and blinn constants in it
                 for i in range(n):
-                    _light_pixel(i, True, False, False, G, V, M, acc, lp, k)
-            elif whole and not spot:
-                for i in range(n):
-                    _light_pixel(i, True, False, True, G, V, M, acc, lp, k)
-            elif whole and not blinn:
-                for i in range(n):
-                    _light_pixel(i, True, True, False, G, V, M, acc, lp, k)
+                    _light_pixel(i, True, False, G, V, M, acc, F, lp)
             elif whole:
                 for i in range(n):
-                    _light_pixel(i, True, True, True, G, V, M, acc, lp, k)
-            else:  # an exponent that is not a whole number up to 1024: pow, scalar code
+                    _light_pixel(i, True, True, G, V, M, acc, F, lp)
+            else:  # an ns that is not a whole number up to 1024: pow, scalar code
                 for i in range(n):
-                    _light_pixel(i, False, spot, blinn, G, V, M, acc, lp, k)
+                    _light_pixel(i, False, blinn, G, V, M, acc, F, lp)
         # the colour, into the rows of N (no longer needed)
         if textured:
             for i in range(n):
