@@ -55,9 +55,13 @@ if CACHE_DIR:
 
 jit = functools.partial(numba.njit, cache=True, error_model="numpy")
 """The kernels' decorator. Kernels that run per element and allocate nothing also pass
-_nrt=False: with reference counting on, every array argument of an inlined helper costs an
-atomic increment and decrement per call (measured: 5x slower scan conversion, 2-4x slower
-lighting)."""
+_nrt=False: with reference counting on, every array argument of a helper costs an atomic
+increment and decrement per call (measured: 5x slower scan conversion, 2-4x slower lighting).
+Helpers are plain @jit(_nrt=False) functions too, compiled once per signature and inlined by LLVM
+where they are called: Numba's own inlining (inline="always") copies and retypes the helper's IR
+at every call site, which cost about two thirds of a draw kernel's compile time (a flat kernel:
+17.7 CPU seconds with it, 6.5 without, the same speed). Only light_row's helpers keep it: the loop
+vectoriser must see their code inside the pixel loops, and light_row is compiled once."""
 
 
 def cores() -> int:

@@ -18,12 +18,12 @@ from ..lighting import DIRECTIONAL, SPOT
 from . import jit
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _clamp01(x):
     return min(max(x, 0.0), 1.0)
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def power(x, ns):
     """x^ns for x >= 0, with x^0 = 1: by repeated squaring when ns is a whole number up to 1024
     (a handful of multiplies instead of pow's exp/log), else pow."""
@@ -39,7 +39,7 @@ def power(x, ns):
     return r
 
 
-@jit(inline="always")  # a call per pixel would pay reference counting on its array arguments
+@jit(_nrt=False)
 def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
     """The model at P with normal N, diffuse reflectance kd and material m of the tables mat
     (Materials), lit by lights (Lights), unclamped: (r, g, b) and, when split (a compile-time
@@ -112,7 +112,7 @@ def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
     return r, g, b, sr, sg, sb
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights):
     """RGB intensity at world point P with normal N (normalised here) and diffuse reflectance kd,
     material m of the tables mat (Materials), lit by lights (Lights). Returns a clamped (r, g, b)."""
@@ -120,7 +120,7 @@ def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights):
     return _clamp01(r), _clamp01(g), _clamp01(b)
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def texel(tex, tinfo, m, u, v):
     """Material m's texture at (u, v), bilinear between the four nearest texel centres, repeating
     (u right, v up from the image's bottom row, as OBJ and trimesh's glTF give them). tex holds

@@ -86,7 +86,7 @@ class Scratch(NamedTuple):
     work: np.ndarray
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
     scan-lines [r0, r1), x at the first scan-line centre and dx/dy. Returns False when no
@@ -102,7 +102,7 @@ def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     return True
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
     """The rest of edge e's entry: z, q and the attributes a' at its first scan-line centre, and
     their per-line steps. Done only once a span of the polygon covers a pixel: most triangles of
@@ -167,7 +167,7 @@ def fill_bands(w, workers, r0, r1, start, items):
 
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lights):
     """The colour (r, g, b) of face f's fragment at t along the span: the attributes there are
     a = (I4 + t dI) / q (q = 1/w interpolated; 1 in screen space), in the columns of the layout
@@ -211,7 +211,7 @@ def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lig
     return illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights)
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _store(g, i, keep, cN, cP, ckd, cuv, f, t, q, I4, dI, mat):
     """Phong's fragment at t along the span into pixel i of the G-buffer row g (GBUF channels) where
     keep (it passed the depth test): N and P as a = (I4 + t dI) / q, kd (interpolated where it
@@ -450,7 +450,7 @@ def make_draw(mode, layout, trace=False):
     return draw
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _log_edge(log, row, e, r0, r1, ends, x, dx, z, dz, q, dq, a, da):
     """Trace: edge e as [e, r0, r1, top, bottom, x, dx, z, dz, q, dq, a'(K), da'(K)]."""
     K = a.shape[1]
@@ -461,7 +461,7 @@ def _log_edge(log, row, e, r0, r1, ends, x, dx, z, dz, q, dq, a, da):
         log[row, 11 + K + c] = da[e, c]
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, k5):
     """Trace: a span as [y, e4, e5, x4, x5, i0, i1, z4, dz/dx, q4, dq/dx, I4'(K), I5'(K)]."""
     K = a.shape[1]
@@ -473,7 +473,7 @@ def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, 
         log[row, 11 + K + c] = a[e5, c] + k5 * da[e5, c]
 
 
-@jit(inline="always")
+@jit(_nrt=False)
 def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, g):
     """Trace: a fragment as [y, i, t, z, q, a(K) = a'/q, N/|N| (3, Phong only: N from column cN),
     rgb(3)]: the interpolated values exactly as the kernel computes them (the same expressions,
