@@ -5,21 +5,28 @@ from __future__ import annotations
 import numpy as np
 
 from .kernels import launch
-from .kernels.raster import BAND, Bins, Buffers, TraceLog, count_bands, draw_kernel, fill_bands, scratch
+from .clip import SHIFT
+from .kernels.clip import fill_bands
+from .kernels.raster import BAND, Bins, Buffers, TraceLog, draw_kernel, scratch
 
 
-def bin_faces(r0, r1, H: int, workers: int = 1):
-    """Faces per band in index order: band b lists items[off[b]:off[b + 1]]. Each worker counts
-    and fills one run of faces; runs are laid out in face order, so the lists do not depend on
-    the number of workers."""
+def bin_faces(r0, r1, H: int, workers: int = 1, bands=None):
+    """Faces per band in index order: band b lists items[off[b]:off[b + 1]]. `bands` (clip.Setup's,
+    counted by the set-up) holds per run of faces the faces meeting each band; without it (or for
+    another height) one run is counted here. The runs are laid out in face order and each filled by
+    one thread, so the lists do not depend on the number of runs or threads."""
     nbands = (H + BAND - 1) // BAND
-    count = np.zeros((workers, nbands), np.int64)
-    launch(count_bands, workers, r0, r1, count)
-    start = np.cumsum(count.T.ravel()).reshape(nbands, workers).T - count  # band-major, run by run
-    total = int(count.sum())
-    off = np.append(start[0], total)
-    items = np.empty(total, np.int64)
-    launch(fill_bands, workers, r0, r1, np.ascontiguousarray(start), items)
+    if bands is None or bands.shape[0] == 0 or bands.shape[1] != nbands:
+        live = r1 > r0
+        edges = np.bincount(r0[live] >> SHIFT, minlength=nbands + 1)[:nbands + 1] \
+            - np.bincount(((r1[live] - 1) >> SHIFT) + 1, minlength=nbands + 1)[:nbands + 1]
+        bands = np.cumsum(edges)[None, :nbands]
+    runs = bands.shape[0]
+    ends = np.cumsum(bands.T.ravel()).reshape(nbands, runs).T  # band-major, run by run
+    start = np.ascontiguousarray(ends - bands)  # fill_bands advances it
+    off = np.append(start[0], ends[-1, -1] if nbands else 0)
+    items = np.empty(int(off[-1]), np.int64)
+    launch(fill_bands, runs, r0, r1, SHIFT, start, items)
     return off, items
 
 
@@ -33,7 +40,7 @@ def draw(mode: int, layout, workers: int, s, faces, face_rgb, lighting, backgrou
     `lighting` (lighting.Lighting); return the number of covered pixels and of fragments."""
     if s.sa.shape[1] != layout.width:
         raise ValueError(f"attributes of width {s.sa.shape[1]} for a layout of width {layout.width}")
-    bins = Bins(*bin_faces(s.r0, s.r1, depth.shape[0], workers))
+    bins = Bins(*bin_faces(s.r0, s.r1, depth.shape[0], workers, s.bands))
     out = Buffers(np.asarray(background, np.float32), color, depth, face, fragments, mask,
                   np.zeros((workers, 2), np.int64))
     launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG,

@@ -13,7 +13,7 @@ from .lighting import Lighting, Lights, Material, attach, default_lights, materi
 from .mesh import Mesh, load_mesh
 from .options import (BYTES_PER_PIXEL, CULL, INTERP, MAX_PIXELS, SPECULAR, VIEWER, Options, _choice,  # noqa: F401
                       check_size)
-from .vertex import MODES, Layout, clip_coordinates, vertex_stage
+from .vertex import MODES, Layout, vertex_stage
 
 
 class Frame(NamedTuple):
@@ -63,9 +63,8 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
         table=pack_lights(default_lights(view) if lights is None else attach(lights, view)), Ia=Ia, eye=view.eye,
         Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided)))
 
-    C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads)
-    s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
+    s = setup(mesh.vertices, mesh.faces, attr, perspective, cull_id, W, H, threads, view.clip_from_world)
     return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout)
 
 
@@ -138,7 +137,7 @@ def render(mesh, options: Options | None = None, **kwargs) -> Image:
     s = f.setup
     pixels, fragment_count = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, f.background,
                                   color, depth, face, fragments, mask)
-    counts = np.bincount(s.status, minlength=6)
+    counts = s.counts  # of each status, counted by the set-up
     stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
                  outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
                  degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
@@ -162,14 +161,13 @@ def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
     from .clip import setup
     from .kernels.raster import NORMAL
     from .raster import draw
-    from .vertex import NORMAL_MAP, clip_coordinates
+    from .vertex import NORMAL_MAP
 
     if f.mode == MODES.index("flat"):
         return np.where(mask[..., None], f.mesh.face_normals[np.maximum(face, 0)], 0.0).astype(np.float32)
     H, W = face.shape
-    C = clip_coordinates(f.mesh.vertices, f.view.clip_from_world)
-    s = setup(C, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
-              CULL.index(f.cull), W, H, f.threads)
+    s = setup(f.mesh.vertices, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
+              CULL.index(f.cull), W, H, f.threads, f.view.clip_from_world)
     out = np.empty((H, W, 3), np.float32)
     draw(NORMAL, NORMAL_MAP, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, (0.0, 0.0, 0.0), out,
          np.empty((H, W), np.float32), np.empty((H, W), np.int32), np.empty((H, W), np.int32),

@@ -107,21 +107,28 @@ DRAWN, OUTSIDE, CLIPPED, CULLED, DEGENERATE, EMPTY = 0, 1, 2, 3, 4, 5
 
 
 @jit(inline="always")
-def _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1):
-    """Facing, culling and the scan-line rows [r0, r1) of a projected polygon of signed area `area`."""
-    r0[f] = r1[f] = 0
+def _rows(area, ymin, ymax, xmin, xmax, cull, W, H):
+    """Facing, culling and the scan-line rows of a projected polygon of signed area `area`:
+    (DRAWN, r0, r1) with r0 < r1, or (DEGENERATE, CULLED or EMPTY, 0, 0)."""
     if not abs(area) > 0.0:  # zero area (or NaN): a degenerate face covers nothing
-        status[f] = DEGENERATE
-        return
+        return DEGENERATE, 0, 0
     front = area < 0.0  # screen y points down: CCW in NDC, the front, has negative area here
     if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
-        status[f] = CULLED
-        return
+        return CULLED, 0, 0
     top = max(0, int(math.ceil(ymin - 0.5)))
     bottom = min(H, int(math.ceil(ymax - 0.5)))
     if top >= bottom or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
-        status[f] = EMPTY  # no pixel centre inside the image
-        return
+        return EMPTY, 0, 0  # no pixel centre inside the image
+    return DRAWN, top, bottom
+
+
+@jit(inline="always")
+def _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1):
+    """_rows into face f's rows [r0, r1); its status only when it covers no row (a drawn face keeps
+    the status its caller gave it, DRAWN or CLIPPED)."""
+    st, top, bottom = _rows(area, ymin, ymax, xmin, xmax, cull, W, H)
+    if st != DRAWN:
+        status[f] = st
     r0[f], r1[f] = top, bottom
 
 
@@ -149,18 +156,101 @@ def _finish_triangle(f, a, b, c, sx, sy, cull, W, H, status, r0, r1):
               min(sx[a], sx[b], sx[c]), max(sx[a], sx[b], sx[c]), cull, W, H, status, r0, r1)
 
 
+@jit(inline="always")
+def _clip_xyzw(X, M, v):
+    """Vertex v in clip space: row v of X itself when M is empty (X holds clip coordinates), else
+    M @ (X[v], 1) for world positions X and M = clip_from_world, the same sums as vertex.to_clip."""
+    if M.shape[0] == 0:
+        return X[v, 0], X[v, 1], X[v, 2], X[v, 3]
+    x, y, z = X[v, 0], X[v, 1], X[v, 2]
+    return (M[0, 0] * x + M[0, 1] * y + M[0, 2] * z + M[0, 3], M[1, 0] * x + M[1, 1] * y + M[1, 2] * z + M[1, 3],
+            M[2, 0] * x + M[2, 1] * y + M[2, 2] * z + M[2, 3], M[3, 0] * x + M[3, 1] * y + M[3, 2] * z + M[3, 3])
+
+
 @jit(nogil=True, _nrt=False)
-def project_vertices(w, workers, C, attr, perspective, W, H, codes, sx, sy, sz, sq, sa):
-    """Chunk w of the vertices: outcode and screen image (NaN behind the near plane, where only
-    clipped copies of a vertex are ever drawn)."""
-    nv = C.shape[0]
+def project_vertices(w, workers, X, M, attr, perspective, W, H, codes, sx, sy, sz, sq, sa):
+    """Chunk w of the vertices (X: clip coordinates, or world positions that M maps to them,
+    _clip_xyzw): outcode and screen image, as _outcode and _project give them (NaN behind the near
+    plane, where only clipped copies of a vertex are ever drawn)."""
+    nv = X.shape[0]
+    K = attr.shape[1]
     for v in range(w * nv // workers, (w + 1) * nv // workers):
-        codes[v] = _outcode(C, v)
-        if codes[v] & 1:
+        x, y, z, cw = _clip_xyzw(X, M, v)
+        g = GUARD * cw
+        code = 0
+        if not ((cw >= abs(z)) & (g >= abs(x)) & (g >= abs(y)) & (g < np.inf)):
+            for plane in range(6):  # (the test above: the same answer, 0, for finite values, in fewer steps)
+                if not _distance(plane, x, y, z, cw) >= 0.0:  # NaN is outside
+                    code |= 1 << plane
+        codes[v] = code
+        if code & 1:
             sx[v] = sy[v] = sz[v] = sq[v] = np.nan
-            sa[v, :] = np.nan
+            for k in range(K):
+                sa[v, k] = np.nan
+            continue
+        q = 1.0 / cw
+        sx[v] = (x * q + 1.0) * 0.5 * W
+        sy[v] = (1.0 - y * q) * 0.5 * H
+        sz[v] = z * q * 0.5 + 0.5
+        if not perspective:
+            q = 1.0
+        sq[v] = q
+        for k in range(K):
+            sa[v, k] = attr[v, k] * q
+
+
+@jit(nogil=True, _nrt=False)
+def setup_faces(w, workers, faces, codes, sx, sy, cull, W, H, shift, status, r0, r1, clip_of, bands, counts):
+    """Chunk w of the faces, one pass: what setup_triangles does (OUTSIDE, CLIPPED or a whole
+    triangle classified with its rows [r0, r1)), clip_of = -1, and the chunk's counts:
+    bands[w, b] the faces whose rows meet band b (rows [b << shift, (b + 1) << shift)),
+    counts[w, s] the faces of status s."""
+    nf = faces.shape[0]
+    n_drawn = n_outside = n_clipped = n_culled = n_degenerate = n_empty = 0
+    for f in range(w * nf // workers, (w + 1) * nf // workers):
+        i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
+        a, b, c = codes[i], codes[j], codes[k]
+        clip_of[f] = -1
+        top = bottom = 0
+        if a & b & c:
+            status[f] = OUTSIDE
+            n_outside += 1
+        elif a | b | c:
+            status[f] = CLIPPED
+            n_clipped += 1
         else:
-            _project(C[v], attr[v], perspective, W, H, v, sx, sy, sz, sq, sa)
+            area = 0.0  # _finish_triangle's sums in its order
+            area += sx[i] * sy[j] - sx[j] * sy[i]
+            area += sx[j] * sy[k] - sx[k] * sy[j]
+            area += sx[k] * sy[i] - sx[i] * sy[k]
+            st, top, bottom = _rows(area, min(sy[i], sy[j], sy[k]), max(sy[i], sy[j], sy[k]),
+                                    min(sx[i], sx[j], sx[k]), max(sx[i], sx[j], sx[k]), cull, W, H)
+            status[f] = st
+            if st == DRAWN:
+                n_drawn += 1
+                for band in range(top >> shift, ((bottom - 1) >> shift) + 1):
+                    bands[w, band] += 1
+            elif st == EMPTY:
+                n_empty += 1
+            elif st == CULLED:
+                n_culled += 1
+            else:
+                n_degenerate += 1
+        r0[f], r1[f] = top, bottom
+    counts[w, DRAWN], counts[w, OUTSIDE], counts[w, CLIPPED] = n_drawn, n_outside, n_clipped
+    counts[w, CULLED], counts[w, DEGENERATE], counts[w, EMPTY] = n_culled, n_degenerate, n_empty
+
+
+@jit(nogil=True, _nrt=False)
+def fill_bands(w, workers, r0, r1, shift, start, items):
+    """Binning: chunk w's faces, in index order, into each band's list from start[w, b] (which this
+    advances; the chunks of setup_faces, so its bands[w] counted them)."""
+    nf = r0.shape[0]
+    for f in range(w * nf // workers, (w + 1) * nf // workers):
+        if r1[f] > r0[f]:
+            for b in range(r0[f] >> shift, ((r1[f] - 1) >> shift) + 1):
+                items[start[w, b]] = f
+                start[w, b] += 1
 
 
 @jit(nogil=True, _nrt=False)
@@ -181,26 +271,34 @@ def setup_triangles(w, workers, faces, codes, sx, sy, cull, W, H, status, r0, r1
 
 
 @jit
-def clip_polygons(clipped, C, faces, attr, codes, perspective, cull, W, H, sx, sy, sz, sq, sa,
-                  status, r0, r1, clip_of, poly_off, poly_idx):
+def clip_polygons(clipped, X, M, faces, attr, codes, perspective, cull, W, H, shift, sx, sy, sz, sq, sa,
+                  status, r0, r1, clip_of, poly_off, poly_idx, bands, counts):
     """Clip the faces listed in `clipped` (in face order) into polygons whose new screen vertices
     follow the mesh's in sx.. (room for MAXV each); polygon p of a face f (clip_of[f] = p) has the
-    vertex ids poly_idx[poly_off[p]:poly_off[p + 1]]. Returns (vertices used, polygons)."""
+    vertex ids poly_idx[poly_off[p]:poly_off[p + 1]]. Moves each face from CLIPPED to its final
+    status in counts and adds its bands, both in the row of the setup_faces chunk holding it.
+    Returns (vertices used, polygons)."""
     K = attr.shape[1]
+    nf, workers = faces.shape[0], bands.shape[0]
     buf = np.empty((MAXV + 1, 4 + K))
     tmp = np.empty((MAXV + 1, 4 + K))
-    nextv = C.shape[0]
+    nextv = X.shape[0]
     npoly = 0
     poly_off[0] = 0
+    w = 0
     for f in clipped:
+        while (w + 1) * nf // workers <= f:  # the chunk of face f (clipped is in face order)
+            w += 1
         for k in range(3):
             v = faces[f, k]
-            buf[k, :4] = C[v]
+            buf[k, 0], buf[k, 1], buf[k, 2], buf[k, 3] = _clip_xyzw(X, M, v)
             buf[k, 4:] = attr[v]
         planes = codes[faces[f, 0]] | codes[faces[f, 1]] | codes[faces[f, 2]]
         n, out = _clip(buf, 3, tmp, planes, perspective)
+        counts[w, CLIPPED] -= 1
         if n < 3:
             status[f] = OUTSIDE
+            counts[w, OUTSIDE] += 1
             continue
         start = poly_off[npoly]
         for k in range(n):
@@ -208,8 +306,11 @@ def clip_polygons(clipped, C, faces, attr, codes, perspective, cull, W, H, sx, s
             poly_idx[start + k] = nextv
             nextv += 1
         _finish(f, n, poly_idx[start:start + n], sx, sy, cull, W, H, status, r0, r1)
+        counts[w, status[f]] += 1
         if r1[f] > r0[f]:
             clip_of[f] = npoly
             npoly += 1
             poly_off[npoly] = start + n
+            for b in range(r0[f] >> shift, ((r1[f] - 1) >> shift) + 1):
+                bands[w, b] += 1
     return nextv, npoly

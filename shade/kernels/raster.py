@@ -132,30 +132,6 @@ def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, orde
     return ne
 
 
-@jit(nogil=True)
-def count_bands(w, workers, r0, r1, count):
-    """Binning, pass 1: count[w, b] = the faces of chunk w whose scan-lines [r0, r1) meet band b,
-    rows [b BAND, (b + 1) BAND)."""
-    nf = r0.shape[0]
-    for f in range(w * nf // workers, (w + 1) * nf // workers):
-        if r1[f] > r0[f]:
-            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
-                count[w, b] += 1
-
-
-@jit(nogil=True)
-def fill_bands(w, workers, r0, r1, start, items):
-    """Binning, pass 2: chunk w's faces, in index order, into each band's list from start[w, b]."""
-    nf = r0.shape[0]
-    fill = start[w].copy()
-    for f in range(w * nf // workers, (w + 1) * nf // workers):
-        if r1[f] > r0[f]:
-            for b in range(r0[f] // BAND, (r1[f] - 1) // BAND + 1):
-                items[fill[b]] = f
-                fill[b] += 1
-
-
-
 @jit(inline="always")
 def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lights):
     """The colour (r, g, b) of face f's fragment at t along the span: the attributes there are
