@@ -244,30 +244,24 @@ def setup_faces(w, workers, faces, codes, sx, sy, cull, W, H, shift, status, r0,
 @jit(nogil=True, _nrt=False)
 def fill_bands(w, workers, r0, r1, shift, start, items):
     """Binning: chunk w's faces, in index order, into each band's list from start[w, b] (which this
-    advances; the chunks of setup_faces, so its bands[w] counted them)."""
+    advances; the chunks of setup_faces, so its bands[w] counted them). The next slot of the band
+    of the last face stays in a register: consecutive faces mostly share their first band."""
     nf = r0.shape[0]
+    cb, ptr = -1, 0
     for f in range(w * nf // workers, (w + 1) * nf // workers):
         if r1[f] > r0[f]:
-            for b in range(r0[f] >> shift, ((r1[f] - 1) >> shift) + 1):
-                items[start[w, b]] = f
-                start[w, b] += 1
-
-
-@jit(nogil=True, _nrt=False)
-def setup_triangles(w, workers, faces, codes, sx, sy, cull, W, H, status, r0, r1):
-    """Chunk w of the faces: OUTSIDE (all vertices beyond one plane), CLIPPED (some vertex beyond
-    a plane: left to clip_polygons) or a whole triangle, classified with its rows [r0, r1)."""
-    nf = faces.shape[0]
-    for f in range(w * nf // workers, (w + 1) * nf // workers):
-        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
-        r0[f] = r1[f] = 0
-        if a & b & c:
-            status[f] = OUTSIDE
-        elif a | b | c:
-            status[f] = CLIPPED
-        else:
-            status[f] = DRAWN
-            _finish_triangle(f, faces[f, 0], faces[f, 1], faces[f, 2], sx, sy, cull, W, H, status, r0, r1)
+            b, e = r0[f] >> shift, (r1[f] - 1) >> shift
+            if b != cb:
+                if cb >= 0:
+                    start[w, cb] = ptr
+                cb, ptr = b, start[w, b]
+            items[ptr] = f
+            ptr += 1
+            for band in range(b + 1, e + 1):  # the face's other bands (never cb)
+                items[start[w, band]] = f
+                start[w, band] += 1
+    if cb >= 0:
+        start[w, cb] = ptr
 
 
 @jit
