@@ -9,6 +9,12 @@ clipped convex polygon (Sutherland-Hodgman), never a dropped or wrapped-around s
 Viewport: xs = (x/w + 1) W/2,  ys = (1 - y/w) H/2 (NDC y = +1 is row 0),  zs = (z/w + 1)/2.
 Perspective-correct interpolation carries attribute/w and q = 1/w; `screen` carries the
 attribute itself and q = 1, so the scan converter's a = a' / q is the same code for both.
+
+The set-up is lean: one pass over the vertices (project_vertices: clip coordinates straight from
+the world positions, outcodes, screen images), one over the faces (setup_faces: classification,
+rows, and per thread the status and band counts binning needs), then the few clipped faces in
+face order (clip_polygons) and the binning's one fill (fill_bands), each thread a contiguous run
+of vertices or faces, so nothing depends on the number of threads.
 """
 import math
 
@@ -239,6 +245,24 @@ def setup_faces(w, workers, faces, codes, sx, sy, cull, W, H, shift, status, r0,
         r0[f], r1[f] = top, bottom
     counts[w, DRAWN], counts[w, OUTSIDE], counts[w, CLIPPED] = n_drawn, n_outside, n_clipped
     counts[w, CULLED], counts[w, DEGENERATE], counts[w, EMPTY] = n_culled, n_degenerate, n_empty
+
+
+@jit(nogil=True, _nrt=False)
+def setup_triangles(w, workers, faces, codes, sx, sy, cull, W, H, status, r0, r1):
+    """Chunk w of the faces: OUTSIDE (all vertices beyond one plane), CLIPPED (some vertex beyond
+    a plane: left to clip_polygons) or a whole triangle, classified with its rows [r0, r1).
+    (The trace view's set-up of a single triangle; setup_faces is this and more, in one pass.)"""
+    nf = faces.shape[0]
+    for f in range(w * nf // workers, (w + 1) * nf // workers):
+        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
+        r0[f] = r1[f] = 0
+        if a & b & c:
+            status[f] = OUTSIDE
+        elif a | b | c:
+            status[f] = CLIPPED
+        else:
+            status[f] = DRAWN
+            _finish_triangle(f, faces[f, 0], faces[f, 1], faces[f, 2], sx, sy, cull, W, H, status, r0, r1)
 
 
 @jit(nogil=True, _nrt=False)
