@@ -49,7 +49,7 @@ def setup(C, faces, attr, perspective: bool, cull: int, W: int, H: int, workers:
     world positions (n, 3), which the vertex pass then maps to clip space itself (the same sums
     as vertex.clip_coordinates, without the (n, 4) array)."""
     nv, nf, K = len(C), len(faces), attr.shape[1]
-    M = _NO_BANDS.astype(np.float64) if clip_from_world is None else np.ascontiguousarray(clip_from_world, np.float64)
+    M = np.zeros((0, 0)) if clip_from_world is None else np.ascontiguousarray(clip_from_world, np.float64)
     codes = np.empty(nv, np.uint8)
     sx, sy, sz, sq, sa = np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv), np.empty((nv, K))
     launch(project_vertices, workers, C, M, attr, perspective, W, H, codes, sx, sy, sz, sq, sa)

@@ -68,6 +68,8 @@ NORMAL_MAP = Layout(width=3, N=0)
 
 
 def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.ndarray:
+    """(n, 4) homogeneous clip coordinates of world positions. A render does not make this array:
+    clip.setup(vertices, ..., clip_from_world=M) computes the same numbers inside its vertex pass."""
     out = np.empty((len(vertices), 4))
     to_clip(vertices, np.ascontiguousarray(clip_from_world), out)
     return out
