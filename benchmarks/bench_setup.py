@@ -8,7 +8,8 @@ Each stage function that render() calls (vertex.clip_coordinates, vertex.vertex_
 raster.bin_faces, raster.draw) is wrapped with a timer; a row is the median over --runs renders
 after two untimed ones (the first compiles or loads the kernels). "draw" excludes bin_faces,
 "rest" is render() minus the stages (camera, buffers, stats, ...). ns/tri/core = (clip coordinates
-+ vertex stage + set-up + binning) x threads / triangles. Never part of the tests.
++ vertex stage + set-up + binning) x threads / triangles (--clock cpu: the CPU time of all threads
+/ triangles). Never part of the tests.
 """
 from __future__ import annotations
 
@@ -28,6 +29,9 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--modes", default="flat,gouraud,phong")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="wall: perf_counter; cpu: process_time, the CPU time of all threads (less sensitive to "
+                         "other processes on a shared machine; with threads > 1 it is the sum over the cores)")
     args = ap.parse_args()
     import trimesh
 
@@ -38,14 +42,15 @@ def main() -> None:
     import shade.vertex
 
     times = defaultdict(float)
+    clock = time.perf_counter if args.clock == "wall" else time.process_time
 
     def timed(name, fn):
         def wrapper(*a, **k):
-            t = time.perf_counter()
+            t = clock()
             try:
                 return fn(*a, **k)
             finally:
-                times[name] += time.perf_counter() - t
+                times[name] += clock() - t
         return wrapper
 
     render_module = sys.modules["shade.render"]  # shade.render is also the function
@@ -57,7 +62,7 @@ def main() -> None:
     mesh = shade.load_mesh(trimesh.creation.icosphere(subdivisions=args.level))
     nf = len(mesh.faces)
     size = tuple(int(v) for v in args.size.split("x"))
-    print(f"{shade.__file__}: icosphere {args.level}, {nf} triangles, {args.size}, medians of {args.runs} (ms)")
+    print(f"{shade.__file__}: icosphere {args.level}, {nf} triangles, {args.size}, medians of {args.runs} (ms, {args.clock} clock)")
     print(f"{'mode':8} {'thr':>3} " + " ".join(f"{s[:12]:>12}" for s in STAGES) + f" {'rest':>7} {'total':>7}"
           f" {'ns/tri/core':>11}")
     for mode in args.modes.split(","):
@@ -65,9 +70,9 @@ def main() -> None:
             rows = []
             for run in range(args.runs + 2):
                 times.clear()
-                t = time.perf_counter()
+                t = clock()
                 shade.render(mesh, mode=mode, size=size, threads=threads)
-                total = time.perf_counter() - t
+                total = clock() - t
                 if run >= 2:
                     row = {s: times.get(s, 0.0) for s in STAGES}
                     row["draw"] -= row["bin_faces"]
@@ -76,8 +81,9 @@ def main() -> None:
                     rows.append(row)
             med = {k: statistics.median(r[k] for r in rows) * 1e3 for k in rows[0]}
             front = sum(med[s] for s in ("clip_coordinates", "vertex_stage", "setup", "bin_faces"))
+            per_core = front * 1e6 * (threads if args.clock == "wall" else 1) / nf
             print(f"{mode:8} {threads:>3} " + " ".join(f"{med[s]:12.2f}" for s in STAGES)
-                  + f" {med['rest']:7.2f} {med['total']:7.2f} {front * 1e6 * threads / nf:11.1f}")
+                  + f" {med['rest']:7.2f} {med['total']:7.2f} {per_core:11.1f}")
 
 
 if __name__ == "__main__":
