@@ -15,7 +15,7 @@ NAMES = {
     "Camera": "camera", "ShadeError": "errors", "Image": "framebuffer",
     "DirectionalLight": "lighting", "Headlight": "lighting", "Material": "lighting", "PointLight": "lighting",
     "SpotLight": "lighting", "Mesh": "mesh", "load_mesh": "mesh", "Options": "options", "prepare": "render",
-    "render": "render", "warmup": "render",
+    "render": "render", "Renderer": "render", "warmup": "render",
 }
 __all__ = sorted(NAMES) + ["__version__"]
 

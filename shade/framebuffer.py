@@ -12,6 +12,7 @@ a partial file.
 """
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import os
@@ -35,6 +36,23 @@ def srgb(I: np.ndarray) -> np.ndarray:
     return np.where(I <= 0.0031308, 12.92 * I, 1.055 * np.power(np.maximum(I, 0.0031308), 1.0 / 2.4) - 0.055)
 
 
+ARRAYS = ("color", "depth", "mask", "face", "fragments", "coverage", "normal", "opacity")
+"""The Image fields that hold per-pixel arrays."""
+
+
+def reference_uint8(image: "Image", gamma: str = "linear", transparent: bool = False) -> np.ndarray:
+    """The 8-bit picture through numpy: Image.encoded (float64), then floor(255 C + 0.5) by the
+    plain quantize kernel. What Image.to_uint8 did before its one-pass kernel, and what that kernel
+    is tested against; it also redoes the rows encode8 cannot decide (kernels/resolve.py NEAR)."""
+    from .kernels import launch
+    from .kernels.resolve import quantize
+
+    src = image.color if gamma == "linear" and not transparent else image.encoded(gamma, transparent)
+    out = np.empty(src.shape, dtype=np.uint8)
+    launch(quantize, 1, np.ascontiguousarray(src), out)
+    return out
+
+
 def _choice(value, choices, name):
     if value not in choices:
         raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(map(str, choices))}")
@@ -47,13 +65,17 @@ class Image:
     index of the visible face, -1 where empty; fragments: int32 fragments scan-converted per
     pixel; coverage: float32 fraction of covered samples (supersampled images, else None);
     view: the resolved camera; background: the colour the image was cleared to; normal: the
-    normal map when asked for (render(aux=...))."""
+    normal map when asked for (render(aux=...)). depth, face and fragments are None when the
+    frame was drawn without them (Renderer.render's outputs).
+
+    An image from a shade.Renderer shows the renderer's own buffers: its arrays are valid until
+    that renderer's next render (like a GL framebuffer); copy() keeps them."""
 
     color: np.ndarray
-    depth: np.ndarray
+    depth: np.ndarray | None
     mask: np.ndarray
-    face: np.ndarray
-    fragments: np.ndarray
+    face: np.ndarray | None
+    fragments: np.ndarray | None
     stats: dict = field(default_factory=dict)
     view: object = None  # the camera.View it was rendered with (overlays project with it)
     coverage: np.ndarray | None = None
@@ -102,14 +124,47 @@ class Image:
             I = srgb(I)
         return np.concatenate([I, a], axis=-1) if transparent else I
 
-    def to_uint8(self, threads: int | None = None, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
-        """floor(255 C + 0.5) per channel, C the clamped (and encoded) intensity."""
-        from .kernels import cores, launch
-        from .kernels.resolve import quantize
+    def copy(self) -> "Image":
+        """The image with arrays of its own (and its own stats): what to keep of a Renderer's frame
+        past the renderer's next render."""
+        arrays = {k: None if getattr(self, k) is None else getattr(self, k).copy() for k in ARRAYS}
+        stats = {k: dict(v) if isinstance(v, dict) else v for k, v in self.stats.items()}
+        return dataclasses.replace(self, stats=stats, **arrays)
 
-        src = self.color if gamma == "linear" and not transparent else self.encoded(gamma, transparent)
-        out = np.empty(src.shape, dtype=np.uint8)
-        launch(quantize, threads or cores(), np.ascontiguousarray(src), out)
+    def to_uint8(self, threads: int | None = None, gamma: str = "linear", transparent: bool = False,
+                 out: np.ndarray | None = None) -> np.ndarray:
+        """floor(255 C + 0.5) per channel, C the clamped (and encoded) intensity: uint8 H x W x 3
+        (x 4 when transparent, alpha last), in one pass of the resolve kernel (kernels/resolve.py
+        encode8) on `threads` threads (None: every core), the same bytes as the numpy path
+        (reference_uint8). out: a C-contiguous uint8 array of that shape to write into (what a
+        Renderer reuses), else a new one."""
+        from .kernels import cores, launch
+        from .kernels.resolve import NEAR, encode8
+
+        _choice(gamma, GAMMA, "gamma")
+        H, W = self.color.shape[:2]
+        shape = (H, W, 4 if transparent else 3)
+        if out is None:
+            out = np.empty(shape, np.uint8)
+        elif out.shape != shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
+            raise ValueError(f"out must be a C-contiguous uint8 array of shape {shape}, got {out.dtype} {out.shape}")
+        redo = np.empty(H, np.bool_)
+        none = np.empty((0, 0), np.float32)
+        mask, coverage = np.empty((0, 0), np.bool_), none  # what a transparent picture un-mixes by
+        if transparent and self.coverage is None and self.mask.dtype == np.bool_:
+            mask = np.ascontiguousarray(self.mask)
+        elif transparent:
+            coverage = np.ascontiguousarray(self.covered)
+        launch(encode8, threads or cores(), np.ascontiguousarray(self.color), mask, coverage,
+               none if self.opacity is None or not transparent else np.ascontiguousarray(self.opacity),
+               np.asarray(self.background, np.float64), gamma == "srgb", NEAR, out, redo)
+        rows = np.flatnonzero(redo)
+        if rows.size:  # an sRGB value at a rounding boundary: numpy's pow decides, as it always has
+            part = Image(self.color[rows], None, None if self.mask is None else self.mask[rows], None, None,
+                         background=self.background,
+                         coverage=None if self.coverage is None else self.coverage[rows],
+                         opacity=None if self.opacity is None else self.opacity[rows])
+            out[rows] = reference_uint8(part, gamma, transparent)
         return out
 
     def to_uint16(self, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
@@ -170,6 +225,8 @@ class Image:
         with the covered depths' range [dmin, dmax] mapped to 0..65534 (near dark) and 65535 empty."""
         import imageio.v3 as iio
 
+        if self.depth is None:
+            raise ShadeError("no depth buffer: this frame was drawn without one (Renderer.render(outputs=('depth',)))")
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         if ext == ".npy":
@@ -197,6 +254,8 @@ class Image:
                 write_picture(names["normals"], np.where(self.mask[..., None], np.floor(127.5 * (self.normal + 1.0) + 0.5),
                                                          0).astype(np.uint8))
         if "faceid" in kinds:
+            if self.face is None:
+                raise ShadeError("no face ids: this frame was drawn without them (Renderer.render(outputs=('face',)))")
             atomic_write(names["faceid"], lambda f: np.save(f, self.face.astype(np.int32)))
         return [names[k] for k in ("normals", "faceid") if k in kinds]
 

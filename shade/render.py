@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 from typing import NamedTuple
 
 import numpy as np
@@ -11,8 +12,8 @@ from .errors import ShadeError
 from .framebuffer import Image
 from .lighting import Lighting, Lights, Material, attach, default_lights, material_tables, pack_lights
 from .mesh import Mesh, load_mesh
-from .options import (BYTES_PER_PIXEL, CULL, INTERP, MAX_PIXELS, SPECULAR, VIEWER, Options, _choice,  # noqa: F401
-                      check_size)
+from .options import (BYTES_PER_PIXEL, CULL, HARD_MAX_PIXELS, INTERP, MAX_PIXELS, MAX_THREADS, SPECULAR,  # noqa: F401
+                      VIEWER, Options, _choice, check_size)
 from .vertex import MODES, Layout, clip_coordinates, vertex_stage
 
 
@@ -29,6 +30,7 @@ class Frame(NamedTuple):
     threads: int
     cull: str
     layout: Layout        # where the vertex stage put each attribute (what the draw kernel is compiled for)
+    ms: dict | None = None  # milliseconds of the stages: 'vertex' (clip coordinates too), 'setup' (clip, set-up)
 
 
 def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
@@ -63,10 +65,13 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
         table=pack_lights(default_lights(view) if lights is None else attach(lights, view)), Ia=Ia, eye=view.eye,
         Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided)))
 
+    t0 = time.perf_counter()
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads)
+    t1 = time.perf_counter()
     s = setup(C, mesh.faces, attr, perspective, cull_id, W, H, threads)
-    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout)
+    ms = dict(vertex=1e3 * (t1 - t0), setup=1e3 * (time.perf_counter() - t1))
+    return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout, ms)
 
 
 def render(mesh, options: Options | None = None, **kwargs) -> Image:
@@ -113,52 +118,162 @@ def render(mesh, options: Options | None = None, **kwargs) -> Image:
             degrees hard (Mesh.with_crease).
 
     Returns:
-        An Image: color, depth, mask, face, fragments and stats (face and pixel counts).
+        An Image: color, depth, mask, face, fragments and stats (face and pixel counts, and under
+        'ms' the milliseconds of the stages: see Renderer). For frame after frame of one size, a
+        shade.Renderer reuses its buffers.
 
     Raises:
         ShadeError: for a bad argument value or a mesh that cannot be rendered.
     """
-    from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
-    from .raster import draw
-
     o = Options.of(options, **kwargs)
-    mode, interp, ssaa, aux = o.mode, o.interp, o.ssaa, o.aux
-    W0, H0 = o.size
-    f = prepare(mesh, o)
-    W, H = f.view.width, f.view.height
-    try:
-        color = np.empty((H, W, 3), dtype=np.float32)
-        depth = np.empty((H, W), dtype=np.float32)
-        face = np.empty((H, W), dtype=np.int32)
-        fragments = np.empty((H, W), dtype=np.int32)
-        mask = np.empty((H, W), dtype=np.bool_)
-    except MemoryError:
-        raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
-                         "buffers); choose a smaller size") from None
-    s = f.setup
-    pixels, fragment_count = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, f.background,
-                                  color, depth, face, fragments, mask)
-    counts = np.bincount(s.status, minlength=6)
-    stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
-                 outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
-                 degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
-                 faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels, mode=mode)
-    image = Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view,
-                  background=f.background)
-    d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])
-    if (d < 1.0).any():  # alpha = coverage x the opacity of the visible surface (no blending behind it)
-        image.opacity = np.where(mask, d[f.lighting.materials.fmat[np.maximum(face, 0)]], 0.0).astype(np.float32)
-    if "normals" in aux:
-        image.normal = _normal_map(f, interp, face, mask)
-    if ssaa == 1:
+    return Renderer(o.size, o.threads)._render(mesh, o, OUTPUTS)  # a throwaway: its buffers are the image's
+
+
+OUTPUTS = ("depth", "face", "fragments")
+"""The buffers a Renderer gives back only when asked (Renderer.render(outputs=...)); colour and the
+coverage mask always, the normal map with aux=('normals',)."""
+
+
+class Renderer:
+    """Renders frame after frame of one size into buffers it keeps, so that a steady stream of
+    frames (a turntable, a grid, a batch, a benchmark) allocates and page-faults no framebuffer.
+
+        r = shade.Renderer((1920, 1080))
+        for camera in cameras:
+            image = r.render(mesh, mode="phong", camera=camera)  # valid until r's next render
+            rgb8 = r.to_uint8(image)                             # r's 8-bit buffer, likewise
+            keep = image.copy()                                  # arrays of its own
+
+    render(mesh, options, **kwargs) takes shade.render's arguments (an Options, or its fields as
+    keywords, over it) and gives the same pixels. The size is the renderer's: options asking for
+    another one are an error (make a Renderer of that size). threads, when given, are the
+    renderer's too (they replace the options'; the pixels are the same for any number); None
+    takes the options' (None there: every core).
+
+    The arrays of the Image it returns ARE the renderer's buffers: valid until its next render,
+    which draws over them (like a GL framebuffer). Image.copy() keeps a frame. The buffers are
+    allocated on the first frame that needs them (per supersampling factor, grown on demand) and
+    reused after. Only the outputs asked for are returned: depth, face ids and fragment counts are
+    None unless named in `outputs` (the kernel still writes them, into buffers the renderer keeps
+    to itself). One frame at a time: a Renderer is not for several threads at once.
+
+    Each image's stats["ms"] holds the milliseconds of its stages: 'vertex' (the vertex stage and
+    clip coordinates), 'setup' (clip and set-up), 'draw' (binning and scan conversion; raster.draw
+    may add stages of its own), 'normals' (the normal map's draw, with aux), 'resolve' (the
+    supersampling filter, and the 8-bit picture when made by Renderer.to_uint8).
+    """
+
+    def __init__(self, size=(800, 600), threads: int | None = None):
+        self.size = check_size(size, HARD_MAX_PIXELS)  # the pixel cap is the options' (max_pixels)
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or
+                                    not 1 <= threads <= MAX_THREADS):
+            raise ShadeError(f"threads must be a whole number from 1 to {MAX_THREADS}, got {threads!r}")
+        self.threads = threads
+        self._store = {}  # buffer name: flat storage, viewed with the frame's shape
+
+    def __repr__(self) -> str:
+        W, H = self.size
+        held = sum(b.nbytes for b in self._store.values())
+        return f"Renderer({W}x{H}, threads={self.threads}, {held >> 20} MiB of buffers held)"
+
+    def render(self, mesh, options: Options | None = None, outputs=(), **kwargs) -> Image:
+        """Render `mesh` with `options` (and keywords over them) as shade.render does, into this
+        renderer's buffers. outputs: any of 'depth', 'face', 'fragments' (OUTPUTS) to return
+        besides colour and mask; the others are None in the image."""
+        if not isinstance(options, Options):  # None or a mode's name: the renderer's size unless one is given
+            kwargs.setdefault("size", self.size)
+        o = Options.of(options, **kwargs)
+        if o.size != self.size:
+            raise ShadeError(f"this Renderer draws {self.size[0]}x{self.size[1]} frames, the options ask for "
+                             f"{o.size[0]}x{o.size[1]}; make a shade.Renderer of that size")
+        if self.threads is not None and o.threads != self.threads:
+            o = dataclasses.replace(o, threads=self.threads)
+        outputs = (outputs,) if isinstance(outputs, str) else tuple(outputs)
+        for name in outputs:
+            if name not in OUTPUTS:
+                raise ShadeError(f"unknown output {name!r}; choose from {', '.join(OUTPUTS)}")
+        return self._render(mesh, o, outputs)
+
+    def to_uint8(self, image: Image, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
+        """image.to_uint8(gamma=, transparent=) into this renderer's own 8-bit buffer (valid until
+        the next to_uint8 here), with its time added to image.stats['ms']['resolve']."""
+        t = time.perf_counter()
+        H, W = image.color.shape[:2]
+        out = image.to_uint8(self.threads, gamma, transparent,
+                             out=self._take("rgb8", (H, W, 4 if transparent else 3), np.uint8))
+        ms = image.stats.setdefault("ms", {})
+        ms["resolve"] = ms.get("resolve", 0.0) + 1e3 * (time.perf_counter() - t)
+        return out
+
+    def _take(self, name: str, shape, dtype) -> np.ndarray:
+        """The buffer `name` viewed as a C-contiguous array of `shape`: the storage kept from an
+        earlier frame when it is large enough, else a new one (kept for the next)."""
+        n = 1
+        for side in shape:
+            n *= side
+        buf = self._store.get(name)
+        if buf is None or buf.size < n or buf.dtype != dtype:
+            self._store.pop(name, None)  # the old storage goes before the new one comes
+            buf = self._store[name] = np.empty(n, dtype)
+        return buf[:n].reshape(shape)
+
+    def _buffers(self, prefix: str, W: int, H: int) -> tuple:
+        """The colour, depth, face id, fragment count and mask buffers `prefix` at W x H."""
+        return (self._take(prefix + "color", (H, W, 3), np.float32), self._take(prefix + "depth", (H, W), np.float32),
+                self._take(prefix + "face", (H, W), np.int32), self._take(prefix + "fragments", (H, W), np.int32),
+                self._take(prefix + "mask", (H, W), np.bool_))
+
+    def _render(self, mesh, o: Options, outputs) -> Image:
+        from .kernels.clip import CLIPPED, CULLED, DEGENERATE, DRAWN, EMPTY, OUTSIDE
+        from .raster import draw
+
+        mode, interp, ssaa, aux = o.mode, o.interp, o.ssaa, o.aux
+        W0, H0 = o.size
+        f = prepare(mesh, o)
+        ms = dict(f.ms)
+        W, H = f.view.width, f.view.height
+        try:
+            color, depth, face, fragments, mask = self._buffers("", W, H)
+        except MemoryError:
+            raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
+                             "buffers); choose a smaller size") from None
+        s = f.setup
+        t = time.perf_counter()
+        drawn = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, f.background,
+                     color, depth, face, fragments, mask)
+        ms["draw"] = 1e3 * (time.perf_counter() - t)
+        pixels, fragment_count = drawn[0], drawn[1]
+        if len(drawn) > 2 and isinstance(drawn[2], dict):  # raster.draw's own stages (binning ...), if it times them
+            ms.update(drawn[2])
+        counts = np.bincount(s.status, minlength=6)
+        stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
+                     outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),
+                     degenerate=int(counts[DEGENERATE]), empty=int(counts[EMPTY]),
+                     faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels, mode=mode, ms=ms)
+        image = Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view,
+                      background=f.background)
+        d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])
+        if (d < 1.0).any():  # alpha = coverage x the opacity of the visible surface (no blending behind it)
+            image.opacity = np.where(mask, d[f.lighting.materials.fmat[np.maximum(face, 0)]], 0.0).astype(np.float32)
+        if "normals" in aux:
+            t = time.perf_counter()
+            image.normal = _normal_map(f, interp, face, mask, self)
+            ms["normals"] = 1e3 * (time.perf_counter() - t)
+        t = time.perf_counter()
+        if ssaa > 1:
+            small = dataclasses.replace(f.view, width=W0, height=H0)  # the same matrices: only the viewport differs
+            image = resolve_ssaa(image, ssaa, small, f.threads, self)
+        ms["resolve"] = 1e3 * (time.perf_counter() - t)
+        for name in OUTPUTS:  # drawn into the renderer's own buffers, not given back
+            if name not in outputs:
+                setattr(image, name, None)
         return image
-    small = dataclasses.replace(f.view, width=W0, height=H0)  # the same matrices: only the viewport differs
-    return resolve_ssaa(image, ssaa, small, f.threads)
 
 
-def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
+def _normal_map(f: Frame, interp: str, face, mask, renderer: Renderer | None = None) -> np.ndarray:
     """float32 H x W x 3 unit normals where covered, 0 elsewhere: Nf of the visible face in flat
-    mode, else a second scan conversion (the NORMAL kernel) of the vertex normals."""
+    mode, else a second scan conversion (the NORMAL kernel) of the vertex normals, into the
+    renderer's buffers when one is given."""
     from .clip import setup
     from .kernels.raster import NORMAL
     from .raster import draw
@@ -170,26 +285,24 @@ def _normal_map(f: Frame, interp: str, face, mask) -> np.ndarray:
     C = clip_coordinates(f.mesh.vertices, f.view.clip_from_world)
     s = setup(C, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
               CULL.index(f.cull), W, H, f.threads)
-    out = np.empty((H, W, 3), np.float32)
-    draw(NORMAL, NORMAL_MAP, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, (0.0, 0.0, 0.0), out,
-         np.empty((H, W), np.float32), np.empty((H, W), np.int32), np.empty((H, W), np.int32),
-         np.empty((H, W), np.bool_))
-    return out
+    buffers = (renderer or Renderer((W, H)))._buffers("normal ", W, H)
+    draw(NORMAL, NORMAL_MAP, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, (0.0, 0.0, 0.0), *buffers)
+    return buffers[0]
 
 
-def resolve_ssaa(big: Image, N: int, view, threads: int = 1) -> Image:
+def resolve_ssaa(big: Image, N: int, view, threads: int = 1, renderer: Renderer | None = None) -> Image:
     """The N x N box filter (kernels/resolve.py downsample): colour = the mean of the block's
     samples (background included), coverage = the fraction covered, mask = any covered, fragments
     summed; depth and face id are those of the block's nearest sample (the first in row order on
-    a tie)."""
+    a tie). Into the renderer's buffers when one is given."""
     from .kernels import launch
     from .kernels.resolve import downsample
 
     H, W = big.depth.shape[0] // N, big.depth.shape[1] // N
-    color, depth = np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32)
-    face, frags = np.empty((H, W), np.int32), np.empty((H, W), np.int32)
-    mask, coverage = np.empty((H, W), np.bool_), np.empty((H, W), np.float32)
-    normal = None if big.normal is None else np.empty((H, W, 3), np.float32)
+    r = renderer or Renderer((W, H))
+    color, depth, face, frags, mask = r._buffers("small ", W, H)
+    coverage = r._take("small coverage", (H, W), np.float32)
+    normal = None if big.normal is None else r._take("small normal", (H, W, 3), np.float32)
     launch(downsample, threads, N, big.color, big.depth, big.face, big.fragments, big.mask,
            np.empty((0, 0, 3), np.float32) if big.normal is None else big.normal, color, depth, face, frags, mask,
            coverage, np.empty((0, 0, 3), np.float32) if normal is None else normal)
@@ -262,6 +375,7 @@ def warmup() -> dict:
     """
     import time
 
+    from .framebuffer import reference_uint8
     from .kernels.raster import FLAT, draw_kernel
     from .views.error import error_maps
     from .views.trace import trace, trace_triangle
@@ -283,7 +397,8 @@ def warmup() -> dict:
                 render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA, aux=("normals",))
                 render(mesh, mode=mode, size=(8, 6), camera=WARMUP_CAMERA, ssaa=2, aux=("normals",))
         step(mode, draw)
-    step("resolve", lambda: (image.to_uint8(), image.to_uint8(gamma="srgb"), image.to_uint8(transparent=True)))
+    step("resolve", lambda: (image.to_uint8(), image.to_uint8(gamma="srgb"), image.to_uint8(transparent=True),
+                             reference_uint8(image, "srgb")))  # (the rows to_uint8 leaves to numpy)
 
     def traces():
         for mode in MODES:
