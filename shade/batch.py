@@ -349,6 +349,31 @@ def encode_png(rgb8, metadata: dict | None = None) -> bytes:
     return iio.imwrite("<bytes>", rgb8, extension=".png", compress_level=PNG_COMPRESSION, pnginfo=info)
 
 
+_RENDERERS = None  # per thread (a Dask worker runs tasks on several): the Renderers by size
+KEEP_RENDERERS = 2  # sizes whose buffers a worker thread keeps
+
+
+def _renderer(size):
+    """This thread's shade.Renderer of `size`, one render thread: frame after frame of a worker
+    reuse its buffers. The last KEEP_RENDERERS sizes are kept."""
+    import threading
+
+    from .render import Renderer
+
+    global _RENDERERS
+    if _RENDERERS is None:
+        _RENDERERS = threading.local()
+    kept = getattr(_RENDERERS, "by_size", None)
+    if kept is None:
+        kept = _RENDERERS.by_size = {}
+    size = tuple(size)
+    renderer = kept.pop(size, None) or Renderer(size, threads=1)
+    kept[size] = renderer  # the most recent last
+    while len(kept) > KEEP_RENDERERS:
+        del kept[next(iter(kept))]
+    return renderer
+
+
 def run_task(path: str, modes, options: Options, metadata: dict | None = None, files: dict | None = None) -> dict:
     """In a worker: load, render every mode with one thread, encode; never raise for a bad mesh.
     files: the mesh's bytes and its companions' as bundle() packs them, for a worker that cannot
@@ -357,7 +382,7 @@ def run_task(path: str, modes, options: Options, metadata: dict | None = None, f
     import shutil
     import tempfile
 
-    from . import load_mesh, render
+    from . import load_mesh
     from .diagnose import warnings
 
     t = time.perf_counter()
@@ -368,12 +393,13 @@ def run_task(path: str, modes, options: Options, metadata: dict | None = None, f
             source = unpack(files, folder)
         mesh = load_mesh(source or path, normals=options.normals or "mean")
         images, said = [], {}
+        renderer = _renderer(options.size)
         for m in modes:
-            image = render(mesh, options, mode=m, threads=1, normals=None)
+            image = renderer.render(mesh, options, mode=m, normals=None, outputs=("face",))  # face: the warnings'
             said.update(dict.fromkeys(warnings(mesh, image, options.two_sided)))  # once each
             meta = None if metadata is None else {"mesh_path": os.path.abspath(path), **metadata, "mesh": path,
                                                   "options": dict(metadata.get("options", {}), mode=m)}
-            images.append(encode_png(image.to_uint8(threads=1), meta))
+            images.append(encode_png(renderer.to_uint8(image), meta))
         return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images,
                     warnings=list(said))
     except ShadeError as exc:

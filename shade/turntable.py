@@ -46,7 +46,7 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
     camera (when given) the one the orbit starts from."""
     from .mesh import load_mesh
     from .options import Options
-    from .render import render
+    from .render import Renderer
 
     if not (isinstance(n, int) and 1 <= n <= 10_000):
         raise ShadeError(f"frames must be a whole number from 1 to 10000, got {n!r}")
@@ -70,15 +70,19 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
         from .views.compare import label_strips
 
         strips = label_strips([f"{m} · {len(mesh.faces)} tris" for m in modes], *size)
-    gap = np.zeros((size[1] + (0 if strips[0] is None else strips[0].shape[0]), GAP, 3), np.uint8)
+    W, H = size
+    shape = (H + (0 if strips[0] is None else strips[0].shape[0]), len(modes) * (W + GAP) - GAP, 3)
+    renderer = Renderer(size)  # every frame into the same buffers (threads: the options')
     for k, cam in enumerate(orbit(camera, n, mesh.bounds.mean(axis=0))):
-        row = []
-        for m, strip in zip(modes, strips):
-            picture = render(mesh, o, mode=m, camera=cam).to_uint8()
-            row += [picture if strip is None else np.vstack([picture, strip]), gap]
+        frame = np.zeros(shape, np.uint8)  # a new one each time: the caller may keep it
+        for j, (m, strip) in enumerate(zip(modes, strips)):
+            x = j * (W + GAP)
+            frame[:H, x:x + W] = renderer.to_uint8(renderer.render(mesh, o, mode=m, camera=cam))
+            if strip is not None:
+                frame[H:, x:x + W] = strip
         if progress:
             progress(k)
-        yield np.hstack(row[:-1])
+        yield frame
 
 
 def save(path, frame_iter, fps: float = 24.0) -> str:

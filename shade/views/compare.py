@@ -193,7 +193,7 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), pr
     shade.render(level mesh, options, mode, size, the one camera), overlaid with `overlay`
     ('edges', 'normals'); render_kwargs (camera, normals, lights ...) replace fields of `options`.
     `progress(text)`, if given, hears about each level and cell."""
-    from ..render import render
+    from ..render import Renderer
     from .overlay import OVERLAYS, overlay as draw_overlay
 
     modes, levels = parse_modes(modes), parse_levels(levels)
@@ -224,14 +224,15 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), pr
     picture = np.empty((GAP + rows * (H + strip_h + GAP), GAP + cols * (W + GAP), 3), np.uint8)
     picture[:] = GAP_RGB
     cells = []
+    renderer = Renderer((W, H))  # every cell into the same buffers (threads: the options')
     for r, (f, m, how) in enumerate(zip(levels, meshes, made)):
         for c, mode in enumerate(modes):
             label = labels[r * cols + c]
             say(f"cell {len(cells) + 1}/{rows * cols}: {label} (level {f:g})")
-            image = render(m, o, mode=mode, camera=fixed)
+            image = renderer.render(m, o, mode=mode, camera=fixed, outputs=("face",) if kinds else ())
             if kinds:
                 image = draw_overlay(image, m, kinds)
-            rgb8 = image.to_uint8(o.threads)
+            rgb8 = image.to_uint8(o.threads)  # the cell's own (it keeps it)
             x, y = GAP + c * (W + GAP), GAP + r * (H + strip_h + GAP)
             picture[y:y + H, x:x + W] = rgb8
             picture[y + H:y + H + strip_h, x:x + W] = strips[r * cols + c]

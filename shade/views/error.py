@@ -106,7 +106,7 @@ class Cell:
     level: int
     mode: str
     faces: int
-    image: Image
+    image: Image          # colour, mask and face ids (depth and fragment counts None)
     error: np.ndarray     # float64 H x W: max over RGB |I - I_exact| where both cover, else 0
     both: np.ndarray      # bool: covered by the render and by the exact sphere
     mismatch: np.ndarray  # bool: covered by one only
@@ -214,13 +214,14 @@ def error_maps(levels=(1, 2, 3, 4), modes=MODES, size=(200, 150), options: Optio
 def _fill(out, levels, modes, normals, options) -> None:
     """error_maps' cells: render each level in each mode and compare with out.exact."""
     from ..mesh import load_mesh
-    from ..render import render
+    from ..render import Renderer
 
     exact, hit = out.exact, out.hit
+    renderer = Renderer(options.size)  # each cell drawn into the same buffers, and kept as a copy
     for k in levels:
         mesh = load_mesh(f"sphere:{k}", normals=normals)
         for m in modes:
-            image = render(mesh, options, mode=m)
+            image = renderer.render(mesh, options, mode=m, outputs=("face",)).copy()  # face: the profile's
             both = image.mask & hit
             diff = image.color.astype(np.float64) - exact
             error = np.where(both, np.abs(diff).max(axis=-1), 0.0)
