@@ -13,6 +13,7 @@ a partial file.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import io
 import json
 import os
@@ -38,6 +39,34 @@ def srgb(I: np.ndarray) -> np.ndarray:
 
 ARRAYS = ("color", "depth", "mask", "face", "fragments", "coverage", "normal", "opacity")
 """The Image fields that hold per-pixel arrays."""
+
+
+@functools.cache
+def srgb_steps() -> tuple[np.ndarray, np.ndarray]:
+    """The sRGB 8-bit quantisation as steps, for the resolve kernel (kernels/resolve.py encode8):
+    step[k], k = 1 .. 255, the least float64 intensity I in [0, 1] that the numpy path (srgb, then
+    floor(255 C + 0.5)) turns into byte k or more, found by bisection over the float64 numbers with
+    that path itself; step[0] = -inf, step[256] = inf. first[i], i = 0 .. BUCKETS: the byte of
+    i / BUCKETS, where the kernel starts (no bucket holds two steps). byte(I) = the number of steps
+    at or below I."""
+    from .kernels.resolve import BUCKETS
+
+    def byte(v):
+        return np.floor(255.0 * np.minimum(np.maximum(srgb(v), 0.0), 1.0) + 0.5)
+
+    k = np.arange(1, 256)
+    lo = np.zeros(255, np.int64)  # byte(lo) < k <= byte(hi), as float64 bit patterns (ordered like the numbers)
+    hi = np.full(255, np.float64(1.0).view(np.int64))
+    while (hi - lo > 1).any():
+        mid = (lo + hi) // 2
+        up = byte(mid.view(np.float64)) >= k
+        hi, lo = np.where(up, mid, hi), np.where(up, lo, mid)
+    step = np.concatenate([[-np.inf], hi.view(np.float64), [np.inf]])
+    if np.diff(step[1:256]).min() <= 1.0 / BUCKETS:
+        raise RuntimeError("two sRGB steps in one bucket: the resolve kernel would need more buckets")
+    first = np.searchsorted(step[1:256], np.arange(BUCKETS + 1) / BUCKETS, side="right").astype(np.int16)
+    step.flags.writeable = first.flags.writeable = False
+    return step, first
 
 
 def reference_uint8(image: "Image", gamma: str = "linear", transparent: bool = False) -> np.ndarray:
@@ -155,9 +184,10 @@ class Image:
             mask = np.ascontiguousarray(self.mask)
         elif transparent:
             coverage = np.ascontiguousarray(self.covered)
-        launch(encode8, threads or cores(), np.ascontiguousarray(self.color), mask, coverage,
+        step, first = srgb_steps()
+        launch(encode8, threads or cores(), np.ascontiguousarray(self.color).reshape(H, 3 * W), mask, coverage,
                none if self.opacity is None or not transparent else np.ascontiguousarray(self.opacity),
-               np.asarray(self.background, np.float64), gamma == "srgb", NEAR, out, redo)
+               np.asarray(self.background, np.float64), gamma == "srgb", step, first, NEAR, out.reshape(H, -1), redo)
         rows = np.flatnonzero(redo)
         if rows.size:  # an sRGB value at a rounding boundary: numpy's pow decides, as it always has
             part = Image(self.color[rows], None, None if self.mask is None else self.mask[rows], None, None,

@@ -5,7 +5,7 @@ import pytest
 
 import shade
 from shade import Camera, Options, PointLight
-from shade.framebuffer import Image, reference_uint8
+from shade.framebuffer import Image, reference_uint8, srgb_steps
 from shade.kernels import launch
 from shade.kernels.resolve import encode8
 from shade.render import OUTPUTS
@@ -237,7 +237,7 @@ def test_to_uint8_equals_the_numpy_path_bit_for_bit(gamma):
 
 def test_to_uint8_equals_the_numpy_path_on_a_sweep_of_every_float32_in_0_1():
     # every 61st float32 from 0 to 1 (17 million values): the sRGB bytes equal numpy's (a run over
-    # all 1,065,353,217 of them found no difference and no value near a rounding boundary)
+    # all 1,065,353,217 of them found no difference, even without the rows redone near a step)
     bits = np.arange(0, np.float32(1.0).view(np.int32) + 1, 61, dtype=np.int32)
     v = np.resize(bits.view(np.float32), (len(bits) + 6143) // 6144 * 6144).reshape(-1, 2048, 3)
     img = Image(v, None, np.ones(v.shape[:2], bool), None, None)
@@ -245,22 +245,36 @@ def test_to_uint8_equals_the_numpy_path_on_a_sweep_of_every_float32_in_0_1():
     assert img.to_uint8().tobytes() == reference_uint8(img).tobytes()
 
 
-def test_rows_at_a_rounding_boundary_are_redone_by_numpy(monkeypatch):
-    # encode8 marks the rows holding an sRGB value within NEAR of a boundary; with a margin of 0.5
-    # every row is marked (and none in linear), and to_uint8 then gives numpy's bytes for all
+def test_the_srgb_steps_are_where_the_numpy_path_goes_up_a_byte():
+    step, first = srgb_steps()
+    assert step.shape == (257,) and step[0] == -np.inf and step[256] == np.inf and (np.diff(step) > 0).all()
+    img = Image(np.repeat(np.concatenate([step[1:256], np.nextafter(step[1:256], 0.0)]).reshape(-1, 1, 1), 3, 2),
+                None, None, None, None)
+    # (float64 colour: the numpy path takes the steps as they are)
+    got = reference_uint8(img, "srgb")[:, 0, 0].astype(int)
+    k = np.arange(1, 256)
+    assert (got[:255] == k).all() and (got[255:] == k - 1).all()
+    assert (first == np.searchsorted(step[1:256], np.arange(len(first)) / (len(first) - 1), side="right")).all()
+
+
+def test_rows_near_an_srgb_step_are_redone_by_numpy(monkeypatch):
+    # encode8 marks the rows holding an intensity within `near` of an sRGB step; with a margin of 1
+    # every row is marked (none in linear), and to_uint8 then gives numpy's bytes for all of them
     import shade.kernels.resolve as resolve
 
     img = as_image(hard_values(), np.random.default_rng(5), background=(0.2, 0.3, 0.4), coverage=True,
                    opacity=True)
     H, W = img.mask.shape
+    step, first = srgb_steps()
     for srgb, transparent in ((True, False), (True, True), (False, False), (False, True)):
-        out, redo = np.empty((H, W, 4 if transparent else 3), np.uint8), np.zeros(H, np.bool_)
+        out, redo = np.empty((H, W * (4 if transparent else 3)), np.uint8), np.zeros(H, np.bool_)
         none = np.empty((0, 0), np.float32)
-        launch(encode8, 2, img.color, np.empty((0, 0), np.bool_), img.coverage if transparent else none,
-               img.opacity if transparent else none, np.array(img.background), srgb, 0.5, out, redo)
+        launch(encode8, 2, img.color.reshape(H, 3 * W), np.empty((0, 0), np.bool_),
+               img.coverage if transparent else none, img.opacity if transparent else none,
+               np.array(img.background), srgb, step, first, 1.0, out, redo)
         assert redo.all() == srgb and redo.any() == srgb
         assert out.tobytes() == reference_uint8(img, "srgb" if srgb else "linear", transparent).tobytes()
-    monkeypatch.setattr(resolve, "NEAR", 0.5)
+    monkeypatch.setattr(resolve, "NEAR", 1.0)
     for transparent in (False, True):
         assert img.to_uint8(gamma="srgb", transparent=transparent).tobytes() == \
             reference_uint8(img, "srgb", transparent).tobytes()

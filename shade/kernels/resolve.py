@@ -5,11 +5,17 @@ framebuffer.py (Image.to_uint16, Image.encoded)."""
 import numpy as np
 from . import jit
 
-NEAR = 1e-9
-"""encode8's margin around the 8-bit rounding boundaries for sRGB: the C library's pow and numpy's
-(a vectorised one on some machines) may differ in the last bits, so a value whose 255 C + 0.5 lies
-within NEAR of a whole number marks its row to be redone by the numpy path (framebuffer.py
-reference_uint8). The difference is a few units of 1e-16 in C: NEAR leaves a margin of 10^5."""
+NEAR = 1e-10
+"""encode8's margin, in linear intensity, around the sRGB steps (the inputs where the byte goes up,
+framebuffer.srgb_steps): they are found with numpy's own encoding, whose pow may be a vectorised
+one that differs from the C library's in the last bits, so an intensity within NEAR of a step
+marks its row to be redone by the numpy path (framebuffer.reference_uint8). A step moves by a few
+units of 1e-16 between two pows: NEAR leaves a margin of 10^5. (A float32 lies that near a step
+about once in 10^7 values.)"""
+BUCKETS = 4096
+"""The buckets of the sRGB steps: first[i] is the byte of intensity i / BUCKETS. The steps are at
+least 3.0e-4 apart (where the encoding is steepest, just above its breakpoint), more than a
+bucket, so an intensity is at most one step above its bucket's first byte."""
 
 
 @jit(nogil=True)
@@ -24,47 +30,63 @@ def quantize(w, workers, color, out):
 
 
 @jit(nogil=True, _nrt=False)
-def encode8(w, workers, color, mask, coverage, opacity, background, srgb, near, out, redo):
-    """The 8-bit picture of chunk w of the rows, in one pass: per channel, in float64 and in the
-    order of framebuffer.py's numpy path (Image.encoded, then quantize), so the bytes are the same:
-      out = floor(255 clamp(C, 0, 1) + 0.5),  C = the clamped I, sRGB-encoded when srgb
-    (12.92 I for I <= 0.0031308, else 1.055 I^(1/2.4) - 0.055). With 4 channels in `out` (a
-    transparent picture) I is first un-mixed from the background, (I - (1 - c) background) / c
-    where the covered fraction c (coverage, or the mask when coverage has no rows) is above 0, else
-    0, and the fourth byte is the alpha: opacity, or c when opacity has no rows, quantised as is.
-    redo[y] = whether row y holds an sRGB value within `near` of a rounding boundary (see NEAR)."""
-    H, W = out.shape[0], out.shape[1]
-    rgba = out.shape[2] == 4
+def encode8(w, workers, color, mask, coverage, opacity, background, srgb, step, first, near, out, redo):
+    """The 8-bit picture of chunk w of the rows in one pass, the same bytes as framebuffer.py's
+    numpy path (Image.encoded, then quantize). color: float H x 3W (the image's rows); out: uint8
+    H x 3W, or H x 4W for a transparent picture. Per channel, in float64:
+      I clamped to [0, 1] (NaN: 0, what the numpy path's cast gives), then
+      linear: floor(255 I + 0.5), the numpy path's own arithmetic;
+      srgb:   the number of steps at or below I: step[k] (k = 1 .. 255, step[0] = -inf,
+              step[256] = inf) is the least intensity the numpy path encodes to byte k or more
+              (framebuffer.srgb_steps): first[int(BUCKETS I)], plus one when I is at or above
+              the next step (see BUCKETS); a row with an I within `near` of a step is marked in
+              redo (see NEAR).
+    Transparent: I is first un-mixed from the background, (I - (1 - c) background) / c where the
+    covered fraction c (coverage; the mask when coverage has no rows) is above 0, else 0, and the
+    fourth byte is the alpha, opacity (c when opacity has no rows), quantised linearly."""
+    H = out.shape[0]
+    rgba = out.shape[1] != color.shape[1]
+    W = color.shape[1] // 3
     fractional = coverage.shape[0] > 0
     opaque = opacity.shape[0] == 0
     for y in range(w * H // workers, (w + 1) * H // workers):
+        src, dst = color[y], out[y]
         close = False
-        for x in range(W):
-            c = 1.0
-            if rgba:
+        if not rgba and not srgb:  # the common case: one flat loop, vectorised
+            for i in range(3 * W):
+                v = np.float64(src[i])
+                v = v if v > 0.0 else 0.0
+                v = v if v < 1.0 else 1.0
+                dst[i] = np.uint8(np.int32(255.0 * v + 0.5))  # 255 v + 0.5 > 0: truncation is floor
+        elif not rgba:
+            for i in range(3 * W):
+                v = np.float64(src[i])
+                v = v if v > 0.0 else 0.0
+                v = v if v < 1.0 else 1.0
+                b = np.int32(first[np.int32(v * BUCKETS)])
+                b += v >= step[b + 1]
+                close |= (v - step[b] < near) | (step[b + 1] - v < near)
+                dst[i] = np.uint8(b)
+        else:
+            for x in range(W):
                 c = np.float64(coverage[y, x]) if fractional else (1.0 if mask[y, x] else 0.0)
-            for k in range(3):
-                v = np.float64(color[y, x, k])
-                if rgba:
+                c = c if c > 0.0 else 0.0  # (NaN: 0, as the numpy path's c > 0 test gives)
+                for k in range(3):
+                    v = np.float64(src[3 * x + k])
                     v = (v - (1.0 - c) * background[k]) / c if c > 0.0 else 0.0
-                if v < 0.0:  # np.clip: NaN stays NaN
-                    v = 0.0
-                elif v > 1.0:
-                    v = 1.0
-                if srgb:
-                    if v <= 0.0031308:
-                        v = 12.92 * v
+                    v = v if v > 0.0 else 0.0
+                    v = v if v < 1.0 else 1.0
+                    if srgb:
+                        b = np.int32(first[np.int32(v * BUCKETS)])
+                        b += v >= step[b + 1]
+                        close |= (v - step[b] < near) | (step[b + 1] - v < near)
+                        dst[4 * x + k] = np.uint8(b)
                     else:
-                        v = 1.055 * v ** (1.0 / 2.4) - 0.055
-                v = min(max(v, 0.0), 1.0)
-                t = 255.0 * v + 0.5
-                q = np.floor(t)
-                if srgb and (t - q < near or q + 1.0 - t < near):
-                    close = True
-                out[y, x, k] = np.uint8(q)
-            if rgba:
-                a = min(max(c if opaque else np.float64(opacity[y, x]), 0.0), 1.0)
-                out[y, x, 3] = np.uint8(np.floor(255.0 * a + 0.5))
+                        dst[4 * x + k] = np.uint8(np.int32(255.0 * v + 0.5))
+                a = c if opaque else np.float64(opacity[y, x])
+                a = a if a > 0.0 else 0.0
+                a = a if a < 1.0 else 1.0
+                dst[4 * x + 3] = np.uint8(np.int32(255.0 * a + 0.5))
         redo[y] = close
 
 
