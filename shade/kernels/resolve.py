@@ -10,8 +10,8 @@ NEAR = 1e-10
 framebuffer.srgb_steps): they are found with numpy's own encoding, whose pow may be a vectorised
 one that differs from the C library's in the last bits, so an intensity within NEAR of a step
 marks its row to be redone by the numpy path (framebuffer.reference_uint8). A step moves by a few
-units of 1e-16 between two pows: NEAR leaves a margin of 10^5. (A float32 lies that near a step
-about once in 10^7 values.)"""
+units of 1e-16 between two pows: NEAR leaves a margin of 10^5. (Of the 1.07e9 float32 in [0, 1],
+values in 21 rows of 2048 lie that near a step.)"""
 BUCKETS = 4096
 """The buckets of the sRGB steps: first[i] is the byte of intensity i / BUCKETS. The steps are at
 least 3.0e-4 apart (where the encoding is steepest, just above its breakpoint), more than a
