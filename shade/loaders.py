@@ -77,6 +77,7 @@ class _Budget:
 
     def __init__(self, limit: int):
         self.limit, self.left = limit, limit
+        self.asked = 0  # companion files trimesh asked for (found or not): the mesh is not one file alone
         self.notes: list[str] = []  # what was left out to stay under the limit (a texture ...)
 
     def take(self, n: int, what: str) -> None:
@@ -138,6 +139,7 @@ def _resolver(source: str, budget: _Budget):
 
     class Resolver(trimesh.resolvers.FilePathResolver):
         def get(self, name: str) -> bytes:
+            budget.asked += 1
             for candidate in companion_candidates(name):
                 try:
                     path = self.absolute(candidate)
@@ -165,10 +167,11 @@ def _reason(exc: BaseException) -> str:
     return reason
 
 
-def read(path: str, limit: int | None = None, budget: _Budget | None = None):
+def read(path: str, limit: int | None = None, budget: _Budget | None = None, info: dict | None = None):
     """trimesh's reading of a mesh file with the errors a user can act on; returns (loaded,
     notes from trimesh's log and of what was left out). `limit`: see max_unpacked(); `budget`:
-    one shared by several files (a scene's), instead of a new one of `limit` bytes."""
+    one shared by several files (a scene's), instead of a new one of `limit` bytes; `info`: a dict
+    that gets 'companions' (how many files trimesh asked for besides the mesh) and 'archive'."""
     import trimesh
     from PIL import Image
 
@@ -207,6 +210,8 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None):
         Image.MAX_IMAGE_PIXELS = pixels
         log.removeHandler(notes)
         log.setLevel(level)
+    if info is not None:
+        info.update(companions=budget.asked, archive=ext in ARCHIVES)
     return loaded, notes.notes + [n for n in budget.notes if n not in notes.notes]
 
 
@@ -243,11 +248,12 @@ class MeshData(NamedTuple):
     uv: np.ndarray | None               # (n, 2), where any part is textured
 
 
-def load(source, limit: int | None = None, max_faces: int = MAX_FACES) -> MeshData:
+def load(source, limit: int | None = None, max_faces: int = MAX_FACES, info: dict | None = None) -> MeshData:
     """Read a mesh file (any format trimesh reads, archives too), make a built-in shape
     ('sphere:3', see shapes.py), or take a trimesh.Trimesh/Scene; refuse more than max_faces
     faces before any is copied, then gather its parts and check their vertices. `limit`: see
-    max_unpacked()."""
+    max_unpacked(); `info`: a dict that gets read()'s and 'counted', the faces checked against
+    max_faces (what the mesh cache, shade/meshcache.py, checks again on a hit)."""
     name, notes = "mesh", []
     if isinstance(source, str) and shapes.is_shape(source) and not os.path.exists(source):
         check_faces(source, shapes.faces(source), max_faces)
@@ -255,11 +261,14 @@ def load(source, limit: int | None = None, max_faces: int = MAX_FACES) -> MeshDa
     elif isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
         name = stem(path)
-        loaded, notes = read(path, limit)
+        loaded, notes = read(path, limit, info=info)
     else:
         loaded = source
         path = "mesh"
-    check_faces(path, count_faces(loaded), max_faces)
+    counted = count_faces(loaded)
+    if info is not None:
+        info["counted"] = counted
+    check_faces(path, counted, max_faces)
     with np.errstate(invalid="ignore", over="ignore"):  # NaN or inf vertices are refused below, quietly
         parts = parts_of(loaded)
     if not parts:

@@ -287,12 +287,20 @@ def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None, ma
     archive may unpack to and companion files (MTL, textures, glTF buffers) may add [default:
     $SHADE_MAX_UNPACKED, else 1 GiB]; max_faces: the faces the mesh may have, counted before any
     is copied (a shape from its spec, before it is made) [default: MAX_FACES, 6 million]. Only the
-    caller raises either, never the file. The reading is loaders.load's; the geometry is here."""
+    caller raises either, never the file. The reading is loaders.load's; the geometry is here.
+    A mesh file read before comes from the parsed-mesh cache (shade/meshcache.py: the same
+    arrays, the limits checked again; SHADE_MESH_CACHE=0 turns it off)."""
     if isinstance(source, Mesh):  # already in memory: nothing left to protect
         return source if normals == source.normals else source.with_normals(normals)
     if normals not in NORMALS:
         raise ShadeError(f"unknown normals method {normals!r}; choose one of {', '.join(NORMALS)}")
-    data = loaders.load(source, max_unpacked, max_faces)
+    from .meshcache import Lookup
+
+    cache = Lookup(source, normals, max_unpacked)
+    if (mesh := cache.get(max_faces)) is not None:
+        return mesh
+    info = {}
+    data = loaders.load(source, max_unpacked, max_faces, info)
     if normals == "file" and data.normals is None:
         raise ShadeError(f"{data.path} stores no vertex normals; use --normals mean, area or angle")
     # Merge vertices that share a position (and normal, when the file has normals), so that
@@ -307,6 +315,8 @@ def load_mesh(source, normals: str = "mean", max_unpacked: int | None = None, ma
         ids = _weld(vertices, np.arange(len(vertices)), stored)[1]
     Nf, _ = face_normals(vertices, faces)
     Nv = vertex_normals(vertices, faces, normals, stored, ids=ids)
-    return Mesh(vertices, faces, Nf, Nv, name=data.name, normals=normals, notes=data.notes, materials=data.materials,
+    mesh = Mesh(vertices, faces, Nf, Nv, name=data.name, normals=normals, notes=data.notes, materials=data.materials,
                 face_material=data.face_material, vertex_kd=None if colours is None else np.ascontiguousarray(colours),
                 uv=None if uv is None else np.ascontiguousarray(uv), position_id=ids)
+    cache.put(mesh, info.get("counted", 0), info)
+    return mesh
