@@ -151,20 +151,16 @@ class Image:
         if bit_depth == 16:
             atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression, metadata))
             return [path]
+        import imageio.v3 as iio
+
         rgb8 = self.to_uint8(gamma=gamma, transparent=transparent)
         options = {".png": dict(compress_level=png_compression), ".webp": dict(lossless=True)}.get(
             ext, dict(quality=JPEG_QUALITY))
-        if ext == ".png":  # Pillow itself, the same bytes as through imageio, without imageio's import
-            from PIL import Image as PILImage  # of every Pillow format plugin (about 50 ms of a process)
+        if ext == ".png" and metadata is not None:
             from PIL.PngImagePlugin import PngInfo
 
-            if metadata is not None:
-                options["pnginfo"] = PngInfo()
-                options["pnginfo"].add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
-            atomic_write(path, lambda f: PILImage.fromarray(rgb8).save(f, format="PNG", **options))
-            return [path]
-        import imageio.v3 as iio
-
+            options["pnginfo"] = PngInfo()
+            options["pnginfo"].add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
         atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=ext, **options))
         return [path]
 
