@@ -214,3 +214,155 @@ class GLRenderer:
         self._mesh = None
         self.program.release()
         self.fbo.release()
+
+
+# ---- flat and Gouraud, for the per-mode ratio (benchmarks/bench_modes.py) ------------------------
+# The same lighting model (one directional light) evaluated where shade evaluates it: Gouraud at
+# each vertex (clamped there, then interpolated, as shade and OpenGL do), flat once per triangle at
+# its centroid with the face normal. Flat draws an unindexed triangle soup whose three corners all
+# carry the face's centroid and normal (`flat` varying), what a GL program does without a
+# geometry shader.
+
+_LIGHT_FUNCTION = """
+uniform vec3 eye, L, ka, kd, ks, Ia, Il;
+uniform float ns;
+vec3 light(vec3 P, vec3 Nv) {
+    vec3 I = ka * Ia;
+    float len = length(Nv);
+    if (len > 0.0) {
+        vec3 N = Nv / len;
+        float NL = dot(N, L);
+        if (NL > 0.0) {
+            vec3 V = normalize(eye - P);
+            vec3 R = 2.0 * NL * N - L;
+            float spec = ns > 0.0 ? pow(max(dot(V, R), 0.0), ns) : 1.0;
+            I += Il * (kd * NL + ks * spec);
+        }
+    }
+    return clamp(I, 0.0, 1.0);
+}
+"""
+
+_GOURAUD_VERTEX = """
+#version 330
+uniform mat4 clip_from_world;
+in vec3 in_pos;
+in vec3 in_normal;
+smooth out vec3 colour_v;
+""" + _LIGHT_FUNCTION + """
+void main() {
+    colour_v = light(in_pos, in_normal);
+    gl_Position = clip_from_world * vec4(in_pos, 1.0);
+}
+"""
+
+_GOURAUD_FRAGMENT = """
+#version 330
+smooth in vec3 colour_v;
+out vec4 colour;
+void main() { colour = vec4(colour_v, 1.0); }
+"""
+
+_FLAT_VERTEX = """
+#version 330
+uniform mat4 clip_from_world;
+in vec3 in_pos;
+in vec3 in_centroid;
+in vec3 in_normal;
+flat out vec3 colour_v;
+""" + _LIGHT_FUNCTION + """
+void main() {
+    colour_v = light(in_centroid, in_normal);
+    gl_Position = clip_from_world * vec4(in_pos, 1.0);
+}
+"""
+
+_FLAT_FRAGMENT = """
+#version 330
+flat in vec3 colour_v;
+out vec4 colour;
+void main() { colour = vec4(colour_v, 1.0); }
+"""
+
+
+class GLModeRenderer(GLRenderer):
+    """GLRenderer that also draws flat and Gouraud frames (mode="flat" | "gouraud" | "phong")."""
+
+    def __init__(self, width: int, height: int, mode: str = "phong", color: str = "rgba8", threads=None):
+        if mode not in ("flat", "gouraud", "phong"):
+            raise ValueError(f"mode must be flat, gouraud or phong, got {mode!r}")
+        super().__init__(width, height, color=color, threads=threads)
+        self.mode = mode
+        if mode != "phong":
+            self.program.release()
+            vs, fs = (_FLAT_VERTEX, _FLAT_FRAGMENT) if mode == "flat" else (_GOURAUD_VERTEX, _GOURAUD_FRAGMENT)
+            self.program = self.ctx.program(vertex_shader=vs, fragment_shader=fs)
+
+    def _upload(self, vertices, faces, vertex_normals):
+        if self.mode != "flat":
+            return super()._upload(vertices, faces, vertex_normals)
+        m = self._mesh or (None,) * 3
+        if m[0] is vertices and m[1] is faces:
+            return m[3]
+        for obj in m[3:]:
+            obj.release()
+        V, F = np.asarray(vertices, np.float64), np.asarray(faces, np.int64)
+        tri = V[F]  # (m, 3, 3)
+        centroid = tri.mean(axis=1)
+        cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        n = np.linalg.norm(cross, axis=1, keepdims=True)
+        Nf = np.divide(cross, n, out=np.zeros_like(cross), where=n > 0)
+        data = np.concatenate([tri, np.repeat(centroid[:, None], 3, 1), np.repeat(Nf[:, None], 3, 1)], axis=2)
+        vbo = self.ctx.buffer(np.ascontiguousarray(data.reshape(-1, 9), "f4").tobytes())
+        vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f 3f", "in_pos", "in_centroid", "in_normal")])
+        self._mesh = (vertices, faces, vertex_normals, vao, vbo)
+        return vao
+
+
+# ---- a whole process: an OBJ to a PNG through moderngl, for bench_modes' process row -----------
+
+def render_file_main(argv=None) -> None:
+    """python benchmarks/gl_reference.py MESH WxH OUT.png: what a small moderngl program does to
+    render a mesh file: import moderngl and trimesh, trimesh.load the file, frame it as shade's
+    default camera does (azimuth 30, elevation 20, fov 35), one Phong frame on llvmpipe (2
+    threads unless LP_NUM_THREADS says otherwise), glReadPixels, PNG through Pillow."""
+    import sys
+
+    import trimesh
+    from PIL import Image
+
+    mesh_path, size, out = (argv or sys.argv[1:])[:3]
+    W, H = (int(x) for x in size.split("x"))
+    m = trimesh.load(mesh_path, force="mesh")
+    V, F = np.asarray(m.vertices, np.float64), np.asarray(m.faces, np.int64)
+    # vertex normals by numpy (trimesh's own need scipy, which shade does not install, else take 30 s)
+    cross = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    unit = cross / np.maximum(np.linalg.norm(cross, axis=1, keepdims=True), 1e-300)
+    N = np.stack([np.bincount(F.ravel(), np.repeat(unit[:, k], 3), minlength=len(V)) for k in range(3)], 1)
+    N /= np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-300)
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    c, r = (lo + hi) / 2, np.linalg.norm(hi - lo) / 2
+    az, el, fov = np.radians(30.0), np.radians(20.0), np.radians(35.0)
+    d = np.array([np.cos(el) * np.sin(az), np.sin(el), np.cos(el) * np.cos(az)])
+    eye = c + d * 1.1 * r / np.sin(fov / 2)
+    f = (c - eye) / np.linalg.norm(c - eye)
+    s = np.cross(f, [0.0, 1.0, 0.0])
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    view = np.eye(4)
+    view[0, :3], view[1, :3], view[2, :3] = s, u, -f
+    view[:3, 3] = -view[:3, :3] @ eye
+    dc = (c - eye) @ f
+    near = max(0.9 * (dc - r), 1e-3 * r)
+    far = max(1.1 * (dc + r), 2 * near)
+    t = 1 / np.tan(fov / 2)
+    proj = np.array([[t * H / W, 0, 0, 0], [0, t, 0, 0],
+                     [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)], [0, 0, -1, 0]])
+    L = view[:3, :3].T @ (np.array([-1.0, 1.0, 1.0]) / np.sqrt(3))  # toward the light, from eye space
+    gl = GLRenderer(W, H, threads=int(os.environ.get("LP_NUM_THREADS", 2)))
+    rgb = gl.render(V, F, N, proj @ view, eye, L, (0.8,) * 3, (0.8,) * 3, (0.5,) * 3, 32.0, (0.2,) * 3)
+    Image.fromarray(np.floor(rgb * 255 + 0.5).astype(np.uint8)).save(out, format="PNG", compress_level=1)
+
+
+if __name__ == "__main__":
+    render_file_main()
