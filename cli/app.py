@@ -3,6 +3,7 @@ into one `Error: ...` line and its exit code, SIGTERM as an exception, the versi
 check that no output overwrites an input or another output. Imports no command."""
 from __future__ import annotations
 
+import gc
 import os
 import sys
 from importlib import metadata
@@ -17,8 +18,41 @@ class Terminated(BaseException):
     manifest) runs as it does for Ctrl-C; not an Exception, so no `except Exception` swallows it."""
 
 
+# The garbage collector and a process's start: importing numba, numpy and the command line makes
+# about a million objects, and each full collection on the way walks all of them (about 0.2 s of a
+# `shade render`), and so does the collection at exit (another 0.2 s). So main() pauses the
+# collector; a command resumes it once its heavy modules are imported (imports_done), with what
+# exists then frozen (gc.freeze: never walked again, as it lives until exit anyway), so later
+# collections are cheap; and at exit everything is frozen, left to the operating system.
+_GC_PAUSED = False
+
+
+def pause_gc() -> None:
+    """main(): no collections while the modules load (see above)."""
+    global _GC_PAUSED
+    if gc.isenabled():
+        gc.disable()
+        _GC_PAUSED = True
+
+
+def imports_done() -> None:
+    """A command's heavy modules are loaded: freeze what exists and collect again from here on
+    (only when main() paused the collector; tests and library callers keep theirs as it is)."""
+    global _GC_PAUSED
+    if _GC_PAUSED:
+        _GC_PAUSED = False
+        gc.freeze()
+        gc.enable()
+
+
 class ShadeGroup(click.Group):
     """Every error is one `Error: ...` line on stderr: exit 2 for usage, 1 for failures."""
+
+    def resolve_command(self, ctx, args):
+        found = super().resolve_command(ctx, args)
+        if found[0] != "render":  # render resumes the collector itself, after importing the renderer
+            imports_done()
+        return found
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:

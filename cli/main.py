@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import click
 
-from .app import ShadeGroup, on_sigterm, version
+from .app import ShadeGroup, on_sigterm, pause_gc, version
 from .batch import batch
 from .compare import compare
 from .error import error
@@ -41,7 +41,12 @@ for command in (render, trace, compare, error, info, turntable, batch, warmup):
 
 
 def main():
+    import gc
     import signal
 
+    pause_gc()  # until the command's modules are imported (app.py)
     signal.signal(signal.SIGTERM, on_sigterm)  # raise into the running code, so its cleanup runs
-    cli(prog_name="shade")
+    try:
+        cli(prog_name="shade")
+    finally:
+        gc.freeze()  # exit: no collection of the million objects the imports made (0.2 s); the OS frees them

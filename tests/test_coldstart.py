@@ -99,3 +99,42 @@ def test_jit_cache_lives_in_a_user_folder_keyed_by_the_kernel_sources(tmp_path):
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert p.stdout.split()[2] != cache
+
+
+HEAVY = ("trimesh", "scipy", "networkx", "dask", "distributed", "matplotlib", "pandas", "png", "shapely", "rtree",
+         "fast_simplification", "tomli")
+RENDER = f"""
+import atexit, gc, sys
+def report():
+    print(sorted(m for m in {HEAVY!r} if m in sys.modules), 'numba' in sys.modules, gc.isenabled(),
+          gc.get_freeze_count() > 0, file=sys.stderr)
+atexit.register(report)
+sys.argv = ['shade'] + sys.argv[1:]
+from shade_cli.main import main
+main()
+"""
+
+
+def _render(tmp_path, out, cache):
+    mesh = tmp_path / "knot.obj"
+    if not mesh.exists():
+        shutil.copy(MESHES / "knot.obj", mesh)
+    env = dict(os.environ, SHADE_MESH_CACHE=str(cache))
+    p = subprocess.run([sys.executable, "-c", RENDER, "render", str(mesh), "--size", "64x48", "-o", out],
+                       capture_output=True, text=True, timeout=300, cwd=tmp_path, env=env)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout == f"{out}\n"
+    return p.stderr.strip().splitlines()[-1], (tmp_path / out).read_bytes()
+
+
+def test_shade_render_imports_only_what_it_needs(tmp_path):
+    # a mesh file read for the first time: trimesh, and nothing of what trimesh or shade could
+    # pull in besides (scipy, networkx ..., the 16-bit PNG writer, the batch scheduler)
+    first, a = _render(tmp_path, "a.png", tmp_path / "cache")
+    assert first == "['trimesh'] True True True"  # numba loaded; the collector resumed after the imports
+    # read again: from the parsed-mesh cache, without trimesh; the same picture, byte for byte,
+    # as without the cache
+    again, b = _render(tmp_path, "b.png", tmp_path / "cache")
+    assert again == "[] True True True"
+    _, c = _render(tmp_path, "c.png", "0")
+    assert a == b == c
