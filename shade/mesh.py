@@ -190,9 +190,22 @@ def crease_normals(vertices, faces, degrees: float, method: str = "mean", chunk:
 
 
 def _distinct_rows(A: np.ndarray) -> np.ndarray:
-    """The distinct rows of an integer array, sorted (np.unique(axis=0) is many times slower)."""
+    """The distinct rows of an integer array, sorted (np.unique(axis=0) is many times slower).
+    Rows of non-negative values small enough to pack into one int64 are sorted as that one key
+    (a single sort, 5-10 times faster than lexsort on three columns; the same order)."""
     if len(A) == 0:
         return A
+    lo, hi = int(A.min()), int(A.max()) + 1
+    if lo >= 0 and A.ndim == 2 and hi ** A.shape[1] < 2 ** 62:
+        key = np.zeros(len(A), np.int64)
+        for c in range(A.shape[1]):
+            key = key * hi + A[:, c]
+        key = np.sort(key)  # equal keys are equal rows: no order among them to keep
+        key = key[np.r_[True, key[1:] != key[:-1]]]
+        out = np.empty((len(key), A.shape[1]), A.dtype)
+        for c in range(A.shape[1] - 1, -1, -1):
+            key, out[:, c] = np.divmod(key, hi)
+        return out
     s = A[np.lexsort(A.T[::-1])]
     return s[np.r_[True, np.any(s[1:] != s[:-1], axis=1)]]
 
