@@ -510,13 +510,16 @@ def markdown(r: dict) -> str:
     to_uint8 = any(row[m]["stages_ms"].get("resolve_is_to_uint8") for row in r["frames"] for m in MODES)
     lines += ["", f"Stages of the 2-thread frame ({renderer}; ms, median; – where the frame's stats do not report "
                   "the stage" + ("; resolve: Image.to_uint8() timed apart" if to_uint8 else "")
-                  + "; encode: the PNG encode in memory, zlib level 1):", "",
-              "| mesh | size | mode | frame | " + " | ".join(STAGES) + " |", "|---|---|---|---:|" + "---:|" * len(STAGES)]
+                  + "; encode: the PNG encode in memory, zlib level 1):", ""]
+    extra = sorted({k for row in r["frames"] for m in MODES for k in row[m]["stages_ms"]} - set(STAGES)
+                   - {"resolve_is_to_uint8"})  # whatever else the frame's stats report
+    columns = list(STAGES[:-1]) + extra + [STAGES[-1]]
+    lines += ["| mesh | size | mode | frame | " + " | ".join(columns) + " |", "|---|---|---|---:|" + "---:|" * len(columns)]
     for row in r["frames"]:
         for m in MODES:
             st = row[m]["stages_ms"]
             lines.append(f"| {row['mesh']} | {row['size']} | {m} | {row[m]['ms']:.1f} | "
-                         + " | ".join(_cell(st.get(k)) for k in STAGES) + " |")
+                         + " | ".join(_cell(st.get(k)) for k in columns) + " |")
     f = r["fill_rate_1080p_phong_point"]
     lines += ["", f"Fill rate, Phong, two triangles covering 1920x1080, one point light, local viewer: "
                   f"{f['threads2']['Mpx_per_s']:.0f} Mpx/s on 2 threads ({f['threads2']['ms']:.1f} ms), "
