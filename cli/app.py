@@ -3,6 +3,7 @@ into one `Error: ...` line and its exit code, SIGTERM as an exception, the versi
 check that no output overwrites an input or another output. Imports no command."""
 from __future__ import annotations
 
+import functools
 import gc
 import os
 import sys
@@ -21,10 +22,12 @@ class Terminated(BaseException):
 # The garbage collector and a process's start: importing numba, numpy and the command line makes
 # about a million objects, and each full collection on the way walks all of them (about 0.2 s of a
 # `shade render`), and so does the collection at exit (another 0.2 s). So main() pauses the
-# collector; a command resumes it once its heavy modules are imported (imports_done), with what
-# exists then frozen (gc.freeze: never walked again, as it lives until exit anyway), so later
-# collections are cheap; and at exit everything is frozen, left to the operating system.
+# collector; a command resumes it once its options are parsed and the renderer (numba) is imported
+# (ShadeGroup.resolve_command, imports_done), with what exists then frozen (gc.freeze: never
+# walked again; it lives until exit anyway), so later collections are cheap; and at exit
+# everything is frozen, left to the operating system.
 _GC_PAUSED = False
+NO_RENDERER = ("info",)  # the commands that draw nothing: the renderer is not imported before they run
 
 
 def pause_gc() -> None:
@@ -49,10 +52,19 @@ class ShadeGroup(click.Group):
     """Every error is one `Error: ...` line on stderr: exit 2 for usage, 1 for failures."""
 
     def resolve_command(self, ctx, args):
-        found = super().resolve_command(ctx, args)
-        if found[0] != "render":  # render resumes the collector itself, after importing the renderer
-            imports_done()
-        return found
+        name, command, args = super().resolve_command(ctx, args)
+        if command is not None and not getattr(command, "_resumes_gc", False):
+            callback = command.callback  # once its options are parsed (--help never gets here):
+
+            @functools.wraps(callback)
+            def run(*a, **k):
+                if _GC_PAUSED and name not in NO_RENDERER:
+                    import shade.render  # noqa: F401  (numba, numpy: what every other command draws with)
+                imports_done()
+                return callback(*a, **k)
+
+            command.callback, command._resumes_gc = run, True
+        return name, command, args
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:

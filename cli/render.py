@@ -75,15 +75,10 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     Prints the path of each file written on stdout.
     """
     import shade
-    import shade.render  # numba and numpy: imported before any mesh, then the collector resumes (app.py)
     from shade.errors import ShadeError
     from shade.framebuffer import FORMATS, check_output as check_format, companions
     from shade.loaders import stem
     from shade.options import OUTPUT_KEYS
-
-    from .app import imports_done
-
-    imports_done()
 
     ctx = click.get_current_context()
     typed = click.core.ParameterSource.COMMANDLINE
