@@ -16,7 +16,7 @@ Safe for files other people made, because an entry only stands in for work that 
 - an entry that is unreadable, truncated or inconsistent (shapes, dtypes, indices, non-finite
   numbers) is ignored and the file read again, never a crash; entries are read with
   allow_pickle=False and written atomically (files.atomic_write);
-- the folder is bounded (MAX_BYTES: the least recently used entries go first).
+- the folder is bounded (MAX_BYTES, MAX_ENTRIES: the least recently used entries go first).
 
 Where: the folder `meshes` beside the kernels' (shade/kernels CACHE_DIR's parent): in
 $NUMBA_CACHE_DIR when set, else $XDG_CACHE_HOME/shade or ~/.cache/shade, else the temporary
@@ -33,6 +33,7 @@ from pathlib import Path
 ENV = "SHADE_MESH_CACHE"
 MAX_BYTES = 1 << 30       # all entries together; the oldest are removed past it
 MAX_ENTRY = MAX_BYTES // 4  # a bigger mesh is not stored
+MAX_ENTRIES = 1000        # entries kept at most (the least recently used go first)
 SOURCES = ("loaders.py", "formats.py", "mesh.py", "meshcache.py", "options.py")  # what decides a mesh's arrays
 FORMAT = 1
 DIAGNOSTICS = ("zero_area_faces", "duplicate_faces", "boundary_edges", "non_manifold_edges", "inconsistent_edges")
@@ -221,23 +222,32 @@ def _mesh(a: dict, normals: str):
     return mesh
 
 
-def prune(where: str, limit: int = MAX_BYTES) -> None:
-    """Remove the least recently used entries until those left take at most `limit` bytes."""
-    entries = []
+def prune(where: str, limit: int = MAX_BYTES, count: int = MAX_ENTRIES) -> None:
+    """Remove the least recently used entries until at most `count` are left, taking at most
+    `limit` bytes, and what killed writes left behind."""
+    import time
+
+    entries, stale = [], time.time_ns() - 3600 * 10**9
     with os.scandir(where) as it:
         for e in it:
-            if e.name.endswith(".npz") and e.is_file(follow_symlinks=False):
+            if e.name.startswith(".") and e.name.endswith(".part"):  # a write that was killed, an hour ago
+                try:
+                    if e.stat(follow_symlinks=False).st_mtime_ns < stale:
+                        os.unlink(e.path)
+                except OSError:
+                    pass
+            elif e.name.endswith(".npz") and e.is_file(follow_symlinks=False):
                 try:
                     s = e.stat(follow_symlinks=False)
                     entries.append((s.st_mtime_ns, s.st_size, e.path))
                 except OSError:
                     continue
-    total = sum(size for _, size, _ in entries)
+    total, left = sum(size for _, size, _ in entries), len(entries)
     for _, size, path in sorted(entries):
-        if total <= limit:
+        if total <= limit and left <= count:
             break
         try:
             os.unlink(path)
         except OSError:
             pass
-        total -= size
+        total, left = total - size, left - 1

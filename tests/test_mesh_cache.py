@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -201,5 +202,10 @@ def test_the_folder_is_bounded(tmp_path):
         (tmp_path / f"{k}.npz").write_bytes(b"x" * 100)
         os.utime(tmp_path / f"{k}.npz", ns=(k * 10**9, k * 10**9))
     (tmp_path / "other.txt").write_bytes(b"y" * 1000)
-    meshcache.prune(str(tmp_path), limit=250)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["3.npz", "4.npz", "other.txt"]
+    for name, age in ((".1.npz.abc.part", 7200), (".2.npz.def.part", 60)):  # killed writes, old and recent
+        (tmp_path / name).write_bytes(b"z")
+        os.utime(tmp_path / name, (time.time() - age,) * 2)
+    meshcache.prune(str(tmp_path), limit=350)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".2.npz.def.part", "2.npz", "3.npz", "4.npz", "other.txt"]
+    meshcache.prune(str(tmp_path), count=2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".2.npz.def.part", "3.npz", "4.npz", "other.txt"]
