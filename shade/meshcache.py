@@ -19,15 +19,16 @@ Safe for files other people made, because an entry only stands in for work that 
 - the folder is bounded (MAX_BYTES, MAX_ENTRIES: the least recently used entries go first).
 
 Where: the folder `meshes` beside the kernels' (shade/kernels CACHE_DIR's parent): in
-$NUMBA_CACHE_DIR when set, else $XDG_CACHE_HOME/shade or ~/.cache/shade, else the temporary
-folder's shade/. SHADE_MESH_CACHE=0 turns the cache off; SHADE_MESH_CACHE=FOLDER uses FOLDER.
+$NUMBA_CACHE_DIR when set, else $XDG_CACHE_HOME/shade or ~/.cache/shade; only a folder of this
+user's that no one else can write (so not the temporary folder the kernels fall back to: then
+there is no mesh cache). SHADE_MESH_CACHE=0 turns the cache off; SHADE_MESH_CACHE=FOLDER uses
+FOLDER.
 """
 from __future__ import annotations
 
 import hashlib
 import os
 import stat
-import tempfile
 from pathlib import Path
 
 ENV = "SHADE_MESH_CACHE"
@@ -40,25 +41,28 @@ DIAGNOSTICS = ("zero_area_faces", "duplicate_faces", "boundary_edges", "non_mani
 
 
 def folder() -> str | None:
-    """The cache folder (created), or None when the cache is off or no folder is writable."""
+    """The cache folder (created, mode 0o700), or None when the cache is off or there is no folder
+    of this user's that only they can write: entries stand in for meshes, so a folder another user
+    can write (the temporary folder, where the kernels fall back to) is never used."""
     value = os.environ.get(ENV, "").strip()
     if value.lower() in ("0", "off", "no", "false"):
         return None
     if value and value.lower() not in ("1", "on", "yes", "true"):
-        bases = [value]
-    else:  # the kernels' parent folder (shade/kernels/__init__.py _cache_dir), without importing numba
-        user = os.environ.get("NUMBA_CACHE_DIR")
+        path = value
+    elif os.environ.get("NUMBA_CACHE_DIR"):  # the kernels' parent folder (shade/kernels/__init__.py)
+        path = os.path.join(os.environ["NUMBA_CACHE_DIR"], "meshes")
+    else:
         home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-        bases = [os.path.join(user, "meshes")] if user else [os.path.join(home, "shade", "meshes"),
-                                                             os.path.join(tempfile.gettempdir(), "shade", "meshes")]
-    for path in bases:
-        try:
-            os.makedirs(path, exist_ok=True)
-            if os.access(path, os.W_OK | os.X_OK):
-                return path
-        except OSError:
-            continue
-    return None
+        path = os.path.join(home, "shade", "meshes")
+    try:
+        os.makedirs(path, mode=0o700, exist_ok=True)
+        st = os.stat(path)
+    except OSError:
+        return None
+    uid = os.geteuid() if hasattr(os, "geteuid") else None
+    if not stat.S_ISDIR(st.st_mode) or (uid is not None and (st.st_uid != uid or st.st_mode & 0o022)):
+        return None
+    return path if os.access(path, os.W_OK | os.X_OK) else None
 
 
 _CODE = None

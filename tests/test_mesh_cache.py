@@ -197,6 +197,19 @@ def test_the_default_folder_is_beside_the_kernels(tmp_path, monkeypatch):
     assert meshcache.folder() == str(tmp_path / "xdg" / "shade" / "meshes")
 
 
+@pytest.mark.skipif(not hasattr(os, "geteuid"), reason="POSIX owners and modes")
+def test_a_folder_others_can_write_is_not_used(tmp_path, monkeypatch, knot):
+    shared = tmp_path / "shared"
+    shared.mkdir(mode=0o777)
+    os.chmod(shared, 0o777)
+    monkeypatch.setenv("SHADE_MESH_CACHE", str(shared))
+    assert meshcache.folder() is None
+    shade.load_mesh(knot)
+    assert entries(shared) == []
+    monkeypatch.setenv("SHADE_MESH_CACHE", str(tmp_path / "own"))
+    assert meshcache.folder() == str(tmp_path / "own") and (os.stat(tmp_path / "own").st_mode & 0o777) == 0o700
+
+
 def test_the_folder_is_bounded(tmp_path):
     for k in range(5):
         (tmp_path / f"{k}.npz").write_bytes(b"x" * 100)
