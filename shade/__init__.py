@@ -20,7 +20,7 @@ NAMES = {
 __all__ = sorted(NAMES) + ["__version__"]
 
 SUBMODULES = ("batch", "camera", "clip", "diagnose", "errors", "files", "formats", "framebuffer", "kernels", "lighting",
-              "loaders", "mesh", "metadata", "options", "raster", "scene", "shapes", "turntable", "vertex", "views")
+              "loaders", "mesh", "meshcache", "metadata", "options", "raster", "scene", "shapes", "turntable", "vertex", "views")
 
 
 def __getattr__(name):
