@@ -2,6 +2,8 @@
 are binned to bands of BAND rows, then each worker thread draws its bands (kernels/raster.py)."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .kernels import launch
@@ -37,12 +39,22 @@ def draw(mode: int, layout, workers: int, s, faces, face_rgb, lighting, backgrou
          mask):
     """Scan-convert the set-up faces `s` (clip.Setup), whose attributes are laid out as `layout`
     says (vertex.Layout), into the buffers with the kernel of that mode and layout, shaded with
-    `lighting` (lighting.Lighting); return the number of covered pixels and of fragments."""
+    `lighting` (lighting.Lighting); return the number of covered pixels and of fragments, and the
+    milliseconds of 'binning', 'draw' (the kernel, lighting included) and, for Phong, 'lighting'
+    (the deferred pass: the draw's time times the lighting's share of the workers' cycles; nan
+    where kernels.cycles cannot count)."""
     if s.sa.shape[1] != layout.width:
         raise ValueError(f"attributes of width {s.sa.shape[1]} for a layout of width {layout.width}")
+    t0 = time.perf_counter()
     bins = Bins(*bin_faces(s.r0, s.r1, depth.shape[0], workers, s.bands))
     out = Buffers(np.asarray(background, np.float32), color, depth, face, fragments, mask,
-                  np.zeros((workers, 2), np.int64))
+                  np.zeros((workers, 4), np.int64))
+    t1 = time.perf_counter()
     launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG,
            scratch=lambda: (scratch(layout.width, depth.shape[1], mode == PHONG),))
-    return tuple(int(t) for t in out.totals.sum(axis=0))
+    t2 = time.perf_counter()
+    pixels, fragment_count, lit, total = (int(t) for t in out.totals.sum(axis=0))
+    ms = dict(binning=1e3 * (t1 - t0), draw=1e3 * (t2 - t1))
+    if mode == PHONG:
+        ms["lighting"] = ms["draw"] * lit / total if total > 0 else float("nan")
+    return pixels, fragment_count, ms

@@ -237,13 +237,9 @@ class Renderer:
             raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
                              "buffers); choose a smaller size") from None
         s = f.setup
-        t = time.perf_counter()
-        drawn = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, f.background,
-                     color, depth, face, fragments, mask)
-        ms["draw"] = 1e3 * (time.perf_counter() - t)
-        pixels, fragment_count = drawn[0], drawn[1]
-        if len(drawn) > 2 and isinstance(drawn[2], dict):  # raster.draw's own stages (binning ...), if it times them
-            ms.update(drawn[2])
+        pixels, fragment_count, times = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting,
+                                             f.background, color, depth, face, fragments, mask)
+        ms.update(times)  # binning, draw and (Phong) lighting
         counts = s.counts  # of each status, counted by the set-up
         stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
                      outside=int(counts[OUTSIDE]), culled=int(counts[CULLED]),

@@ -87,7 +87,8 @@ def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, 
     materials = Materials(ka[None], ks[None], np.array([ns]), np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1)),
                           np.zeros(n, np.int64), np.tile(kd, (n, 1)), varying, tex, tinfo)
     layout = NORMAL_MAP if mode == NORMAL else Layout.of(MODES[mode], texture is not None, varying)
-    pixels, fragments = draw(mode, layout, workers, s, faces, face_rgb, Lighting(materials, lights), np.zeros(3), *out)
+    pixels, fragments, _ = draw(mode, layout, workers, s, faces, face_rgb, Lighting(materials, lights), np.zeros(3),
+                                *out)
     return s, out, pixels, fragments
 
 

@@ -22,7 +22,12 @@ import tempfile
 import threading
 from pathlib import Path
 
+import platform
+
 import numba
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 
 CONSTANTS = ("lighting.py",)
@@ -62,6 +67,25 @@ where they are called: Numba's own inlining (inline="always") copies and retypes
 at every call site, which cost about two thirds of a draw kernel's compile time (a flat kernel:
 17.7 CPU seconds with it, 6.5 without, the same speed). Only light_row's helpers keep it: the loop
 vectoriser must see their code inside the pixel loops, and light_row is compiled once."""
+
+
+COUNTS_CYCLES = platform.machine().lower() in ("x86_64", "amd64", "i686", "x86")
+"""Whether cycles() reads the processor's time-stamp counter (x86); elsewhere it gives 0 (reading
+ARM's cycle counter from user space may trap)."""
+
+
+@intrinsic
+def cycles(typingctx):
+    """The time-stamp counter (llvm.readcyclecounter, one rdtsc): the draw kernels count the cycles
+    of Phong's lighting pass with it, so that the benchmark can give the lighting's share of a draw
+    without a second kernel. 0 where COUNTS_CYCLES is False."""
+    def codegen(context, builder, signature, args):
+        if not COUNTS_CYCLES:
+            return ir.Constant(ir.IntType(64), 0)
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.IntType(64), []),
+                                            "llvm.readcyclecounter")
+        return builder.call(fn, [])
+    return types.int64(), codegen
 
 
 def cores() -> int:

@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import jit
+from . import cycles, jit
 from .clip import MAXV
 from .lighting import GBUF, WORK, _clamp01, _light, illuminate, light_row, texel
 
@@ -50,7 +50,8 @@ class Bins(NamedTuple):
 
 class Buffers(NamedTuple):
     """What a draw writes: the colour it clears to (float32 r g b), the colour, depth, face id,
-    fragment count and coverage buffers, and per worker its covered pixels and fragments."""
+    fragment count and coverage buffers, and per worker (totals) its covered pixels, its fragments,
+    and the cycles of its Phong lighting and of its whole draw (kernels.cycles)."""
 
     background: np.ndarray
     color: np.ndarray
@@ -247,7 +248,8 @@ def make_draw(mode, layout, trace=False):
                                       fscratch[5], fscratch[6])
         a, da = ascratch[0], ascratch[1]
         I4, dI = fscratch[7, :K], fscratch[8, :K]
-        pixels = fragments = 0
+        pixels = fragments = lit = 0
+        start = cycles()
         # bands are dealt out in turn, so both threads get work wherever the mesh is
         for band in range(worker, nbands, workers):
             b0 = band * BAND
@@ -398,10 +400,12 @@ def make_draw(mode, layout, trace=False):
                             _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, g)
                             nlog[2] += 1
             if deferred:  # the band's visible fragments lit, row by row: their colour into g's rows 0-2
+                c = cycles()
                 for y in range(b0, b1):
                     if extent[0, y - b0] < extent[1, y - b0]:
                         light_row(gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat, lights,
                                   cuv >= 0, work)
+                lit += cycles() - c
             for y in range(b0, b1):
                 g = gbuf[y - b0]
                 for i in range(W):
@@ -422,6 +426,8 @@ def make_draw(mode, layout, trace=False):
                     fragments += frags[y, i]
         out.totals[worker, 0] = pixels
         out.totals[worker, 1] = fragments
+        out.totals[worker, 2] = lit
+        out.totals[worker, 3] = cycles() - start
 
     return draw
 

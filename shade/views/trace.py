@@ -307,7 +307,7 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting, layout, ti
     items = np.full(int(count.sum()), face, np.int64)
     out = Buffers(np.zeros(3, np.float32), np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32),
                   np.empty((H, W), np.int32), np.empty((H, W), np.int32), np.empty((H, W), np.bool_),
-                  np.zeros((1, 2), np.int64))
+                  np.zeros((1, 4), np.int64))
     log = TraceLog(np.zeros((MAXV, 11 + 2 * K)), np.zeros((max(1, r1 - r0) * 4, 11 + 2 * K)),
                    np.zeros((max(1, room), 5 + K + 6)), np.zeros(3, np.int64))
     draw_kernel(MODES.index(mode_name), layout, trace=True)(0, 1, faces, s, Bins(off, items), face_rgb, *lighting, out,
