@@ -45,6 +45,7 @@ class Lights(NamedTuple):
     blinn: bool
     infinite: bool      # the distant viewer: V = Vd everywhere
     two_sided: bool     # flip N toward the viewer where N.V < 0
+    scale: float = 1.0  # the scene's size: Phong's float32 pass holds positions as (P - eye) / scale
 
 
 class Materials(NamedTuple):

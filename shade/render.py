@@ -63,7 +63,7 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     view = resolve(camera, mesh.bounds, W, H, mesh.vertices)
     lighting = Lighting(material_tables(mesh, mat), Lights(
         table=pack_lights(default_lights(view) if lights is None else attach(lights, view)), Ia=Ia, eye=view.eye,
-        Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided)))
+        Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided), scale=_scale(mesh, view)))
 
     t0 = time.perf_counter()
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads)
@@ -71,6 +71,16 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     s = setup(mesh.vertices, mesh.faces, attr, perspective, cull_id, W, H, threads, view.clip_from_world)
     ms = dict(vertex=1e3 * (t1 - t0), setup=1e3 * (time.perf_counter() - t1))
     return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout, ms)
+
+
+def _scale(mesh, view) -> float:
+    """The scene's size for Phong's float32 lighting pass (lighting.Lights.scale): the larger of
+    the mesh's bounding-box diagonal and the eye's distance from the box's centre, so that (P - eye)
+    / scale is of order 1 for any scene from 1e-100 to 1e100 across (a float32 square of 1e30
+    overflows, of 1e-30 underflows)."""
+    lo, hi = np.asarray(mesh.bounds, np.float64)
+    size = max(float(np.linalg.norm(hi - lo)), float(np.linalg.norm(np.asarray(view.eye) - (lo + hi) / 2)))
+    return size if np.isfinite(size) and size > 0.0 else 1.0
 
 
 def render(mesh, options: Options | None = None, **kwargs) -> Image:

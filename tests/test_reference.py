@@ -171,3 +171,19 @@ def test_deferred_phong_equals_the_reference_path_for_every_light_and_option(var
     assert img.mask.sum() > 2000 and len(np.unique(img.color[img.mask], axis=0)) > 500
     same_colour("phong", img.color, color)
     assert img.face.tobytes() == face.tobytes()  # the same surviving fragment at every pixel
+
+
+def test_deferred_phong_holds_a_scene_of_any_scale():
+    """Phong's float32 pass keeps positions as (P - eye) / the scene's size, so a scene 1e30 or
+    1e-30 across (whose squared distances overflow or underflow float32) is lit as at size 1, a
+    point light's attenuation included."""
+    base = shade.load_mesh(MESHES / "room.obj")
+    images = []
+    for scale in (1.0, 1e-30, 1e30):
+        mesh = dataclasses.replace(base, vertices=base.vertices * scale)
+        light = shade.PointLight(position=(2 * scale, 2 * scale, 3 * scale), atten=(1, 0.1 / scale, 0.02 / scale ** 2))
+        images.append(shade.render(mesh, mode="phong", size=(96, 72), lights=[light], camera=Camera(azimuth=40)))
+    assert images[0].mask.sum() > 2000 and images[0].color.max() > 0.3  # lit, attenuated
+    for image in images[1:]:
+        assert image.face.tobytes() == images[0].face.tobytes()
+        assert np.abs(image.color.astype(np.float64) - images[0].color).max() <= PHONG_ATOL

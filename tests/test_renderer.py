@@ -171,13 +171,18 @@ def test_the_renderers_threads_replace_the_options():
 
 
 def test_stage_timings():
-    image = shade.render("sphere:2", size=SIZE)
+    image = shade.render("sphere:2", size=SIZE)  # Phong: its lighting's share of the draw too
     ms = image.stats["ms"]
-    assert set(ms) == {"vertex", "setup", "draw", "resolve"}
+    assert set(ms) == {"vertex", "setup", "binning", "draw", "lighting", "resolve"}
     assert all(isinstance(v, float) and v >= 0.0 for v in ms.values())
+    from shade.kernels import COUNTS_CYCLES
+    if COUNTS_CYCLES:
+        assert 0.0 < ms["lighting"] < ms["draw"]
+    assert set(shade.render("sphere:2", "flat", size=SIZE).stats["ms"]) == {"vertex", "setup", "binning", "draw",
+                                                                              "resolve"}
     r = shade.Renderer(SIZE)
     image = r.render("sphere:2", ssaa=2, aux=("normals",))
-    assert set(image.stats["ms"]) == {"vertex", "setup", "draw", "normals", "resolve"}
+    assert set(image.stats["ms"]) == {"vertex", "setup", "binning", "draw", "lighting", "normals", "resolve"}
     before = image.stats["ms"]["resolve"]
     r.to_uint8(image)
     assert image.stats["ms"]["resolve"] > before  # the 8-bit resolve counted in

@@ -286,7 +286,7 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
         whole = whole and int(ns[m]) == ns[m] and ns[m] <= 1024
     ia0, ia1, ia2 = np.float32(Ia[0]), np.float32(Ia[1]), np.float32(Ia[2])
     vdx, vdy, vdz = np.float32(lights.Vd[0]), np.float32(lights.Vd[1]), np.float32(lights.Vd[2])
-    ex, ey, ez = np.float32(lights.eye[0]), np.float32(lights.eye[1]), np.float32(lights.eye[2])
+    eye, sc = lights.eye, lights.scale  # positions in g are (P - eye) / scale: the eye is at 0
     local, two_sided, blinn = not lights.infinite, lights.two_sided, lights.blinn
     for c0 in range(lo, hi, CHUNK):
         c1 = min(hi, c0 + CHUNK)
@@ -321,7 +321,7 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
             nn = math.sqrt(x * x + y * y + z * z)
             inv = one / nn if nn > zero else zero
             x, y, z = x * inv, y * inv, z * inv
-            qx, qy, qz = ex - Px[i], ey - Py[i], ez - Pz[i]
+            qx, qy, qz = -Px[i], -Py[i], -Pz[i]
             el = math.sqrt(qx * qx + qy * qy + qz * qz)
             ie = one / el if el > zero else zero
             vx = qx * ie if local and el > zero else vdx
@@ -338,9 +338,13 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
                                  -np.float32(light.direction[2]))
                 pw, q0, q1, q2 = zero, one, zero, zero
             else:
-                plx, ply, plz = (np.float32(light.position[0]), np.float32(light.position[1]),
-                                 np.float32(light.position[2]))
-                pw, q0, q1, q2 = one, np.float32(light.atten[0]), np.float32(light.atten[1]), np.float32(light.atten[2])
+                plx, ply, plz = (np.float32((light.position[0] - eye[0]) / sc),
+                                 np.float32((light.position[1] - eye[1]) / sc),
+                                 np.float32((light.position[2] - eye[2]) / sc))
+                # d is measured in units of scale: fatt's coefficients are scaled to match (a scaled
+                # a2 too big for float32 is inf, so fatt = 0, as it is to float32 precision)
+                pw, q0 = one, np.float32(light.atten[0])
+                q1, q2 = np.float32(light.atten[1] * sc), np.float32((light.atten[2] * sc) * sc)
             if light.kind == SPOT:  # F = spot = max(-L.D, 0)^exponent inside the cone, else 0
                 dx, dy, dz = np.float32(light.direction[0]), np.float32(light.direction[1]), np.float32(light.direction[2])
                 cut, e = np.float32(light.cos_cutoff), light.exponent

@@ -189,15 +189,16 @@ def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lig
 
 
 @jit(_nrt=False)
-def _store(g, i, keep, cN, cP, ckd, cuv, f, t, q, I4, dI, mat):
+def _store(g, i, keep, cN, cP, ckd, cuv, f, t, q, I4, dI, mat, eye, inv):
     """Phong's fragment at t along the span into pixel i of the G-buffer row g (GBUF channels) where
-    keep (it passed the depth test): N and P as a = (I4 + t dI) / q, kd (interpolated where it
+    keep (it passed the depth test): N and (P - eye) inv as a = (I4 + t dI) / q (inv = 1 / the
+    scene's size, lighting.Lights.scale, so float32 holds it at any scale), kd (interpolated where it
     varies, else the face's) and, textured, the texture's colour T at uv; light_row lights the
     pixels once the band's faces are drawn."""
     w = 1.0 / q
     for c in range(3):
         g[c, i] = np.float32((I4[cN + c] + t * dI[cN + c]) * w) if keep else g[c, i]
-        g[3 + c, i] = np.float32((I4[cP + c] + t * dI[cP + c]) * w) if keep else g[3 + c, i]
+        g[3 + c, i] = np.float32(((I4[cP + c] + t * dI[cP + c]) * w - eye[c]) * inv) if keep else g[3 + c, i]
     if ckd >= 0:
         for c in range(3):
             g[6 + c, i] = np.float32((I4[ckd + c] + t * dI[ckd + c]) * w) if keep else g[6 + c, i]
@@ -248,6 +249,7 @@ def make_draw(mode, layout, trace=False):
                                       fscratch[5], fscratch[6])
         a, da = ascratch[0], ascratch[1]
         I4, dI = fscratch[7, :K], fscratch[8, :K]
+        eye, inv_scale = lights.eye, 1.0 / lights.scale  # Phong's G-buffer holds (P - eye) / scale
         pixels = fragments = lit = 0
         start = cycles()
         # bands are dealt out in turn, so both threads get work wherever the mesh is
@@ -376,7 +378,7 @@ def make_draw(mode, layout, trace=False):
                                 zrow[i] = zp if keep else zrow[i]
                                 face_id[y, i] = f if keep else face_id[y, i]
                                 if deferred:
-                                    _store(g, i, keep, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat)
+                                    _store(g, i, keep, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
                                 else:
                                     r, gg, b = fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI,
                                                         face_rgb, mat, lights)
@@ -393,7 +395,7 @@ def make_draw(mode, layout, trace=False):
                             zrow[i] = zp
                             face_id[y, i] = f
                             if deferred:
-                                _store(g, i, True, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat)
+                                _store(g, i, True, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
                             else:
                                 g[0, i], g[1, i], g[2, i] = fragment(
                                     mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
