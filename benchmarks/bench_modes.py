@@ -98,6 +98,7 @@ def frame_stages(mesh, mode: str, size, runs: int, threads: int = 2) -> dict:
 
     import shade
 
+    renderer = None
     if hasattr(shade, "Renderer"):
         renderer = shade.Renderer(size, threads=threads)
 
@@ -113,17 +114,17 @@ def frame_stages(mesh, mode: str, size, runs: int, threads: int = 2) -> dict:
         image = call()
         times.append(time.perf_counter() - t)
         stages.append(dict((getattr(image, "stats", None) or {}).get("ms", {})))
-        t = time.perf_counter()
-        rgb = image.to_uint8()
+        t = time.perf_counter()  # the 8-bit picture, into the renderer's own buffer when it has one
+        rgb = image.to_uint8() if renderer is None else renderer.to_uint8(image)
         resolve.append(time.perf_counter() - t)
         t = time.perf_counter()
         iio.imwrite("<bytes>", rgb, extension=".png", compress_level=1)
         encode.append(time.perf_counter() - t)
     ms = {k: statistics.median(s[k] for s in stages) for k in sorted({k for s in stages for k in s})
           if all(k in s for s in stages)}
-    if "resolve" not in ms:
-        ms["resolve"] = 1000 * statistics.median(resolve)
-        ms["resolve_is_to_uint8"] = True
+    # resolve: the frame's own (the supersampling filter: none here) and the 8-bit picture timed here
+    ms["resolve"] = ms.get("resolve", 0.0) + 1000 * statistics.median(resolve)
+    ms["resolve_is_to_uint8"] = True
     ms["encode"] = 1000 * statistics.median(encode)
     return {"ms": 1000 * statistics.median(times), "stages_ms": ms, "pixels": image.stats["pixels"],
             "Mtri_per_s": len(mesh.faces) / statistics.median(times) / 1e6,
@@ -509,7 +510,8 @@ def markdown(r: dict) -> str:
     renderer = r["frames"][0]["phong"]["renderer"] if r["frames"] else "shade.render"
     to_uint8 = any(row[m]["stages_ms"].get("resolve_is_to_uint8") for row in r["frames"] for m in MODES)
     lines += ["", f"Stages of the 2-thread frame ({renderer}; ms, median; – where the frame's stats do not report "
-                  "the stage" + ("; resolve: Image.to_uint8() timed apart" if to_uint8 else "")
+                  "the stage" + ("; resolve: the 8-bit picture (Renderer.to_uint8), timed apart from the frame"
+                                 if to_uint8 else "")
                   + "; encode: the PNG encode in memory, zlib level 1):", ""]
     extra = sorted({k for row in r["frames"] for m in MODES for k in row[m]["stages_ms"]} - set(STAGES)
                    - {"resolve_is_to_uint8"})  # whatever else the frame's stats report
