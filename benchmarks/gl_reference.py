@@ -243,46 +243,29 @@ vec3 light(vec3 P, vec3 Nv) {
 }
 """
 
-_GOURAUD_VERTEX = """
+def _vertex_lit(qualifier: str, lit_at: str) -> tuple[str, str]:
+    """The vertex and fragment shaders of a mode lit per vertex: Gouraud (qualifier "smooth", lit
+    at in_pos) or flat ("flat", lit at in_centroid, the face's centroid given to each corner)."""
+    centroid = "in vec3 in_centroid;\n" if lit_at == "in_centroid" else ""
+    vertex = f"""
 #version 330
 uniform mat4 clip_from_world;
 in vec3 in_pos;
-in vec3 in_normal;
-smooth out vec3 colour_v;
-""" + _LIGHT_FUNCTION + """
-void main() {
-    colour_v = light(in_pos, in_normal);
+{centroid}in vec3 in_normal;
+{qualifier} out vec3 colour_v;
+""" + _LIGHT_FUNCTION + f"""
+void main() {{
+    colour_v = light({lit_at}, in_normal);
     gl_Position = clip_from_world * vec4(in_pos, 1.0);
-}
+}}
 """
-
-_GOURAUD_FRAGMENT = """
+    fragment = f"""
 #version 330
-smooth in vec3 colour_v;
+{qualifier} in vec3 colour_v;
 out vec4 colour;
-void main() { colour = vec4(colour_v, 1.0); }
+void main() {{ colour = vec4(colour_v, 1.0); }}
 """
-
-_FLAT_VERTEX = """
-#version 330
-uniform mat4 clip_from_world;
-in vec3 in_pos;
-in vec3 in_centroid;
-in vec3 in_normal;
-flat out vec3 colour_v;
-""" + _LIGHT_FUNCTION + """
-void main() {
-    colour_v = light(in_centroid, in_normal);
-    gl_Position = clip_from_world * vec4(in_pos, 1.0);
-}
-"""
-
-_FLAT_FRAGMENT = """
-#version 330
-flat in vec3 colour_v;
-out vec4 colour;
-void main() { colour = vec4(colour_v, 1.0); }
-"""
+    return vertex, fragment
 
 
 class GLModeRenderer(GLRenderer):
@@ -295,7 +278,7 @@ class GLModeRenderer(GLRenderer):
         self.mode = mode
         if mode != "phong":
             self.program.release()
-            vs, fs = (_FLAT_VERTEX, _FLAT_FRAGMENT) if mode == "flat" else (_GOURAUD_VERTEX, _GOURAUD_FRAGMENT)
+            vs, fs = _vertex_lit("flat", "in_centroid") if mode == "flat" else _vertex_lit("smooth", "in_pos")
             self.program = self.ctx.program(vertex_shader=vs, fragment_shader=fs)
 
     def _upload(self, vertices, faces, vertex_normals):
