@@ -408,13 +408,16 @@ def make_draw(mode, layout, trace=False):
                         light_row(gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat, lights,
                                   cuv >= 0, work)
                 lit += cycles() - c
+            bg0, bg1, bg2 = background[0], background[1], background[2]
             for y in range(b0, b1):
+                # the rows taken once (a 2-D index per pixel costs 2.5x: measured, 1080p, 1 thread)
                 g = gbuf[y - b0]
+                crow, frow, g0, g1, g2 = color[y], face_id[y], g[0], g[1], g[2]
                 for i in range(W):
-                    covered = face_id[y, i] >= 0
-                    color[y, i, 0] = g[0, i] if covered else background[0]
-                    color[y, i, 1] = g[1, i] if covered else background[1]
-                    color[y, i, 2] = g[2, i] if covered else background[2]
+                    covered = frow[i] >= 0
+                    crow[i, 0] = g0[i] if covered else bg0
+                    crow[i, 1] = g1[i] if covered else bg1
+                    crow[i, 2] = g2[i] if covered else bg2
             if trace and deferred:  # the trace's fragments get the colour the lighting gave them
                 for row in range(logged, nlog[2]):
                     y, i = int(log_p[row, 0]), int(log_p[row, 1])
