@@ -9,6 +9,10 @@ holds one LIGHT record per light (kind, position, direction, Il, atten, cos_cuto
 
 Specular only where N.L > 0; R = 2 (N.L) N - L (phong) or N.H, H = normalize(L + V) (blinn).
 A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
+
+illuminate and _light evaluate it at one point in float64 (vertices, faces, the reference path);
+light_row evaluates the same formula for a row of pixels at once, in float32 vector code: Phong's
+deferred lighting.
 """
 import math
 
@@ -42,8 +46,8 @@ def power(x, ns):
 @jit(_nrt=False)
 def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
     """The model at P with normal N, diffuse reflectance kd and material m of the tables mat
-    (Materials), lit by lights (Lights), unclamped: (r, g, b) and, when split (a compile-time
-    constant), the specular part apart: (ambient + diffuse, specular); else (all, 0)."""
+    (Materials), lit by lights (Lights), unclamped: (r, g, b) and, when split, the specular part
+    apart: (ambient + diffuse, specular); else (all, 0)."""
     ka, ks, ns, Ia = mat.ka, mat.ks, mat.ns, lights.Ia
     table = lights.table
     r = ka[m, 0] * Ia[0]
@@ -190,8 +194,8 @@ on whether it falls in a loop's vector body or its scalar remainder, so a trace 
 not give the rendered pixel's bits."""
 
 GBUF = 12
-"""The deferred G-buffer's float32 channels per pixel: N (interpolated, not yet unit), P, kd and T,
-the texture's colour (textured Phong only)."""
+"""The deferred G-buffer's float32 channels per pixel: N (interpolated, not yet unit), (P - eye) /
+Lights.scale, kd and T, the texture's colour (textured Phong only)."""
 
 WORK = 17
 """The float32 work rows of the deferred pass (light_row): V, D, S, ka Ia, ks, ns, the spot factor."""

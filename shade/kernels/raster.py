@@ -366,10 +366,12 @@ def make_draw(mode, layout, trace=False):
                         if deferred and i0 < i1:
                             extent[0, y - b0] = min(extent[0, y - b0], i0)
                             extent[1, y - b0] = max(extent[1, y - b0], i1)
-                        if not trace:
+                        if not trace and cuv < 0:
                             # Branch-free, so that it is vector code: every fragment is shaded and
                             # kept where it passes the depth test. An unsigned i carries no
                             # wraparound check; i + 0.5 is the same number as for a signed i.
+                            # (Textured, a texel lookup keeps the loop scalar anyway, so the loop
+                            # below tests depth first and looks up only the visible fragments.)
                             for i in range(np.uint64(max(i0, 0)), np.uint64(max(i1, 0))):
                                 t = i + 0.5 - x4
                                 zp = z4 + t * dzx
@@ -399,8 +401,9 @@ def make_draw(mode, layout, trace=False):
                             else:
                                 g[0, i], g[1, i], g[2, i] = fragment(
                                     mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
-                            _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, g)
-                            nlog[2] += 1
+                            if trace:
+                                _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, g)
+                                nlog[2] += 1
             if deferred:  # the band's visible fragments lit, row by row: their colour into g's rows 0-2
                 c = cycles()
                 for y in range(b0, b1):
@@ -408,10 +411,12 @@ def make_draw(mode, layout, trace=False):
                         light_row(gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat, lights,
                                   cuv >= 0, work)
                 lit += cycles() - c
+            # the band to the frame: colour (the background where nothing is), then depth, coverage
+            # and counts in a loop of their own, which is vector code (fused with the colour's
+            # interleaved stores, it is not: an empty 1080p frame took 8.6 ms instead of 7.2)
             bg0, bg1, bg2 = background[0], background[1], background[2]
             for y in range(b0, b1):
-                # the rows taken once (a 2-D index per pixel costs 2.5x: measured, 1080p, 1 thread)
-                g = gbuf[y - b0]
+                g = gbuf[y - b0]  # the rows taken once (a 2-D index per pixel costs more: measured)
                 crow, frow, g0, g1, g2 = color[y], face_id[y], g[0], g[1], g[2]
                 for i in range(W):
                     covered = frow[i] >= 0
