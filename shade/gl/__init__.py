@@ -1,0 +1,1 @@
+"""OpenGL 1.x fixed-function programs on shade's kernels (work in progress)."""
