@@ -1,7 +1,7 @@
 """`shade`: thin click layer over the shade library. Parse, call the library, report.
 
 This module only assembles the group: each command lives in its own module (render, trace,
-compare, error, info, turntable, batch, warmup), what they share in app.py. Heavy imports
+compare, error, info, turntable, batch, run, warmup), what they share in app.py. Heavy imports
 (numba, trimesh) happen inside the commands, so `shade --help` stays instant.
 """
 from __future__ import annotations
@@ -14,6 +14,7 @@ from .compare import compare
 from .error import error
 from .info import info
 from .render import render
+from .run import run
 from .trace import trace
 from .turntable import turntable
 from .warmup import warmup
@@ -36,7 +37,7 @@ def cli():
     """
 
 
-for command in (render, trace, compare, error, info, turntable, batch, warmup):
+for command in (render, trace, compare, error, info, turntable, batch, run, warmup):
     cli.add_command(command)
 
 

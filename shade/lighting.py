@@ -3,6 +3,11 @@
 Per RGB channel, in world space (the kernel is shade.kernels.lighting.illuminate):
     I = ka Ia + sum_l fatt_l spot_l Il ( kd max(N.L, 0) + ks max(V.R, 0)^ns ),  R = 2 (N.L) N - L
 
+The kernels evaluate OpenGL's fixed-function equation, of which this is the special case
+(shade.gl uses the rest: per-light ambient and specular colours, emission, unclamped fatt):
+    I = ke + ka Ia + sum_l fatt_l spot_l ( ka Ial + kd Il max(N.L, 0) + [N.L > 0] ks Isl s^ns )
+with Ial = 0, Isl = Il, ke = 0 and fatt clamped to 1 for every light and material shade makes.
+
 The kernels take two bundles (NamedTuples, which Numba compiles and caches like a tuple of
 arrays): Materials, the material tables, and Lights, the light table (one LIGHT record per light)
 with the viewer. This module imports no Numba; the kernels import LIGHT's kinds from here (so the
@@ -29,6 +34,9 @@ LIGHT = np.dtype([
     ("atten", np.float64, (3,)),        # a0 a1 a2: fatt = min(1, 1 / (a0 + a1 d + a2 d^2)), point and spot
     ("cos_cutoff", np.float64),         # spot: cos of the cone's half-angle
     ("exponent", np.float64),           # spot: spot = max(-L.D, 0)^exponent
+    ("Ial", np.float64, (3,)),          # OpenGL's per-light ambient (GL_AMBIENT): 0 for shade's lights
+    ("Isl", np.float64, (3,)),          # the specular intensity (GL_SPECULAR): Il for shade's lights
+    ("unclamped", np.bool_),            # OpenGL's fatt = 1 / (a0 + a1 d + a2 d^2), not min(1, ...)
 ], align=True)
 """One light, as the kernels read it (pack_lights fills an array of these)."""
 
@@ -46,12 +54,22 @@ class Lights(NamedTuple):
     infinite: bool      # the distant viewer: V = Vd everywhere
     two_sided: bool     # flip N toward the viewer where N.V < 0
     scale: float = 1.0  # the scene's size: Phong's float32 pass holds positions as (P - eye) / scale
+    unit: bool = True   # make N unit before lighting it (OpenGL's per-vertex lighting without GL_NORMALIZE: False)
+
+
+AMBIENT, DIFFUSE, SPECULAR, EMISSION = 1, 2, 4, 8
+"""Materials.track bits: which of a material's colours the point's own colour (the kd a kernel is
+given per face, vertex or pixel) replaces. shade's materials: DIFFUSE (kd is the point's). OpenGL's
+GL_COLOR_MATERIAL: the colours it names (GL_AMBIENT_AND_DIFFUSE: AMBIENT | DIFFUSE), the rest from
+the material."""
 
 
 class Materials(NamedTuple):
     """The kernels' material bundle (material_tables): per material ka, ks (k x 3) and ns (k);
     per face its material fmat and kd fkd; per vertex vmat and vkd; whether kd varies within faces
-    (vertex colours: Phong interpolates it); the textures, packed (pack_textures)."""
+    (vertex colours: Phong interpolates it); the textures, packed (pack_textures); and OpenGL's
+    rest, per material: the emission ke, the material's own kd (kdm) and which colours the point's
+    colour replaces (track: AMBIENT ... EMISSION bits; shade's materials: DIFFUSE, ke = 0)."""
 
     ka: np.ndarray
     ks: np.ndarray
@@ -63,6 +81,16 @@ class Materials(NamedTuple):
     varying: bool
     tex: np.ndarray     # every material's texture, one flat float array
     tinfo: np.ndarray   # (k, 3) offset, width, height of each material's texture
+    ke: np.ndarray      # (k, 3) emission (OpenGL's GL_EMISSION)
+    kdm: np.ndarray     # (k, 3) the material's kd, where the point's colour does not replace it
+    track: np.ndarray   # (k,) int64: the colours the point's colour replaces (AMBIENT ... EMISSION)
+
+
+def plain_materials(ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo) -> Materials:
+    """Materials as shade's own model has them: no emission, kd the point's (track = DIFFUSE)."""
+    ka = np.asarray(ka, np.float64)
+    return Materials(ka, ks, ns, fmat, fkd, vmat, vkd, varying, tex, tinfo, np.zeros_like(ka), np.zeros_like(ka),
+                     np.full(len(ka), DIFFUSE, np.int64))
 
 
 class Lighting(NamedTuple):
@@ -159,7 +187,7 @@ def _tables(mesh, top):
         vkd, fkd = kd[vmat], kd[fmat]
     tex, tinfo = pack_textures([m.texture for m in mats])
     return Materials(ka, ks, ns, np.ascontiguousarray(fmat), np.ascontiguousarray(fkd), vmat, np.ascontiguousarray(vkd),
-                     varying, tex, tinfo)
+                     varying, tex, tinfo, np.zeros_like(ka), kd, np.full(len(ka), DIFFUSE, np.int64))
 
 
 def pack_textures(textures):
@@ -368,7 +396,7 @@ def pack_lights(lights) -> np.ndarray:
             raise ShadeError("a headlight needs a camera to follow (lighting.attach); a screen triangle has none")
         if not isinstance(light, (DirectionalLight, PointLight, SpotLight)):
             raise ShadeError(f"not a light: {light!r}")
-        table["Il"][i] = rgb(light.Il, "light colour Il")
+        table["Il"][i] = table["Isl"][i] = rgb(light.Il, "light colour Il")
         if isinstance(light, DirectionalLight):
             table["kind"][i] = DIRECTIONAL
             table["direction"][i] = _unit(light.direction, "light direction")

@@ -9,7 +9,7 @@ import shade.lighting
 from shade.clip import setup
 from shade.kernels.clip import CULL_NONE
 from shade.kernels.raster import NORMAL
-from shade.lighting import LIGHT, Lighting, Lights, Materials, pack_textures
+from shade.lighting import LIGHT, Lighting, Lights, pack_textures, plain_materials
 from shade.raster import draw
 from shade.vertex import MODES, NORMAL_MAP, Layout
 
@@ -66,7 +66,7 @@ def light_args(L=(0.0, 0.0, 1.0), ka=0.0, kd=1.0, ks=0.0, ns=1.0, Ia=0.0):
     table = np.zeros(1, LIGHT)
     table["kind"] = shade.lighting.DIRECTIONAL
     table["direction"][0] = -np.asarray(L) / np.linalg.norm(L)  # the way the light travels
-    table["Il"] = 1.0
+    table["Il"] = table["Isl"] = 1.0
     g = lambda v: np.full(3, float(v))  # noqa: E731
     return (g(ka), g(kd), g(ks), float(ns)), Lights(table, g(Ia), np.array([0.0, 0.0, 10.0]), np.array([0.0, 0.0, 1.0]),
                                                     False, True, False)
@@ -84,7 +84,7 @@ def clip_draw(C, faces, W, H, mode, attr, face_rgb, lighting, perspective=True, 
     (ka, kd, ks, ns), lights = lighting
     n = len(C)
     tex, tinfo = pack_textures([texture])
-    materials = Materials(ka[None], ks[None], np.array([ns]), np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1)),
+    materials = plain_materials(ka[None], ks[None], np.array([ns]), np.zeros(len(faces), np.int64), np.tile(kd, (len(faces), 1)),
                           np.zeros(n, np.int64), np.tile(kd, (n, 1)), varying, tex, tinfo)
     layout = NORMAL_MAP if mode == NORMAL else Layout.of(MODES[mode], texture is not None, varying)
     pixels, fragments, _ = draw(mode, layout, workers, s, faces, face_rgb, Lighting(materials, lights), np.zeros(3),

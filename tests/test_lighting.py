@@ -6,7 +6,7 @@ import pytest
 
 import shade
 from shade.errors import ShadeError
-from shade.lighting import Lights, Materials, pack_lights
+from shade.lighting import Lights, pack_lights, plain_materials
 from shade.kernels.lighting import shade_points
 
 
@@ -14,7 +14,7 @@ def I(P, N, lights, ka=0.1, kd=0.3, ks=0.2, ns=1.0, Ia=0.2, eye=(0, 0, 5), Vd=(0
       blinn=False, infinite=False, two_sided=False):
     out = np.empty((1, 3))
     g = lambda v: np.broadcast_to(np.asarray(v, float), (3,)).copy()  # noqa: E731
-    mat = Materials(g(ka)[None], g(ks)[None], np.array([float(ns)]), np.zeros(1, np.int64), g(kd)[None],
+    mat = plain_materials(g(ka)[None], g(ks)[None], np.array([float(ns)]), np.zeros(1, np.int64), g(kd)[None],
                     np.zeros(1, np.int64), g(kd)[None], False, np.ones(3), np.array([[0, 1, 1]], np.int64))
     lit = Lights(pack_lights(lights), g(Ia), np.array(eye, float), np.array(Vd, float), blinn, infinite, two_sided)
     shade_points(0, 1, np.array([P], float), np.array([N], float), g(kd)[None], np.zeros(1, np.int64), mat, lit, out)

@@ -44,21 +44,39 @@ def power(x, ns):
 
 
 @jit(_nrt=False)
-def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
-    """The model at P with normal N, diffuse reflectance kd and material m of the tables mat
-    (Materials), lit by lights (Lights), unclamped: (r, g, b) and, when split, the specular part
-    apart: (ambient + diffuse, specular); else (all, 0)."""
-    ka, ks, ns, Ia = mat.ka, mat.ks, mat.ns, lights.Ia
+def _colours(m, cr, cg, cb, mat):
+    """Material m's ka, kd, ks, ke (mat: Materials) at a point whose own colour is c: each from the
+    material's table, or c where its track bit says the point's colour replaces it (shade's
+    materials: kd; OpenGL's colour material: the colours glColorMaterial names)."""
+    t = mat.track[m]
+    ka = (cr, cg, cb) if t & 1 else (mat.ka[m, 0], mat.ka[m, 1], mat.ka[m, 2])
+    kd = (cr, cg, cb) if t & 2 else (mat.kdm[m, 0], mat.kdm[m, 1], mat.kdm[m, 2])
+    ks = (cr, cg, cb) if t & 4 else (mat.ks[m, 0], mat.ks[m, 1], mat.ks[m, 2])
+    ke = (cr, cg, cb) if t & 8 else (mat.ke[m, 0], mat.ke[m, 1], mat.ke[m, 2])
+    return ka, kd, ks, ke
+
+
+@jit(_nrt=False)
+def _light(px, py, pz, nx, ny, nz, cr, cg, cb, m, mat, lights, split):
+    """The model at P with normal N, the point's colour c (its kd, for shade's materials) and
+    material m of the tables mat (Materials), lit by lights (Lights), unclamped: (r, g, b) and,
+    when split, the specular part apart: (emission + ambient + diffuse, specular); else (all, 0).
+    OpenGL's equation, of which shade's is the case Ial = 0, Isl = Il, ke = 0, fatt <= 1:
+        ke + ka Ia + sum_l fatt spot (ka Ial + kd Il max(N.L, 0) + [N.L > 0] ks Isl s^ns)
+    N is used as given when lights.unit is False (OpenGL without GL_NORMALIZE), else made unit."""
+    (kar, kag, kab), (kdr, kdg, kdb), (ksr, ksg, ksb), (ker, keg, keb) = _colours(m, cr, cg, cb, mat)
+    ns, Ia = mat.ns, lights.Ia
     table = lights.table
-    r = ka[m, 0] * Ia[0]
-    g = ka[m, 1] * Ia[1]
-    b = ka[m, 2] * Ia[2]
+    r = ker + kar * Ia[0]
+    g = keg + kag * Ia[1]
+    b = keb + kab * Ia[2]
     sr = sg = sb = 0.0
     nn = math.sqrt(nx * nx + ny * ny + nz * nz)
     if nn > 0.0:
-        nx /= nn
-        ny /= nn
-        nz /= nn
+        if lights.unit:
+            nx /= nn
+            ny /= nn
+            nz /= nn
         # V: toward the viewer; the "distant viewer" uses one constant direction Vd
         vx, vy, vz = lights.Vd[0], lights.Vd[1], lights.Vd[2]
         if not lights.infinite:
@@ -82,13 +100,20 @@ def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
                     continue  # the light sits on the surface point: L is undefined
                 lx, ly, lz = lx / d, ly / d, lz / d
                 att = light.atten
-                fatt = min(1.0, 1.0 / (att[0] + att[1] * d + att[2] * d * d))
+                fatt = 1.0 / (att[0] + att[1] * d + att[2] * d * d)
+                if not light.unclamped:
+                    fatt = min(1.0, fatt)
                 if kind == SPOT:
                     D = light.direction
                     c = -(lx * D[0] + ly * D[1] + lz * D[2])
                     if c < light.cos_cutoff:
                         continue  # outside the cone
                     spot = power(max(c, 0.0), light.exponent)
+            f = fatt * spot
+            Ial = light.Ial
+            r += f * Ial[0] * kar  # OpenGL's per-light ambient (0 for shade's lights)
+            g += f * Ial[1] * kag
+            b += f * Ial[2] * kab
             NL = nx * lx + ny * ly + nz * lz
             if NL <= 0.0:
                 continue
@@ -100,19 +125,22 @@ def _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, split):
             else:
                 Rx, Ry, Rz = 2.0 * NL * nx - lx, 2.0 * NL * ny - ly, 2.0 * NL * nz - lz
                 s = power(max(Rx * vx + Ry * vy + Rz * vz, 0.0), ns[m])
-            f = fatt * spot
-            Il = light.Il
+            Il, Isl = light.Il, light.Isl
             if split:
                 r += f * Il[0] * kdr * NL
                 g += f * Il[1] * kdg * NL
                 b += f * Il[2] * kdb * NL
-                sr += f * Il[0] * ks[m, 0] * s
-                sg += f * Il[1] * ks[m, 1] * s
-                sb += f * Il[2] * ks[m, 2] * s
+                sr += f * Isl[0] * ksr * s
+                sg += f * Isl[1] * ksg * s
+                sb += f * Isl[2] * ksb * s
+            elif Isl[0] == Il[0] and Isl[1] == Il[1] and Isl[2] == Il[2]:  # one intensity (shade's lights)
+                r += f * Il[0] * (kdr * NL + ksr * s)
+                g += f * Il[1] * (kdg * NL + ksg * s)
+                b += f * Il[2] * (kdb * NL + ksb * s)
             else:
-                r += f * Il[0] * (kdr * NL + ks[m, 0] * s)
-                g += f * Il[1] * (kdg * NL + ks[m, 1] * s)
-                b += f * Il[2] * (kdb * NL + ks[m, 2] * s)
+                r += f * (Il[0] * kdr * NL + Isl[0] * ksr * s)
+                g += f * (Il[1] * kdg * NL + Isl[1] * ksg * s)
+                b += f * (Il[2] * kdb * NL + Isl[2] * ksb * s)
     return r, g, b, sr, sg, sb
 
 
@@ -197,8 +225,9 @@ GBUF = 12
 """The deferred G-buffer's float32 channels per pixel: N (interpolated, not yet unit), (P - eye) /
 Lights.scale, kd and T, the texture's colour (textured Phong only)."""
 
-WORK = 17
-"""The float32 work rows of the deferred pass (light_row): V, D, S, ka Ia, ks, ns, the spot factor."""
+WORK = 20
+"""The float32 work rows of the deferred pass (light_row): V, D, S, ke + ka Ia, ks, ns, the spot
+factor, ka (OpenGL's per-light ambient)."""
 
 CHUNK = 256
 """Pixels lit together (light_row): the work rows of a chunk stay in the L1 cache."""
@@ -238,17 +267,18 @@ def _to_light(i, Px, Py, Pz, plx, ply, plz, pw):
 def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
     """One light's term at pixel i, added to the diffuse and specular rows acc: straight-line code
     for every kind of light, so the pixel loop is vector code:
-        fatt F[i] Il (kd N.L + ks s^ns) where N.L > 0
-    with L, d from _to_light, fatt = min(1, 1/(a0 + a1 d + a2 d^2)) (0 where d = 0), F[i] the spot
-    factor (1 for other lights), s = max(V.R, 0) (R = 2 (N.L) N - L) or max(N.H, 0) (blinn).
-    whole: every ns a whole number (_powi), else pow; whole and blinn are constants where this is
-    inlined. G: the rows N, P, kd; V: V; M: ks, ns; light: its float32 numbers (Pl, pw, a0 a1 a2, Il)."""
+        fatt F[i] (ka Ial + [N.L > 0] (kd Il N.L + ks Isl s^ns))
+    with L, d from _to_light, fatt = min(fmax, 1/(a0 + a1 d + a2 d^2)) (fmax 1, or inf for OpenGL's
+    lights; 0 where d = 0), F[i] the spot factor (1 for other lights), s = max(V.R, 0) (R = 2 (N.L)
+    N - L) or max(N.H, 0) (blinn). whole: every ns a whole number (_powi), else pow; whole and blinn
+    are constants where this is inlined. G: the rows N, P, kd; V: V; M: ks, ns, ka; light: its
+    float32 numbers (Pl, pw, a0 a1 a2, fmax, Il, Isl, Ial)."""
     zero, one, two = np.float32(0.0), np.float32(1.0), np.float32(2.0)
     Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb = G
     Vx, Vy, Vz = V
-    Kr, Kg, Kb, E = M
+    Kr, Kg, Kb, E, Qr, Qg, Qb = M
     Dr, Dg, Db, Sr, Sg, Sb = acc
-    plx, ply, plz, pw, a0, a1, a2, il0, il1, il2 = light
+    plx, ply, plz, pw, a0, a1, a2, fmax, il0, il1, il2, is0, is1, is2, ia0, ia1, ia2 = light
     lx, ly, lz, d = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
     nx, ny, nz = Nx[i], Ny[i], Nz[i]
     nl = nx * lx + ny * ly + nz * lz
@@ -261,11 +291,16 @@ def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
         rx, ry, rz = two * nl * nx - lx, two * nl * ny - ly, two * nl * nz - lz
         x = max(rx * vx + ry * vy + rz * vz, zero)
     s = _powi(x, np.int32(E[i])) if whole else x ** E[i]
-    f = min(one, one / (a0 + a1 * d + a2 * d * d)) * F[i] if d > zero and nl > zero else zero
+    fa = min(fmax, one / (a0 + a1 * d + a2 * d * d)) * F[i] if d > zero else zero
+    f = fa if nl > zero else zero
     fr, fg, fb = f * il0, f * il1, f * il2
     Dr[i] += fr * kr[i] * nl
     Dg[i] += fg * kg[i] * nl
     Db[i] += fb * kb[i] * nl
+    Dr[i] += fa * ia0 * Qr[i]  # OpenGL's per-light ambient: + 0 exactly for shade's lights
+    Dg[i] += fa * ia1 * Qg[i]
+    Db[i] += fa * ia2 * Qb[i]
+    fr, fg, fb = f * is0, f * is1, f * is2
     Sr[i] += fr * Kr[i] * s
     Sg[i] += fg * Kg[i] * s
     Sb[i] += fb * Kb[i] * s
@@ -277,13 +312,13 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
     pixel, the fragment that passed the depth test (GBUF rows: N, P, kd, T); the colour replaces N
     in g's rows 0-2. The formula of _light,
 
-        I = clamp(ka Ia + sum_l fatt_l spot_l Il (kd max(N.L, 0) + [N.L > 0] ks max(V.R, 0)^ns))
+        I = clamp(ke + ka Ia + sum_l fatt_l spot_l (ka Ial + kd Il max(N.L, 0) + [N.L > 0] ks Isl max(V.R, 0)^ns))
 
-    (textured: min(1, T clamp(ka Ia + diffuse) + clamp(specular))), evaluated in float32 with the
+    (textured: min(1, T clamp(ke + ambient + diffuse) + clamp(specular))), evaluated in float32 with the
     lights' loop outside the pixels' and every pixel loop branch-free (_light_pixel), so that it is
     vector code. w: WORK float32 rows of scratch, as wide as the row."""
     zero, one = np.float32(0.0), np.float32(1.0)
-    ka, ks, ns, fmat, Ia = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia
+    ka, ks, ns, fmat, Ia, ke, kdm, track = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia, mat.ke, mat.kdm, mat.track
     table = lights.table
     whole = True  # every ns a whole number up to 1024: repeated squaring (_powi), else pow
     for m in range(ns.shape[0]):
@@ -302,21 +337,34 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
         fc = face[c0:c1]
         Vx, Vy, Vz, Dr, Dg, Db, Sr, Sg = w[0, :n], w[1, :n], w[2, :n], w[3, :n], w[4, :n], w[5, :n], w[6, :n], w[7, :n]
         Sb, Ar, Ag, Ab, Kr, Kg, Kb, E = w[8, :n], w[9, :n], w[10, :n], w[11, :n], w[12, :n], w[13, :n], w[14, :n], w[15, :n]
-        F = w[16, :n]
-        # each pixel's material: ka Ia, ks, ns
-        if ka.shape[0] == 1:  # one material: the same for every pixel (vector stores)
-            a0, a1, a2 = np.float32(ka[0, 0]) * ia0, np.float32(ka[0, 1]) * ia1, np.float32(ka[0, 2]) * ia2
+        F, Qr, Qg, Qb = w[16, :n], w[17, :n], w[18, :n], w[19, :n]
+        # each pixel's material: ke + ka Ia, ks, ns, ka (kd is in g: the point's colour)
+        if ka.shape[0] == 1 and track[0] == 2:  # one material of shade's: the same for every pixel (vector stores)
+            ka0, ka1, ka2 = np.float32(ka[0, 0]), np.float32(ka[0, 1]), np.float32(ka[0, 2])
+            a0, a1, a2 = np.float32(ke[0, 0]) + ka0 * ia0, np.float32(ke[0, 1]) + ka1 * ia1, np.float32(ke[0, 2]) + ka2 * ia2
             s0, s1, s2, e0 = np.float32(ks[0, 0]), np.float32(ks[0, 1]), np.float32(ks[0, 2]), np.float32(ns[0])
             for i in range(n):
                 Ar[i], Ag[i], Ab[i], Kr[i], Kg[i], Kb[i], E[i] = a0, a1, a2, s0, s1, s2, e0
-        else:  # scalar code: gathers
+                Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
+        else:  # scalar code: gathers; the colours the point's colour c replaces (track) come from it
             for i in range(n):
                 f = fc[i]
                 m = fmat[f if f >= 0 else 0]
-                Ar[i] = np.float32(ka[m, 0]) * ia0
-                Ag[i] = np.float32(ka[m, 1]) * ia1
-                Ab[i] = np.float32(ka[m, 2]) * ia2
-                Kr[i], Kg[i], Kb[i] = np.float32(ks[m, 0]), np.float32(ks[m, 1]), np.float32(ks[m, 2])
+                t = track[m]
+                cr, cg, cb = kr[i], kg[i], kb[i]
+                ka0 = cr if t & 1 else np.float32(ka[m, 0])
+                ka1 = cg if t & 1 else np.float32(ka[m, 1])
+                ka2 = cb if t & 1 else np.float32(ka[m, 2])
+                Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
+                Ar[i] = (cr if t & 8 else np.float32(ke[m, 0])) + ka0 * ia0
+                Ag[i] = (cg if t & 8 else np.float32(ke[m, 1])) + ka1 * ia1
+                Ab[i] = (cb if t & 8 else np.float32(ke[m, 2])) + ka2 * ia2
+                Kr[i] = cr if t & 4 else np.float32(ks[m, 0])
+                Kg[i] = cg if t & 4 else np.float32(ks[m, 1])
+                Kb[i] = cb if t & 4 else np.float32(ks[m, 2])
+                kr[i] = cr if t & 2 else np.float32(kdm[m, 0])
+                kg[i] = cg if t & 2 else np.float32(kdm[m, 1])
+                kb[i] = cb if t & 2 else np.float32(kdm[m, 2])
                 E[i] = np.float32(ns[m])
         # N / |N| (zero stays zero: then N.L = 0, ambient only); V = normalize(eye - P) for the
         # local viewer (Vd where P is the eye), else Vd; two-sided: N toward the viewer where N.V < 0
@@ -366,9 +414,12 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
             else:
                 for i in range(n):
                     F[i] = one
-            lp = (plx, ply, plz, pw, q0, q1, q2, np.float32(light.Il[0]), np.float32(light.Il[1]),
-                  np.float32(light.Il[2]))
-            G, V, M, acc = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E), (Dr, Dg, Db, Sr, Sg, Sb)
+            fmax = np.float32(np.inf) if light.unclamped else one
+            lp = (plx, ply, plz, pw, q0, q1, q2, fmax, np.float32(light.Il[0]), np.float32(light.Il[1]),
+                  np.float32(light.Il[2]), np.float32(light.Isl[0]), np.float32(light.Isl[1]), np.float32(light.Isl[2]),
+                  np.float32(light.Ial[0]), np.float32(light.Ial[1]), np.float32(light.Ial[2]))
+            G, V, M = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E, Qr, Qg, Qb)
+            acc = (Dr, Dg, Db, Sr, Sg, Sb)
             if whole and not blinn:  # each its own loop, with whole and blinn constants in it
                 for i in range(n):
                     _light_pixel(i, True, False, G, V, M, acc, F, lp)

@@ -51,7 +51,11 @@ class Bins(NamedTuple):
 class Buffers(NamedTuple):
     """What a draw writes: the colour it clears to (float32 r g b), the colour, depth, face id,
     fragment count and coverage buffers, and per worker (totals) its covered pixels, its fragments,
-    and the cycles of its Phong lighting and of its whole draw (kernels.cycles)."""
+    and the cycles of its Phong lighting and of its whole draw (kernels.cycles). OpenGL's way
+    (shade.gl) besides: load draws over the colour, depth and coverage already in the buffers
+    instead of clearing them; zfunc is the depth test as bits (1: pass where less, 2: equal,
+    4: greater: GL_NEVER + zfunc is glDepthFunc's enum), zwrite whether a passing fragment writes
+    its depth."""
 
     background: np.ndarray
     color: np.ndarray
@@ -60,6 +64,9 @@ class Buffers(NamedTuple):
     frags: np.ndarray
     mask: np.ndarray
     totals: np.ndarray
+    load: bool = False
+    zfunc: int = 1
+    zwrite: bool = True
 
 
 class TraceLog(NamedTuple):
@@ -238,6 +245,8 @@ def make_draw(mode, layout, trace=False):
         sx, sy, sz, sq, sa = s.sx, s.sy, s.sz, s.sq, s.sa
         background, color, depth, face_id, frags, mask = (out.background, out.color, out.depth, out.face,
                                                           out.frags, out.mask)
+        load, zwrite = out.load, out.zwrite
+        less, equal, greater = (out.zfunc & 1) != 0, (out.zfunc & 2) != 0, (out.zfunc & 4) != 0
         log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
         iscratch, fscratch, ascratch, zbuf = tmp.i, tmp.f, tmp.a, tmp.zbuf
         gbuf, extent, work = tmp.gbuf, tmp.extent, tmp.work
@@ -262,7 +271,7 @@ def make_draw(mode, layout, trace=False):
                 logged = nlog[2]
             for y in range(b0, b1):
                 for i in range(W):
-                    zbuf[y - b0, i] = np.inf
+                    zbuf[y - b0, i] = depth[y, i] if load else np.inf
                     face_id[y, i] = -1
                     frags[y, i] = 0
             for item in range(band_off[band], band_off[band + 1]):
@@ -376,8 +385,10 @@ def make_draw(mode, layout, trace=False):
                                 t = i + 0.5 - x4
                                 zp = z4 + t * dzx
                                 frags[y, i] += 1
-                                keep = zp < zrow[i]  # the depth test: strict, the earlier face wins ties
-                                zrow[i] = zp if keep else zrow[i]
+                                # the depth test (shade's: strict less, so the earlier face wins ties)
+                                zr = zrow[i]
+                                keep = ((zp < zr) & less) | ((zp == zr) & equal) | ((zp > zr) & greater)
+                                zrow[i] = zp if keep & zwrite else zr
                                 face_id[y, i] = f if keep else face_id[y, i]
                                 if deferred:
                                     _store(g, i, keep, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
@@ -392,9 +403,10 @@ def make_draw(mode, layout, trace=False):
                             t = i + 0.5 - x4
                             zp = z4 + t * dzx
                             frags[y, i] += 1
-                            if not zp < zrow[i]:
+                            zr = zrow[i]
+                            if not (((zp < zr) & less) | ((zp == zr) & equal) | ((zp > zr) & greater)):
                                 continue  # depth test before any shading
-                            zrow[i] = zp
+                            zrow[i] = zp if zwrite else zr
                             face_id[y, i] = f
                             if deferred:
                                 _store(g, i, True, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
@@ -420,9 +432,9 @@ def make_draw(mode, layout, trace=False):
                 crow, frow, g0, g1, g2 = color[y], face_id[y], g[0], g[1], g[2]
                 for i in range(W):
                     covered = frow[i] >= 0
-                    crow[i, 0] = g0[i] if covered else bg0
-                    crow[i, 1] = g1[i] if covered else bg1
-                    crow[i, 2] = g2[i] if covered else bg2
+                    crow[i, 0] = g0[i] if covered else (crow[i, 0] if load else bg0)
+                    crow[i, 1] = g1[i] if covered else (crow[i, 1] if load else bg1)
+                    crow[i, 2] = g2[i] if covered else (crow[i, 2] if load else bg2)
             if trace and deferred:  # the trace's fragments get the colour the lighting gave them
                 for row in range(logged, nlog[2]):
                     y, i = int(log_p[row, 0]), int(log_p[row, 1])
@@ -431,7 +443,7 @@ def make_draw(mode, layout, trace=False):
             for y in range(b0, b1):
                 for i in range(W):
                     depth[y, i] = zbuf[y - b0, i]
-                    mask[y, i] = face_id[y, i] >= 0
+                    mask[y, i] = (face_id[y, i] >= 0) | (load & mask[y, i])
                     pixels += mask[y, i]
                     fragments += frags[y, i]
         out.totals[worker, 0] = pixels

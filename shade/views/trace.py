@@ -354,7 +354,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     from ..kernels import launch
     from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
-    from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, Materials, pack_lights, rgb
+    from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, pack_lights, plain_materials, rgb
     from ..options import AMBIENT as Ia_DEFAULT, MODES, SPECULAR
     from ..vertex import Layout
 
@@ -376,7 +376,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     mat = (material or Material()).checked().over(DEFAULT_MATERIAL)
     kd = np.array([mat.kd])
     lighting = Lighting(
-        Materials(ka=np.array([mat.ka]), ks=np.array([mat.ks]), ns=np.array([mat.ns]), fmat=np.zeros(1, np.int64),
+        plain_materials(ka=np.array([mat.ka]), ks=np.array([mat.ks]), ns=np.array([mat.ns]), fmat=np.zeros(1, np.int64),
                   fkd=kd, vmat=np.zeros(3, np.int64), vkd=np.repeat(kd, 3, axis=0), varying=False, tex=np.ones(3),
                   tinfo=np.array([[0, 1, 1]], np.int64)),
         Lights(table=pack_lights(lights or [DirectionalLight(direction=(1.0, -1.0, -1.0))]),

@@ -1,0 +1,458 @@
+"""A headless OpenGL 1.x context: the state machine, and its framebuffer drawn by shade's kernels.
+
+The state is OpenGL's, with its defaults: the matrix stacks, the current normal (0, 0, 1) and
+colour (1, 1, 1, 1), eight lights (LIGHT0 white diffuse and specular, the others black), the
+materials (ambient 0.2, diffuse 0.8, specular 0, emission 0, shininess 0, front and back), the
+light model (ambient 0.2, infinite viewer, one-sided), GL_LESS, CCW front faces, GL_SMOOTH.
+
+Drawing is batched: each primitive goes through the fixed-function vertex stage (fixed.py) when it
+ends, with the state of that moment, and its triangles wait in a queue with their clip
+coordinates and colours (or Phong's eye-space normals and positions). The queue is drawn, by
+shade's set-up and scan-line kernels, into the frame's colour and depth buffers when something
+needs the pixels (glReadPixels, glFinish, glutSwapBuffers, image()) or when a state the kernels
+take for a whole draw changes (the shading method, the depth test, the viewport, Phong's lights).
+"""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ShadeError
+from .assemble import PRIMITIVES, SURFACES, triangles
+from .fixed import TRACK, eye_normals, facing, light_table, lights_bundle, material_bundle
+from .names import GL
+
+E = GL  # the enums by name
+MAX_LIGHTS, MAX_STACK, MAX_VIEWPORT = 8, 32, 16384  # Mesa's GL_MAX_LIGHTS, stack depths, GL_MAX_VIEWPORT_DIMS
+PHONG_WIN = GL["GL_PHONG_WIN"]
+SHADE_MODELS = {GL["GL_FLAT"]: "flat", GL["GL_SMOOTH"]: "gouraud", PHONG_WIN: "phong"}
+CAPS = {GL[n] for n in ("GL_LIGHTING", "GL_NORMALIZE", "GL_RESCALE_NORMAL", "GL_DEPTH_TEST", "GL_CULL_FACE",
+                         "GL_COLOR_MATERIAL")} | {GL["GL_LIGHT0"] + i for i in range(MAX_LIGHTS)}
+IGNORED_CAPS = {GL[n]: n for n in (
+    "GL_DITHER", "GL_MULTISAMPLE", "GL_POINT_SMOOTH", "GL_LINE_SMOOTH", "GL_POLYGON_SMOOTH", "GL_AUTO_NORMAL",
+    "GL_MAP2_VERTEX_3", "GL_MAP1_VERTEX_3", "GL_FOG", "GL_BLEND", "GL_TEXTURE_2D", "GL_TEXTURE_1D", "GL_ALPHA_TEST",
+    "GL_SCISSOR_TEST", "GL_STENCIL_TEST", "GL_POLYGON_OFFSET_FILL", "GL_LINE_STIPPLE", "GL_POLYGON_STIPPLE",
+    "GL_TEXTURE_GEN_S", "GL_TEXTURE_GEN_T", "GL_COLOR_LOGIC_OP", "GL_CLIP_PLANE0")}
+"""Capabilities a program may switch that shade does not model: accepted, with a warning when
+switched on (the picture then differs from OpenGL's where the program relies on them)."""
+HARMLESS_CAPS = {GL[n] for n in ("GL_DITHER", "GL_MULTISAMPLE", "GL_AUTO_NORMAL", "GL_MAP2_VERTEX_3",
+                                 "GL_MAP1_VERTEX_3", "GL_POINT_SMOOTH", "GL_LINE_SMOOTH")}
+"""Of those, the ones that change nothing shade draws (no warning)."""
+
+
+class GLError(Exception):
+    """A GL error: recorded for glGetError (the command has no effect), never raised to a program."""
+
+    def __init__(self, code: int):
+        super().__init__(code)
+        self.code = code
+
+
+class NotImplementedGL(ShadeError):
+    """A GL function outside shade.gl's subset."""
+
+
+def _v4(values, default_w=1.0):
+    v = [float(x) for x in np.asarray(values, np.float64).reshape(-1)]
+    if len(v) == 3:
+        v.append(default_w)
+    if len(v) != 4:
+        raise GLError(E["GL_INVALID_VALUE"])
+    return tuple(v)
+
+
+@dataclass
+class Light:
+    """One of GL_LIGHT0..7, its position and spot direction in eye space (transformed by the
+    modelview of the glLight call)."""
+
+    ambient: tuple = (0.0, 0.0, 0.0, 1.0)
+    diffuse: tuple = (0.0, 0.0, 0.0, 1.0)
+    specular: tuple = (0.0, 0.0, 0.0, 1.0)
+    position: tuple = (0.0, 0.0, 1.0, 0.0)
+    spot_direction: tuple = (0.0, 0.0, -1.0)
+    exponent: float = 0.0
+    cutoff: float = 180.0
+    attenuation: tuple = (1.0, 0.0, 0.0)
+    enabled: bool = False
+
+
+@dataclass
+class Material:
+    """One face's material (GL_FRONT or GL_BACK)."""
+
+    ambient: tuple = (0.2, 0.2, 0.2, 1.0)
+    diffuse: tuple = (0.8, 0.8, 0.8, 1.0)
+    specular: tuple = (0.0, 0.0, 0.0, 1.0)
+    emission: tuple = (0.0, 0.0, 0.0, 1.0)
+    shininess: float = 0.0
+
+    def row(self, track: int) -> tuple:
+        return (self.ambient, self.diffuse, self.specular, self.emission, self.shininess, track)
+
+
+@dataclass
+class ClientArray:
+    """A glVertexPointer / glNormalPointer / glColorPointer: the array (already as float64 rows)."""
+
+    data: np.ndarray | None = None
+    enabled: bool = False
+
+
+@dataclass
+class Queue:
+    """Triangles waiting to be drawn with one kernel: clip coordinates (3 per triangle), the
+    attributes the kernel interpolates, flat's face colours, Phong's face materials."""
+
+    key: tuple | None = None
+    clip: list = field(default_factory=list)
+    attr: list = field(default_factory=list)
+    face_rgb: list = field(default_factory=list)
+    fmat: list = field(default_factory=list)
+    rows: list = field(default_factory=list)   # Phong: the material rows
+    row_ids: dict = field(default_factory=dict)
+    lights: object = None                      # Phong: the Lights its draw takes
+    count: int = 0
+
+
+class Context:
+    """A headless GL context of width x height pixels (RGBA 8-bit colour, 24-bit depth, as a
+    GLUT window's), current once made (shade.gl's functions draw into the current one)."""
+
+    def __init__(self, width: int = 300, height: int = 300, mode: str | None = None, threads: int | None = None,
+                 stderr=None):
+        from ..options import check_size
+        self.width, self.height = check_size((width, height), 64_000_000)
+        if mode not in (None, "flat", "gouraud", "phong"):
+            raise ShadeError(f"mode must be flat, gouraud or phong, got {mode!r}")
+        self.mode = mode  # overrides every glShadeModel (shade run --mode)
+        self.threads = threads
+        self.stderr = stderr if stderr is not None else sys.stderr
+        W, H = self.width, self.height
+        self.color = np.zeros((H, W, 3), np.float32)
+        self.depth = np.ones((H, W), np.float32)
+        self._face, self._frags, self._mask = (np.empty((H, W), np.int32), np.empty((H, W), np.int32),
+                                               np.zeros((H, W), np.bool_))
+        self.error = 0
+        self.warned = set()
+        self.inside = False
+        self.prim_mode = 0
+        self.prim = []
+        self.normal = (0.0, 0.0, 1.0)
+        self.colour = (1.0, 1.0, 1.0, 1.0)
+        self.matver = 0
+        self.attr = (self.normal, self.colour, self.matver)
+        self.enabled = set()
+        self.matrix_mode = GL["GL_MODELVIEW"]
+        self.stacks = {GL["GL_MODELVIEW"]: [np.eye(4)], GL["GL_PROJECTION"]: [np.eye(4)], GL["GL_TEXTURE"]: [np.eye(4)]}
+        self.viewport = (0, 0, W, H)
+        self.shade_model = GL["GL_SMOOTH"]
+        self.cull = GL["GL_BACK"]
+        self.front = GL["GL_CCW"]
+        self.depth_func = GL["GL_LESS"]
+        self.depth_mask = True
+        self.clear_colour = (0.0, 0.0, 0.0, 0.0)
+        self.clear_depth = 1.0
+        self.lights = [Light() for _ in range(MAX_LIGHTS)]
+        self.lights[0].diffuse = self.lights[0].specular = (1.0, 1.0, 1.0, 1.0)
+        self.model_ambient = (0.2, 0.2, 0.2, 1.0)
+        self.local_viewer = False
+        self.two_side = False
+        self.materials = {GL["GL_FRONT"]: Material(), GL["GL_BACK"]: Material()}
+        self.cm_face, self.cm_mode = GL["GL_FRONT_AND_BACK"], GL["GL_AMBIENT_AND_DIFFUSE"]
+        self.snapshots = {}  # matver: (front row, back row), taken when a vertex uses it
+        self.lights_version = 0
+        self.lists = {}
+        self.compiling = None  # (list id, mode, ops) between glNewList and glEndList
+        self.arrays = {GL["GL_VERTEX_ARRAY"]: ClientArray(), GL["GL_NORMAL_ARRAY"]: ClientArray(),
+                       GL["GL_COLOR_ARRAY"]: ClientArray()}
+        self.queue = Queue()
+        self.stats = dict(triangles=0, draws=0)
+        make_current(self)
+
+    # -- errors and warnings --------------------------------------------------------------------
+    def record(self, code: int) -> None:
+        """GL's error flag: the first error is kept until glGetError reads it."""
+        if self.error == 0:
+            self.error = code
+
+    def warn(self, what: str) -> None:
+        """One line on stderr, once per kind of thing shade skips."""
+        if what not in self.warned:
+            self.warned.add(what)
+            print(f"shade.gl: {what}", file=self.stderr)
+
+    # -- matrices -----------------------------------------------------------------------------
+    @property
+    def top(self) -> np.ndarray:
+        return self.stacks[self.matrix_mode][-1]
+
+    def mult(self, M: np.ndarray) -> None:
+        stack = self.stacks[self.matrix_mode]
+        stack[-1] = stack[-1] @ M
+
+    # -- the current vertex state ---------------------------------------------------------------
+    def set_normal(self, n) -> None:
+        self.normal = n
+        self.attr = (n, self.colour, self.matver)
+
+    def set_colour(self, c) -> None:
+        self.colour = c
+        self.attr = (self.normal, c, self.matver)
+
+    def material_changed(self) -> None:
+        self.matver += 1
+        self.attr = (self.normal, self.colour, self.matver)
+
+    def snapshot(self, ver: int) -> tuple:
+        """The material rows (front, back) that vertices of material version `ver` are lit with."""
+        snap = self.snapshots.get(ver)
+        if snap is None:
+            snap = self.snapshots[ver] = self.material_rows()
+        return snap
+
+    def material_rows(self) -> tuple:
+        cm = GL["GL_COLOR_MATERIAL"] in self.enabled
+        track = TRACK[self.cm_mode] if cm else 0
+        front = track if self.cm_face in (GL["GL_FRONT"], GL["GL_FRONT_AND_BACK"]) else 0
+        back = track if self.cm_face in (GL["GL_BACK"], GL["GL_FRONT_AND_BACK"]) else 0
+        return self.materials[GL["GL_FRONT"]].row(front), self.materials[GL["GL_BACK"]].row(back)
+
+    # -- primitives -----------------------------------------------------------------------------
+    def begin(self, mode: int) -> None:
+        if self.inside:
+            raise GLError(E["GL_INVALID_OPERATION"])
+        if mode not in PRIMITIVES:
+            raise GLError(E["GL_INVALID_ENUM"])
+        self.inside, self.prim_mode, self.prim = True, mode, []
+        self.snapshots = {self.matver: self.snapshots.get(self.matver) or self.material_rows()}
+
+    def end(self) -> None:
+        if not self.inside:
+            raise GLError(E["GL_INVALID_OPERATION"])
+        self.inside = False
+        prim, self.prim = self.prim, []
+        if not prim:
+            return
+        P = np.array([v[:4] for v in prim], np.float64)
+        attrs = [v[4] for v in prim]
+        if self.compiling is not None:
+            self.compiling[2].append(("prim", self.prim_mode, P, attrs))
+            return
+        N = np.array([a[0] for a in attrs], np.float64)
+        C = np.array([a[1] for a in attrs], np.float64)
+        vers = [a[2] for a in attrs]
+        M = np.array(vers, np.int64) if vers[0] != vers[-1] or len(set(vers)) > 1 else None
+        self.draw(self.prim_mode, P, N, C, M, vers[0])
+
+    def draw(self, mode: int, P: np.ndarray, N: np.ndarray, C: np.ndarray, M=None, ver=None) -> None:
+        """A primitive's vertices (object coordinates P (n, 4), normals N, colours C (n, 4)) and
+        their material versions (M per vertex, or one `ver` for all; None: the current material)
+        through the fixed-function vertex stage into the queue."""
+        if mode not in SURFACES:
+            self.warn("points and lines are skipped: shade draws surfaces (GL_POINTS, GL_LINES, GL_LINE_LOOP, "
+                      "GL_LINE_STRIP, glutWire*)")
+            return
+        tri, prov = triangles(mode, len(P))
+        if len(tri) == 0:
+            return
+        MV, PR = self.stacks[GL["GL_MODELVIEW"]][-1], self.stacks[GL["GL_PROJECTION"]][-1]
+        Pe = P @ MV.T
+        clip = Pe @ PR.T
+        ccw = facing(clip, tri)
+        front = ccw if self.front == GL["GL_CCW"] else ~ccw
+        if GL["GL_CULL_FACE"] in self.enabled:
+            if self.cull == GL["GL_FRONT_AND_BACK"]:
+                return
+            keep = ~front if self.cull == GL["GL_FRONT"] else front
+            tri, prov, front = tri[keep], prov[keep], front[keep]
+            if len(tri) == 0:
+                return
+        method = self.mode or SHADE_MODELS[self.shade_model]
+        lit = GL["GL_LIGHTING"] in self.enabled
+        two = lit and self.two_side
+        # material rows: one per (version, side) used, indices per vertex
+        if M is None:
+            M = np.zeros(len(P), np.int64)
+            versions = [self.matver if ver is None else ver]
+        else:
+            versions, M = np.unique(M, return_inverse=True)
+            versions = [int(v) for v in versions]
+        rows = [self.snapshot(v)[0] for v in versions] + [self.snapshot(v)[1] for v in versions]
+        k = len(versions)
+        back_row = M + k  # the back material of each vertex's version
+        if lit:
+            Ne = eye_normals(N, MV, GL["GL_NORMALIZE"] in self.enabled, GL["GL_RESCALE_NORMAL"] in self.enabled)
+        if method == "phong" and lit:
+            self.queue_phong(tri, prov, front, two, clip, Pe, Ne, C, M, back_row, rows)
+            return
+        if lit:
+            colour_f = self.light_vertices(Pe, Ne, C, M, rows)
+            colour_b = self.light_vertices(Pe, -Ne, C, back_row, rows) if two and not front.all() else colour_f
+        else:
+            colour_f = colour_b = np.clip(C[:, :3], 0.0, 1.0)
+        if method == "flat":
+            rgb = np.where(front[:, None], colour_f[prov], colour_b[prov])
+            self.enqueue(("flat",), clip[tri.ravel()], np.zeros((3 * len(tri), 0)), rgb)
+            return
+        corner = np.where(np.repeat(front, 3)[:, None], colour_f[tri.ravel()], colour_b[tri.ravel()])
+        self.enqueue(("gouraud",), clip[tri.ravel()], corner, None)
+
+    def light_vertices(self, Pe, Ne, C, M, rows) -> np.ndarray:
+        """Each vertex lit in eye space by the enabled lights (fixed.py), clamped to [0, 1]."""
+        from ..kernels import launch
+        from ..kernels.lighting import shade_points
+
+        w = Pe[:, 3:4]
+        P3 = np.divide(Pe[:, :3], w, out=Pe[:, :3].copy(), where=w != 0)
+        out = np.empty((len(Pe), 3))
+        launch(shade_points, 1, np.ascontiguousarray(P3), np.ascontiguousarray(Ne), np.ascontiguousarray(C[:, :3]),
+               np.ascontiguousarray(M), material_bundle(rows), self.lights_now(), out)
+        return out
+
+    def lights_now(self, scale: float = 1.0):
+        return lights_bundle(light_table(self.lights), self.model_ambient, self.local_viewer, scale)
+
+    def queue_phong(self, tri, prov, front, two, clip, Pe, Ne, C, M, back_row, rows) -> None:
+        """Phong: per corner the eye-space normal (a back face's flipped where two-sided), position
+        and colour; per face the material of its provoking vertex (its side's)."""
+        w = Pe[:, 3:4]
+        P3 = np.divide(Pe[:, :3], w, out=Pe[:, :3].copy(), where=w != 0)
+        flip = np.repeat(np.where(front | (not two), 1.0, -1.0), 3)[:, None]
+        idx = tri.ravel()
+        attr = np.hstack([Ne[idx] * flip, P3[idx], C[idx, :3]])
+        side = np.where(front | (not two), M[prov], back_row[prov])
+        self.enqueue(("phong", self.lights_version), clip[idx], attr, None, side, rows)
+        if self.queue.lights is None:  # the lights of the moment, for the whole queue (its key holds their version)
+            self.queue.lights = (light_table(self.lights), self.model_ambient, self.local_viewer)
+
+    def enqueue(self, key, clip, attr, face_rgb, side=None, rows=None) -> None:
+        key = key + (self.depth_key(), self.viewport)
+        q = self.queue
+        if q.key != key:
+            self.flush()
+            q = self.queue
+            q.key = key
+        q.clip.append(clip)
+        q.attr.append(attr)
+        if face_rgb is not None:
+            q.face_rgb.append(face_rgb)
+        if side is not None:  # Phong: the rows of this draw into the queue's table
+            ids = np.empty(len(rows), np.int64)
+            for j, r in enumerate(rows):
+                rk = (r[:4], r[4], r[5])
+                if rk not in q.row_ids:
+                    q.row_ids[rk] = len(q.rows)
+                    q.rows.append(r)
+                ids[j] = q.row_ids[rk]
+            q.fmat.append(ids[side])
+        q.count += len(clip) // 3
+
+    def depth_key(self) -> tuple:
+        if GL["GL_DEPTH_TEST"] not in self.enabled:
+            return (7, False)  # no test, no depth writes
+        return (self.depth_func - GL["GL_NEVER"], self.depth_mask)
+
+    def flush(self) -> None:
+        """Draw the queued triangles into the framebuffer (one set-up and one draw of the kernels)."""
+        q = self.queue
+        self.queue = Queue()
+        if q.count == 0:
+            return
+        from ..clip import setup
+        from ..kernels.raster import FLAT, GOURAUD, PHONG
+        from ..lighting import Lighting
+        from ..raster import draw
+        from ..vertex import Layout
+
+        method, zkey, viewport = q.key[0], q.key[-2], q.key[-1]
+        clip = np.ascontiguousarray(np.concatenate(q.clip))
+        attr = np.ascontiguousarray(np.concatenate(q.attr))
+        n = len(clip) // 3
+        faces = np.arange(3 * n, dtype=np.int64).reshape(n, 3)
+        if method == "phong":
+            mat = material_bundle(q.rows, n)._replace(fmat=np.ascontiguousarray(np.concatenate(q.fmat)))
+            P = attr[:, 3:6]
+            scale = float(np.sqrt((P * P).sum(axis=1)).max()) if len(P) else 1.0
+            table, ambient, local = q.lights
+            lighting = Lighting(mat, lights_bundle(table, ambient, local,
+                                                   scale if math.isfinite(scale) and scale > 0 else 1.0))
+            kernel, layout, face_rgb = PHONG, Layout.of("phong", False, True), np.zeros((0, 3))
+        else:
+            lighting = Lighting(material_bundle([Material().row(0)]), self.lights_now())
+            if method == "flat":
+                kernel, layout, face_rgb = FLAT, Layout.of("flat"), np.ascontiguousarray(np.concatenate(q.face_rgb))
+            else:
+                kernel, layout, face_rgb = GOURAUD, Layout.of("gouraud"), np.zeros((0, 3))
+        x, y, w, h = viewport
+        W, H = self.width, self.height
+        full = (x, y, w, h) == (0, 0, W, H)
+        if full:
+            bufs = (self.color, self.depth, self._face, self._frags, self._mask)
+        else:  # the viewport's rectangle, drawn over what the window holds there
+            bufs = (np.zeros((h, w, 3), np.float32), np.ones((h, w), np.float32), np.empty((h, w), np.int32),
+                    np.empty((h, w), np.int32), np.zeros((h, w), np.bool_))
+            win, view = self.overlap(viewport)
+            if win is not None:
+                bufs[0][view] = self.color[win]
+                bufs[1][view] = self.depth[win]
+        from ..kernels import cores
+        threads = self.threads or cores()
+        s = setup(clip, faces, attr, True, 0, bufs[1].shape[1], bufs[1].shape[0], threads)
+        draw(kernel, layout, threads, s, faces, face_rgb, lighting, (0.0, 0.0, 0.0), *bufs,
+             load=True, zfunc=zkey[0], zwrite=zkey[1])
+        if not full and win is not None:
+            self.color[win] = bufs[0][view]
+            self.depth[win] = bufs[1][view]
+            self._mask[win] |= bufs[4][view]
+        self.stats["triangles"] += n
+        self.stats["draws"] += 1
+
+    def overlap(self, viewport):
+        """The window rows/columns (top row first) the viewport covers, and the same part of the
+        viewport's own buffers: (window slices, viewport slices), or (None, None)."""
+        x, y, w, h = viewport
+        W, H = self.width, self.height
+        x0, x1, y0, y1 = max(x, 0), min(x + w, W), max(y, 0), min(y + h, H)
+        if x0 >= x1 or y0 >= y1:
+            return None, None
+        win = (slice(H - y1, H - y0), slice(x0, x1))
+        view = (slice((y + h) - y1, (y + h) - y0), slice(x0 - x, x1 - x))
+        return win, view
+
+    def clear(self, mask: int) -> None:
+        self.flush()
+        if mask & GL["GL_COLOR_BUFFER_BIT"]:
+            self.color[:] = np.asarray(self.clear_colour[:3], np.float32)
+            self._mask[:] = False  # (what is drawn since: alpha 1; elsewhere the clear alpha)
+        if mask & GL["GL_DEPTH_BUFFER_BIT"]:
+            self.depth[:] = np.float32(self.clear_depth)
+
+    # -- pixels ---------------------------------------------------------------------------------
+    def image(self) -> np.ndarray:
+        """The colour buffer as 8-bit RGB, top row first (what a window shows)."""
+        self.flush()
+        return np.rint(np.clip(self.color, 0.0, 1.0) * 255.0).astype(np.uint8)
+
+    def save(self, path) -> str:
+        """Write the colour buffer as a PNG (to a temporary file renamed into place)."""
+        from ..framebuffer import write_picture
+        return write_picture(path, self.image(), "a GL colour buffer")
+
+
+_CURRENT: list = [None]
+
+
+def make_current(ctx) -> None:
+    _CURRENT[0] = ctx
+
+
+def current() -> Context:
+    """The current context (made on first use: 300 x 300, GLUT's default window)."""
+    ctx = _CURRENT[0]
+    if ctx is None:
+        ctx = Context()
+    return ctx
