@@ -204,7 +204,11 @@ class Context:
         self.attr = (self.normal, c, self.matver)
 
     def material_changed(self) -> None:
+        """A new material version, its rows taken now (the vertices given from here on use it)."""
+        if self.matver is None:  # compiling a display list: its vertices take the caller's material
+            return
         self.matver += 1
+        self.snapshots[self.matver] = self.material_rows()
         self.attr = (self.normal, self.colour, self.matver)
 
     def snapshot(self, ver: int) -> tuple:
