@@ -329,14 +329,14 @@ def disk(inner, outer, slices, loops, normals=GLU_SMOOTH, orientation=GLU_OUTSID
 
 
 def triangles(batch: Batch) -> np.ndarray:
-    """The vertex indices (t, 3) of a batch's triangles, each in its primitive's winding, with
-    the provoking vertex of GL_FLAT shading (the last vertex of each triangle for strips,
-    fans, quads and quad strips; the first vertex for GL_POLYGON) where GL puts it.
+    """The vertex indices (t, 3) of a batch's triangles in Mesa's order and winding, as Mesa
+    (22.3, llvmpipe) splits the primitive (observed with GL feedback, tests/test_gl_shapes.py).
 
-    A quad (v0, v1, v2, v3) is split as (v0, v1, v3), (v1, v2, v3) — the provoking v3 last in
-    both; a quad-strip quad (v2k, v2k+1, v2k+3, v2k+2) as (v2k, v2k+1, v2k+3),
-    (v2k+1, v2k+3... ) — see the code; this is how Mesa decomposes them (checked with GL
-    feedback in tests/test_gl_shapes.py).
+    In every row the LAST index is the primitive's provoking vertex, whose colour GL_FLAT
+    shading uses: triangle strips alternate (k, k+1, k+2) and (k+1, k, k+2); fans are
+    (0, k, k+1); a quad (4k .. 4k+3) is (4k, 4k+1, 4k+3), (4k+1, 4k+2, 4k+3); a quad-strip
+    quad is (2k+2, 2k, 2k+3), (2k, 2k+1, 2k+3); a polygon, whose provoking vertex is its
+    first, is (k, k+1, 0).
     """
     n = len(batch.vertices)
     m = batch.mode
@@ -351,13 +351,13 @@ def triangles(batch: Batch) -> np.ndarray:
         return np.stack([np.zeros_like(k), k, k + 1], axis=1)
     if m == GL_POLYGON:
         k = np.arange(1, max(n - 1, 1))
-        return np.stack([np.zeros_like(k), k, k + 1], axis=1)
+        return np.stack([k, k + 1, np.zeros_like(k)], axis=1)
     if m == GL_QUADS:
         q = np.arange(n // 4) * 4
         return np.stack([np.stack([q, q + 1, q + 3], 1), np.stack([q + 1, q + 2, q + 3], 1)],
                         axis=1).reshape(-1, 3)
     if m == GL_QUAD_STRIP:
         q = np.arange(max(n // 2 - 1, 0)) * 2
-        return np.stack([np.stack([q, q + 1, q + 3], 1), np.stack([q + 2, q, q + 3], 1)],
+        return np.stack([np.stack([q + 2, q, q + 3], 1), np.stack([q, q + 1, q + 3], 1)],
                         axis=1).reshape(-1, 3)
     raise ValueError(f"not a polygon primitive: {m}")
