@@ -22,7 +22,6 @@ import select
 import shutil
 import subprocess
 import sys
-import textwrap
 
 import numpy as np
 import pytest
@@ -659,3 +658,68 @@ def test_glut_through_mesa_feedback(tmp_path, xdisplay, monkeypatch):
         want = _triangles_of(mine)
         assert g.shape == want.shape, name
         assert np.array_equal(g, want), name
+
+
+PROVOKING_PY = r'''
+import ctypes, json, sys
+import numpy as np
+try:
+    from OpenGL import EGL
+    d = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
+    if not EGL.eglInitialize(d, None, None):
+        raise RuntimeError("eglInitialize")
+    attrs = (EGL.EGLint * 5)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT,
+                             EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT, EGL.EGL_NONE)
+    cfg, n = EGL.EGLConfig(), EGL.EGLint()
+    EGL.eglChooseConfig(d, attrs, ctypes.pointer(cfg), 1, ctypes.pointer(n))
+    surf = EGL.eglCreatePbufferSurface(d, cfg, (EGL.EGLint * 5)(EGL.EGL_WIDTH, 8, EGL.EGL_HEIGHT, 8, EGL.EGL_NONE))
+    EGL.eglBindAPI(EGL.EGL_OPENGL_API)
+    ctx = EGL.eglCreateContext(d, cfg, EGL.EGL_NO_CONTEXT, None)
+    if not EGL.eglMakeCurrent(d, surf, surf, ctx):
+        raise RuntimeError("eglMakeCurrent")
+    from OpenGL.GL import *
+except Exception as e:
+    print("no GL context:", repr(e)[:300])
+    sys.exit(77)
+fbo, rb = glGenFramebuffers(1), glGenRenderbuffers(1)
+glBindRenderbuffer(GL_RENDERBUFFER, rb)
+glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, 32, 32)
+glBindFramebuffer(GL_FRAMEBUFFER, fbo)
+glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb)
+glViewport(0, 0, 32, 32)
+glShadeModel(GL_FLAT)
+out = {}
+for mode, pts in json.loads(sys.argv[1]):
+    glClearColor(0, 0, 0, 1)
+    glClear(GL_COLOR_BUFFER_BIT)
+    glBegin(mode)
+    for k, p in enumerate(pts):  # vertex k's colour encodes k
+        glColor3ub(40 * (k + 1), 0, 0)
+        glVertex2f(*p)
+    glEnd()
+    a = np.frombuffer(glReadPixels(0, 0, 32, 32, GL_RGBA, GL_UNSIGNED_BYTE), np.uint8)
+    red = sorted(set(int(r) for r in a[0::4]) - {0})
+    out[str(mode)] = [r // 40 - 1 for r in red]
+print(json.dumps(out))
+'''
+
+
+def test_flat_shading_uses_the_last_vertex_of_each_triangle(tmp_path):
+    """Mesa's flat shading colours each triangle with the vertex `triangles` lists last."""
+    pytest.importorskip("OpenGL")
+    square = [(-0.9, -0.9), (0.9, -0.9), (0.9, 0.9), (-0.9, 0.9)]
+    pentagon = [(-0.9, -0.9), (0.9, -0.9), (0.9, 0.3), (0.0, 0.9), (-0.9, 0.3)]
+    prims = [(QUAD_STRIP, [(-0.9, -0.9), (-0.9, 0.9), (0.0, -0.9), (0.0, 0.9), (0.9, -0.9), (0.9, 0.9)]),
+             (QUADS, square), (POLYGON, pentagon), (FAN, pentagon),
+             (STRIP, [(-0.9, -0.9), (-0.9, 0.9), (0.0, -0.9), (0.0, 0.9), (0.9, -0.9)]),
+             (TRIANGLES, [(-0.9, -0.9), (0.0, -0.9), (-0.9, 0.9), (0.1, 0.9), (0.9, -0.9), (0.9, 0.9)])]
+    env = dict(os.environ, PYOPENGL_PLATFORM="egl", EGL_PLATFORM="surfaceless")
+    r = subprocess.run([sys.executable, "-c", PROVOKING_PY, json.dumps(prims)],
+                       capture_output=True, text=True, env=env, timeout=120)
+    if r.returncode == 77:
+        pytest.skip(r.stdout.strip())
+    assert r.returncode == 0, r.stderr[-2000:]
+    seen = json.loads(r.stdout.strip().splitlines()[-1])
+    for mode, pts in prims:
+        t = Q.triangles(Q.Batch(mode, np.zeros((len(pts), 3)), None))
+        assert seen[str(mode)] == sorted(set(t[:, 2].tolist())), mode

@@ -14,10 +14,13 @@ current before the call: pass it as `current` (GL's initial normal is (0, 0, 1))
 `normals` is None and the current normal is left alone. After a call the current normal is the
 last row of the last batch's normals.
 
-Checked (tests/test_gl_shapes.py): bit for bit against the installed libGLU (a small C program
-whose glBegin/glNormal3f/glVertex3f log the calls libGLU makes), for every normals x orientation
-mode and several sizes; against Mesa's own rasteriser input through GL feedback mode on an EGL
-context; and by hand: counts, unit normals, poles and seams, GLU_INSIDE's reversed winding.
+Checked (tests/test_gl_shapes.py): bit for bit against the installed libGLU 9.0.2 (a small C
+program whose glBegin/glNormal3f/glVertex3f log the calls libGLU makes) for every normals x
+orientation mode, texture on and off, several sizes; bit for bit against the triangles Mesa 22.3
+itself receives (GL feedback mode on an EGL context, through `triangles`); by hand: counts,
+unit normals, poles and seams, GLU_INSIDE's reversed winding. One known difference: a smooth
+sphere with stacks > slices, where quad.c reads a never-written table entry for the -Z pole
+vertex's normal (garbage times sin(pi) ~ 1e-7 in x and y; 0 here).
 """
 
 from __future__ import annotations
@@ -227,8 +230,9 @@ def cylinder(base, top, height, slices, stacks, normals=GLU_SMOOTH, orientation=
     Along +Z from z = 0 (radius `base`) to z = height (radius `top`), no caps: `stacks`
     GL_QUAD_STRIPs of slices + 1 vertex pairs each, the first ring at angle 0 on +Y
     (x = r sin(a), y = r cos(a)). Each pair shares one normal (GLU_FLAT: the facet's, at the
-    half-slice angle before the pair). Slices are clamped to 239; slices < 2, stacks < 1, a
-    negative size or base == top with height 0 draw nothing (GLU_INVALID_VALUE).
+    half-slice angle before the pair). GLU_INSIDE negates the normals' x and y but, as quad.c
+    does, not their z, (base - top) / slant length. Slices are clamped to 239; slices < 2,
+    stacks < 1, a negative size or base == top with height 0 draw nothing (GLU_INVALID_VALUE).
     """
     _check_normals(normals, orientation)
     slices, stacks = min(int(slices), _CACHE_SIZE - 1), int(stacks)

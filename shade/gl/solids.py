@@ -17,9 +17,14 @@ Note freeglut's axes: glutSolidSphere/Cone/Torus start each ring on +X and turn 
 from +Z (its circle tables run backwards), the cone and the cylinder stand on z = 0 along +Z,
 the teapot's spout points to +X and its lid up +Y.
 
-Checked (tests/test_gl_shapes.py): bit for bit against the installed libglut.so.3.12, drawing
-into Xvfb with a C program whose glDrawElements/glDrawArrays log the indexed arrays; and by
-hand: counts, closed surfaces, outward unit normals, bounding boxes.
+freeglut's normals are its tables': the icosahedron's have length 0.957, the rhombic
+dodecahedron's slanted faces' 1/sqrt(2). Drawing from arrays leaves GL's current normal as it
+was (Mesa does not update it), so a caller's current normal is unchanged by these shapes.
+
+Checked (tests/test_gl_shapes.py): bit for bit against the installed libglut.so.3.12 (a C
+program whose glDrawElements/glDrawArrays log the indexed arrays, freeglut initialised on an
+Xvfb display); bit for bit against the triangles Mesa receives (GL feedback on that display);
+by hand: counts, closed surfaces, outward unit normals, bounding boxes, symmetry.
 """
 
 from __future__ import annotations
