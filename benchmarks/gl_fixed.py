@@ -524,6 +524,40 @@ def mesa_available(timeout=120) -> tuple[bool, str]:
 
 
 # --------------------------------------------------------------------------------------------
+# shade's side: `shade run` in a child process
+
+SHADE_MAIN = "import sys; from shade_cli.main import main; sys.argv[0] = 'shade'; main()"
+
+
+def shade_command() -> list[str]:
+    """`shade` for this interpreter (its console script need not be on PATH)."""
+    return [sys.executable, "-c", SHADE_MAIN]
+
+
+def shade_run_available(timeout=300) -> tuple[bool, str]:
+    """Whether `shade run --help` succeeds here."""
+    try:
+        r = subprocess.run([*shade_command(), "run", "--help"], capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False, "`shade run --help` timed out"
+    if r.returncode != 0:
+        return False, "`shade run --help` failed: " + ((r.stderr or r.stdout).strip().splitlines() or ["?"])[-1]
+    return True, ""
+
+
+def run_on_shade(program, out_png, size=None, args=(), extra=(), timeout=900) -> np.ndarray:
+    """`shade run PROGRAM [ARGS] -o OUT [--size WxH] [EXTRA]` in a child process; the picture."""
+    cmd = [*shade_command(), "run", str(program), *map(str, args), "-o", str(out_png)]
+    if size is not None:
+        cmd += ["--size", f"{int(size[0])}x{int(size[1])}"]
+    cmd += list(map(str, extra))
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    if r.returncode != 0:
+        raise RuntimeError(f"shade run {program} exited {r.returncode}:\n{r.stderr[-4000:]}")
+    return read_png(out_png)
+
+
+# --------------------------------------------------------------------------------------------
 # Comparing two pictures
 
 
