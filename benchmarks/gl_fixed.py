@@ -32,7 +32,13 @@ OpenGL.GLUT needs an X display, so a stand-in module takes its place in sys.modu
   Anything else glut*: NotImplementedError naming it.
 
 `run_on_mesa(program, out_png, size=None, args=())` runs the program in a child process (one GL
-context per process) and returns the picture as an (H, W, 3) uint8 array.
+context per process) and returns the picture as an (H, W, 3) uint8 array; `run_here` does it in
+this process. `run_on_shade` is the same through `shade run`, `compare` the figures
+tests/test_gl_mesa.py and benchmarks/gl_agree_fixed.py use.
+
+Needs: pip install PyOpenGL; Debian 12: libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 (EGL and
+llvmpipe through glvnd), libglu1-mesa (GLU), libglut3.12 (freeglut, for the glutSolid* shapes
+only). Tested: PyOpenGL 4.0.0, Mesa 22.3.6 (llvmpipe, LLVM 15), freeglut 3.4.0.
 """
 from __future__ import annotations
 
