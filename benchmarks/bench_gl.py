@@ -1,0 +1,175 @@
+"""The cost of OpenGL immediate mode from Python: glNormal3f + glVertex3f calls per second.
+
+    python benchmarks/bench_gl.py                         # Mesa (PyOpenGL on EGL llvmpipe) and the baseline
+    python benchmarks/bench_gl.py --vertices 300000 --runs 7
+    python benchmarks/bench_gl.py --no-error-checking     # PyOpenGL with OpenGL.ERROR_CHECKING = False
+    python benchmarks/bench_gl.py --shade                 # also shade.gl (once `shade_side` is written)
+
+One frame: glBegin(GL_TRIANGLES), then per vertex glNormal3f(nx, ny, nz) and glVertex3f(x, y, z)
+(--vertices of them, 100 000 small triangles inside the viewport by default), glEnd, then the
+side's `finish` (glFinish on Mesa). The same loop, `immediate_loop`, runs every side; only the
+functions differ:
+
+  mesa      PyOpenGL's OpenGL.GL on a 64x64 EGL pbuffer, Mesa llvmpipe (benchmarks/gl_fixed.py's context)
+  mesa-raw  the same context, Mesa's functions called through ctypes directly: Mesa + ctypes,
+            without PyOpenGL's wrappers
+  baseline  a bare Python function of the same arity, `def f(x, y, z): return None`, for all four
+            names: what the interpreter's loop and calls cost with no GL behind them
+  shade     shade.gl (see `shade_side`; the lead fills it in)
+
+Clock: time.thread_time of the calling thread (CPU time, robust on a shared machine), median of
+--runs frames after one untimed frame. llvmpipe's rasteriser threads are not counted (its vertex
+stage runs on the calling thread and is); the wall time (perf_counter) is printed beside it.
+Never part of the tests.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+import types
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+
+def geometry(n_vertices: int, seed: int = 1) -> tuple[list, list]:
+    """n_vertices // 3 small triangles in [-0.9, 0.9]^2 (z = 0), unit normals; Python floats."""
+    n_tri = n_vertices // 3
+    rng = np.random.default_rng(seed)
+    centre = rng.uniform(-0.9, 0.9, size=(n_tri, 1, 3)) * np.array([1.0, 1.0, 0.0])
+    corners = centre + rng.uniform(-0.02, 0.02, size=(n_tri, 3, 3)) * np.array([1.0, 1.0, 0.0])
+    normals = rng.normal(size=(n_tri, 3, 3))
+    normals /= np.linalg.norm(normals, axis=2, keepdims=True)
+    return corners.reshape(-1, 3).tolist(), normals.reshape(-1, 3).tolist()
+
+
+def immediate_loop(gl, vertices, normals) -> None:
+    """One frame in immediate mode through `gl` (anything with glBegin, glNormal3f, glVertex3f,
+    glEnd and GL_TRIANGLES): the loop every side runs."""
+    begin, normal3f, vertex3f, end = gl.glBegin, gl.glNormal3f, gl.glVertex3f, gl.glEnd
+    begin(gl.GL_TRIANGLES)
+    for (nx, ny, nz), (x, y, z) in zip(normals, vertices):
+        normal3f(nx, ny, nz)
+        vertex3f(x, y, z)
+    end()
+
+
+# ---- the sides: each returns (gl-like namespace, finish(), description) ----------------------
+
+
+def mesa_side(error_checking: bool = True):
+    import gl_fixed
+
+    gl_fixed._set_env()
+    import OpenGL
+
+    OpenGL.ERROR_CHECKING = error_checking
+    ctx = gl_fixed.EGLContext(64, 64)
+    from OpenGL import GL
+
+    GL.glViewport(0, 0, 64, 64)
+    GL.glEnable(GL.GL_LIGHTING)
+    GL.glEnable(GL.GL_LIGHT0)
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    renderer = GL.glGetString(GL.GL_RENDERER).decode()
+    note = f"PyOpenGL {OpenGL.__version__}, ERROR_CHECKING={error_checking}, {renderer}"
+    return GL, GL.glFinish, note, ctx
+
+
+def mesa_raw_side():
+    """Mesa's entry points called through ctypes directly (libOpenGL.so.0, glvnd; argtypes
+    c_float), on the context mesa_side made current: Mesa + ctypes, without PyOpenGL's wrappers
+    (its raw functions still check glGetError after each call, inside glBegin too)."""
+    import ctypes
+    import ctypes.util
+
+    from OpenGL import GL
+
+    lib = ctypes.CDLL(ctypes.util.find_library("OpenGL") or "libOpenGL.so.0")
+    f3 = [ctypes.c_float] * 3
+    for name, argtypes in (("glBegin", [ctypes.c_uint]), ("glNormal3f", f3), ("glVertex3f", f3), ("glEnd", [])):
+        getattr(lib, name).argtypes = argtypes
+        getattr(lib, name).restype = None
+    gl = types.SimpleNamespace(glBegin=lib.glBegin, glNormal3f=lib.glNormal3f, glVertex3f=lib.glVertex3f,
+                               glEnd=lib.glEnd, GL_TRIANGLES=int(GL.GL_TRIANGLES))
+    return gl, GL.glFinish, f"ctypes on {lib._name}, no PyOpenGL wrapper", None
+
+
+def baseline_side():
+    def bare(x, y, z):
+        return None
+
+    def bare1(mode):
+        return None
+
+    def bare0():
+        return None
+
+    gl = types.SimpleNamespace(glBegin=bare1, glNormal3f=bare, glVertex3f=bare, glEnd=bare0, GL_TRIANGLES=4)
+    return gl, bare0, "def f(x, y, z): return None", None
+
+
+def shade_side():
+    """LEAD: shade's side of the same loop. Return (gl, finish, note, keepalive): `gl` the module
+    (or a namespace) whose glBegin/glNormal3f/glVertex3f/glEnd/GL_TRIANGLES a GLUT program gets
+    from `from OpenGL.GL import *` under `shade run`, with a 64x64 window/context current and
+    lighting on as in mesa_side; `finish` what makes the frame complete (its glFinish, or the
+    draw at glEnd). Everything else (timing, printing) is shared."""
+    raise NotImplementedError("shade's side of bench_gl.py is not written yet (benchmarks/bench_gl.py: shade_side)")
+
+
+def measure(gl, finish, vertices, normals, runs: int) -> dict:
+    immediate_loop(gl, vertices, normals)  # untimed: first-call costs, caches
+    finish()
+    cpu, wall = [], []
+    for _ in range(runs):
+        t0, w0 = time.thread_time(), time.perf_counter()
+        immediate_loop(gl, vertices, normals)
+        finish()
+        cpu.append(time.thread_time() - t0)
+        wall.append(time.perf_counter() - w0)
+    t, w = statistics.median(cpu), statistics.median(wall)
+    n = len(vertices)
+    return {"vertices": n, "cpu_s": t, "wall_s": w, "vertex3f_per_s": n / t, "ns_per_pair": 1e9 * t / n}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--vertices", type=int, default=300_000)
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--no-error-checking", action="store_true", help="OpenGL.ERROR_CHECKING = False (Mesa side)")
+    ap.add_argument("--shade", action="store_true", help="also run shade_side")
+    args = ap.parse_args(argv)
+    vertices, normals = geometry(args.vertices)
+    sides = [("baseline", baseline_side), ("mesa", lambda: mesa_side(not args.no_error_checking)),
+             ("mesa-raw", mesa_raw_side)]
+    if args.shade:
+        sides.append(("shade", shade_side))
+    print(f"immediate mode, {len(vertices)} x (glNormal3f + glVertex3f) in one glBegin(GL_TRIANGLES), "
+          f"median of {args.runs}, thread_time; {os.cpu_count()} CPUs")
+    print(f"{'side':<9} {'CPU s':>7} {'wall s':>7} {'glVertex3f/s':>13} {'ns/pair':>8}  what")
+    rows, keep = {}, []
+    for name, make in sides:
+        gl, finish, note, k = make()
+        keep.append(k)  # mesa-raw draws into mesa's context
+        r = measure(gl, finish, vertices, normals, args.runs)
+        rows[name] = r
+        print(f"{name:<9} {r['cpu_s']:>7.3f} {r['wall_s']:>7.3f} {r['vertex3f_per_s']:>13,.0f} "
+              f"{r['ns_per_pair']:>8.0f}  {note}")
+    base = rows["baseline"]["cpu_s"]
+    for name, r in rows.items():
+        if name != "baseline":
+            print(f"{name}: {r['cpu_s'] / base:.1f} x the bare-call loop; "
+                  f"{1e9 * (r['cpu_s'] - base) / r['vertices']:.0f} ns per pair above it")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
