@@ -591,36 +591,59 @@ def _parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
+USAGE = """usage: gl_fixed.py PROGRAM.py [ARGS...] [-o OUT.png] [--size WxH]
+       gl_fixed.py --check
+
+Runs a PyOpenGL + GLUT program on Mesa llvmpipe (headless EGL) and writes its first frame.
+  -o, --output OUT.png   the PNG (default: <program stem>.png in the current directory)
+  --size WxH             the window size, overriding glutInitWindowSize
+-o and --size may stand before or after the program; every other argument, and everything
+after `--`, goes to the program's sys.argv."""
+
+
+def parse_args(argv) -> tuple[str, list[str], str | None, tuple[int, int] | None]:
+    program, prog_args, out, size = None, [], None, None
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--":
+            prog_args += argv[i + 1:]
+            break
+        key, eq, value = a.partition("=")
+        if key in ("-o", "--output", "--size"):
+            if not eq:
+                if i + 1 >= len(argv):
+                    raise SystemExit(f"gl_fixed.py: {a} needs a value\n{USAGE}")
+                value = argv[i + 1]
+                i += 1
+            if key == "--size":
+                try:
+                    size = _parse_size(value)
+                except argparse.ArgumentTypeError as e:
+                    raise SystemExit(f"gl_fixed.py: {e}") from None
+            else:
+                out = value
+        elif a in ("-h", "--help") and program is None:
+            print(USAGE)
+            raise SystemExit(0)
+        elif program is None:
+            program = a
+        else:
+            prog_args.append(a)
+        i += 1
+    if program is None:
+        raise SystemExit(f"gl_fixed.py: no program given\n{USAGE}")
+    return program, prog_args, out, size
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv == ["--check"]:
         print(check())
         return 0
-    p = argparse.ArgumentParser(prog="gl_fixed.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("program")
-    p.add_argument("args", nargs=argparse.REMAINDER, help="the program's own arguments")
-    p.add_argument("-o", "--output", help="PNG to write (default: <program stem>.png)")
-    p.add_argument("--size", type=_parse_size, help="WxH, overrides glutInitWindowSize")
-    # -o/--size may come before or after the program's arguments
-    opts, rest = p.parse_known_args(argv)
-    prog_args = [a for a in opts.args]
-    if rest:
-        prog_args += rest
-    out = opts.output or Path(opts.program).with_suffix(".png").name
-    # options that landed in the program's arguments (REMAINDER swallows them)
-    cleaned, i = [], 0
-    while i < len(prog_args):
-        a = prog_args[i]
-        if a in ("-o", "--output") and i + 1 < len(prog_args):
-            out = prog_args[i + 1]
-            i += 2
-        elif a == "--size" and i + 1 < len(prog_args):
-            opts.size = _parse_size(prog_args[i + 1])
-            i += 2
-        else:
-            cleaned.append(a)
-            i += 1
-    image = run_here(opts.program, out, size=opts.size, args=cleaned)
+    program, prog_args, out, size = parse_args(argv)
+    out = out or Path(program).with_suffix(".png").name
+    image = run_here(program, out, size=size, args=prog_args)
     print(f"{out}: {image.shape[1]}x{image.shape[0]}")
     return 0
 
