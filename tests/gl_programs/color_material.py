@@ -11,10 +11,8 @@ from OpenGL.GLUT import *
 
 N = 40
 
-
 def height(x, y):
     return 0.6 * math.exp(-(x * x + y * y) * 1.2) - 0.25 * math.exp(-((x - 1.0) ** 2 + (y + 0.8) ** 2) * 3.0)
-
 
 def normal(x, y, e=1e-3):
     dx = (height(x + e, y) - height(x - e, y)) / (2 * e)
@@ -23,18 +21,15 @@ def normal(x, y, e=1e-3):
     length = math.sqrt(n[0] ** 2 + n[1] ** 2 + 1.0)
     return n[0] / length, n[1] / length, n[2] / length
 
-
 def colour(z):
     t = max(0.0, min(1.0, (z + 0.25) / 0.85))
     return t, 0.3 + 0.4 * (1.0 - abs(2.0 * t - 1.0)), 1.0 - t
-
 
 def point(x, y):
     z = height(x, y)
     glColor3f(*colour(z))
     glNormal3f(*normal(x, y))
     glVertex3f(x, y, z)
-
 
 def display():
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT)
@@ -54,7 +49,6 @@ def display():
         glEnd()
     glutSwapBuffers()
 
-
 def init():
     glClearColor(0.2, 0.2, 0.2, 1.0)
     glEnable(GL_DEPTH_TEST)
@@ -68,14 +62,12 @@ def init():
     glColorMaterial(GL_FRONT, GL_AMBIENT_AND_DIFFUSE)
     glEnable(GL_COLOR_MATERIAL)
 
-
 def reshape(w, h):
     glViewport(0, 0, w, h)
     glMatrixMode(GL_PROJECTION)
     glLoadIdentity()
     gluPerspective(40.0, w / h, 0.5, 20.0)
     glMatrixMode(GL_MODELVIEW)
-
 
 glutInit(sys.argv)
 glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH)

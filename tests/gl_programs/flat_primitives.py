@@ -51,7 +51,7 @@ def reshape(w, h):
     glViewport(0, 0, w, h)
     glMatrixMode(GL_PROJECTION)
     glLoadIdentity()
-    glOrtho(-3.0, 3.0, -2.0 * h / w - 0.0, 2.0 * h / w, -1.0, 1.0)
+    glOrtho(-3.0, 3.0, -2.0, 2.0, -1.0, 1.0)
 
 
 glutInit(sys.argv)

@@ -9,9 +9,6 @@ from OpenGL.GL import *
 from OpenGL.GLU import *
 from OpenGL.GLUT import *
 
-sphere = None
-
-
 def cube(size):
     s = size / 2.0
     glBegin(GL_QUADS)
@@ -27,7 +24,6 @@ def cube(size):
                 p[axis], p[u], p[v] = sign * s, a * s, b * s
                 glVertex3f(*p)
     glEnd()
-
 
 def init():
     global sphere
@@ -47,7 +43,6 @@ def init():
     glMaterialfv(GL_FRONT, GL_SPECULAR, (0.8, 0.8, 0.8, 1.0))
     glMaterialf(GL_FRONT, GL_SHININESS, 30.0)
     sphere = gluNewQuadric()
-
 
 def display():
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT)
@@ -71,14 +66,12 @@ def display():
         glPopMatrix()
     glutSwapBuffers()
 
-
 def reshape(w, h):
     glViewport(0, 0, w, h)
     glMatrixMode(GL_PROJECTION)
     glLoadIdentity()
     gluPerspective(45.0, w / h, 1.0, 30.0)
     glMatrixMode(GL_MODELVIEW)
-
 
 glutInit(sys.argv)
 glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH)

@@ -7,10 +7,6 @@ from OpenGL.GL import *
 from OpenGL.GLU import *
 from OpenGL.GLUT import *
 
-smooth = None
-faceted = None
-
-
 def init():
     global smooth, faceted
     glClearColor(0.05, 0.05, 0.1, 1.0)
@@ -30,13 +26,11 @@ def init():
     faceted = gluNewQuadric()
     gluQuadricNormals(faceted, GLU_FLAT)
 
-
 def material(diffuse, specular, shininess):
     glMaterialfv(GL_FRONT, GL_AMBIENT, [0.3 * c for c in diffuse[:3]] + [1.0])
     glMaterialfv(GL_FRONT, GL_DIFFUSE, diffuse)
     glMaterialfv(GL_FRONT, GL_SPECULAR, specular)
     glMaterialf(GL_FRONT, GL_SHININESS, shininess)
-
 
 def display():
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT)
@@ -67,14 +61,12 @@ def display():
     glPopMatrix()
     glutSwapBuffers()
 
-
 def reshape(w, h):
     glViewport(0, 0, w, h)
     glMatrixMode(GL_PROJECTION)
     glLoadIdentity()
     gluPerspective(40.0, w / h, 1.0, 30.0)
     glMatrixMode(GL_MODELVIEW)
-
 
 glutInit(sys.argv)
 glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH)

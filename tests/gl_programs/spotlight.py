@@ -12,7 +12,6 @@ N = 80
 floor_list = 0
 ball = None
 
-
 def build_floor():
     global floor_list
     floor_list = glGenLists(1)
@@ -28,7 +27,6 @@ def build_floor():
             glVertex3f(x0 + step, 0.0, z)
         glEnd()
     glEndList()
-
 
 def init():
     global ball
@@ -50,7 +48,6 @@ def init():
     build_floor()
     ball = gluNewQuadric()
 
-
 def display():
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT)
     glMatrixMode(GL_MODELVIEW)
@@ -67,14 +64,12 @@ def display():
     glPopMatrix()
     glutSwapBuffers()
 
-
 def reshape(w, h):
     glViewport(0, 0, w, h)
     glMatrixMode(GL_PROJECTION)
     glLoadIdentity()
     gluPerspective(45.0, w / h, 0.5, 30.0)
     glMatrixMode(GL_MODELVIEW)
-
 
 glutInit(sys.argv)
 glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH)

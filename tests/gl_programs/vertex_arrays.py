@@ -8,7 +8,6 @@ from OpenGL.GL import *
 from OpenGL.GLU import *
 from OpenGL.GLUT import *
 
-
 def torus(R=1.0, r=0.4, n_major=48, n_minor=24):
     u = np.linspace(0.0, 2.0 * np.pi, n_major, endpoint=False)
     v = np.linspace(0.0, 2.0 * np.pi, n_minor, endpoint=False)
@@ -25,12 +24,10 @@ def torus(R=1.0, r=0.4, n_major=48, n_minor=24):
     faces = np.stack([a, b, c, a, c, d], axis=-1).reshape(-1, 3).astype(np.uint32)
     return positions, normals, faces
 
-
 POSITIONS, NORMALS, FACES = torus()
 GROUND = np.array([[-3, -1.2, -3], [-3, -1.2, 3], [3, -1.2, 3],
                    [-3, -1.2, -3], [3, -1.2, 3], [3, -1.2, -3]], dtype=np.float32)
 GROUND_N = np.tile(np.array([0.0, 1.0, 0.0], dtype=np.float32), (6, 1))
-
 
 def init():
     glClearColor(0.3, 0.35, 0.45, 1.0)
@@ -42,7 +39,6 @@ def init():
     glLightfv(GL_LIGHT0, GL_SPECULAR, (1.0, 1.0, 1.0, 1.0))
     glEnableClientState(GL_VERTEX_ARRAY)
     glEnableClientState(GL_NORMAL_ARRAY)
-
 
 def display():
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT)
@@ -68,14 +64,12 @@ def display():
     glPopMatrix()
     glutSwapBuffers()
 
-
 def reshape(w, h):
     glViewport(0, 0, w, h)
     glMatrixMode(GL_PROJECTION)
     glLoadIdentity()
     gluPerspective(45.0, w / h, 1.0, 30.0)
     glMatrixMode(GL_MODELVIEW)
-
 
 glutInit(sys.argv)
 glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH)
