@@ -246,7 +246,6 @@ class GlutStandIn:
         self.freeglut_error: str | None = None
         self.image: np.ndarray | None = None
         self.left = False
-        self.window_count = 0
         self.module = self._build()
 
     # ---- the module ---------------------------------------------------------------------
@@ -298,7 +297,7 @@ class GlutStandIn:
                    "PassiveMotion", "Idle", "Visibility", "Entry", "WindowStatus", "Close", "WMClose",
                    "MenuStatus", "MenuState", "Joystick", "Position", "OverlayDisplay"):
             funcs[f"glut{cb}Func"] = _nothing
-        for name in _Freeglut_names():
+        for name in _freeglut_shape_names():
             funcs[name] = self._shape(name)
         for n, f in funcs.items():
             setattr(m, n, f)
@@ -351,7 +350,6 @@ class GlutStandIn:
             raise NotImplementedError("gl_fixed's GLUT stand-in has one window")
         w, h = self.size()
         self.context = EGLContext(w, h, stencil=bool(self.display_mode & self.C.GLUT_STENCIL))
-        self.window_count = 1
         return 1
 
     def glutDisplayFunc(self, f):
@@ -435,7 +433,7 @@ def _nothing(*args, **kwargs):
     return None
 
 
-def _Freeglut_names():
+def _freeglut_shape_names():
     return [f"glut{kind}{shape}" for shape in ("Sphere", "Cube", "Torus", "Cone", "Cylinder", "Teapot",
                                               "Teacup", "Teaspoon", "Tetrahedron", "Octahedron",
                                               "Dodecahedron", "Icosahedron", "RhombicDodecahedron")

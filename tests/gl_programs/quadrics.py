@@ -1,5 +1,6 @@
 """GLU quadrics under a point light with attenuation: a smooth sphere (gluQuadricNormals
-GLU_SMOOTH), a faceted cylinder (GLU_FLAT) standing on a disk (gluDisk), each placed with
+GLU_SMOOTH, GL_SMOOTH), a faceted cylinder (GLU_FLAT normals, drawn under GL_FLAT: each quad
+one colour, lit at its provoking vertex) on a floor disk (gluDisk), each placed with
 glPushMatrix/glPopMatrix and given its own material (specular, shininess)."""
 import sys
 
@@ -49,9 +50,11 @@ def display():
     glTranslatef(1.3, 0.0, 0.0)
     glRotatef(-90.0, 1.0, 0.0, 0.0)
     material((0.2, 0.5, 0.9, 1.0), (0.5, 0.5, 0.5, 1.0), 20.0)
+    glShadeModel(GL_FLAT)
     gluCylinder(faceted, 0.6, 0.4, 1.8, 12, 4)
     glTranslatef(0.0, 0.0, 1.8)
-    gluDisk(smooth, 0.0, 0.4, 12, 1)  # its lid
+    gluDisk(faceted, 0.0, 0.4, 12, 1)  # its lid
+    glShadeModel(GL_SMOOTH)
     glPopMatrix()
 
     glPushMatrix()  # the floor disk
