@@ -150,7 +150,8 @@ def _style(quad) -> bool:
 def gluSphere(quad, radius, slices, stacks):
     from .gl import quadrics
     if _style(quad):
-        emit(quadrics.sphere(float(radius), int(slices), int(stacks), quad.normals, quad.orientation))
+        emit(quadrics.sphere(float(radius), int(slices), int(stacks), quad.normals, quad.orientation,
+                             current=_ctx().normal or (0.0, 0.0, 1.0), texture=quad.texture))
 
 
 def gluCylinder(quad, base, top, height, slices, stacks):

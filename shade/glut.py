@@ -10,11 +10,12 @@ glutWire* and the bitmap and stroke fonts are skipped with one warning.
 """
 from __future__ import annotations
 
+import ctypes  # noqa: F401  (exported, as PyOpenGL's GLUT does)
 import os
 import sys
 
 from .gl import _ctx, _refuse, glViewport
-from .gl.context import Context, current, make_current
+from .gl.context import Context, current
 from .gl.names import GLUT as _GLUT, GLUT_FUNCTIONS as _FUNCTIONS
 
 globals().update(_GLUT)
@@ -186,4 +187,5 @@ for _name in _FUNCTIONS:
         globals()[_name] = _refuse(_name)
 
 __all__ = sorted(n for n in globals() if n.startswith(("glut", "GLUT_")))
-__all__ += ["make_current"]
+__all__ += ["sys", "os", "ctypes"]  # PyOpenGL's GLUT has no __all__: `from OpenGL.GLUT import *` gives these too,
+# and programs call glutInit(sys.argv) without importing sys
