@@ -32,7 +32,7 @@ import numpy as np
 
 from shade.gl.names import GL, GLU
 
-__all__ = ["Batch", "sphere", "cylinder", "disk", "partial_disk", "triangles"]
+__all__ = ["Batch", "sphere", "cylinder", "disk", "partial_disk"]
 
 GL_TRIANGLES = GL["GL_TRIANGLES"]
 GL_TRIANGLE_STRIP = GL["GL_TRIANGLE_STRIP"]
@@ -330,38 +330,3 @@ def disk(inner, outer, slices, loops, normals=GLU_SMOOTH, orientation=GLU_OUTSID
     """gluDisk(quadric, inner, outer, slices, loops): gluPartialDisk from 0 through 360 degrees."""
     return partial_disk(inner, outer, slices, loops, 0.0, 360.0, normals, orientation,
                         current=current)
-
-
-def triangles(batch: Batch) -> np.ndarray:
-    """The vertex indices (t, 3) of a batch's triangles in Mesa's order and winding, as Mesa
-    (22.3, llvmpipe) splits the primitive (observed with GL feedback, tests/test_gl_shapes.py).
-
-    In every row the LAST index is the primitive's provoking vertex, whose colour GL_FLAT
-    shading uses: triangle strips alternate (k, k+1, k+2) and (k+1, k, k+2); fans are
-    (0, k, k+1); a quad (4k .. 4k+3) is (4k, 4k+1, 4k+3), (4k+1, 4k+2, 4k+3); a quad-strip
-    quad is (2k+2, 2k, 2k+3), (2k, 2k+1, 2k+3); a polygon, whose provoking vertex is its
-    first, is (k, k+1, 0).
-    """
-    n = len(batch.vertices)
-    m = batch.mode
-    if m == GL_TRIANGLES:
-        return np.arange(n - n % 3).reshape(-1, 3)
-    if m == GL_TRIANGLE_STRIP:
-        k = np.arange(max(n - 2, 0))
-        even = (k % 2) == 0
-        return np.stack([np.where(even, k, k + 1), np.where(even, k + 1, k), k + 2], axis=1)
-    if m == GL_TRIANGLE_FAN:
-        k = np.arange(1, max(n - 1, 1))
-        return np.stack([np.zeros_like(k), k, k + 1], axis=1)
-    if m == GL_POLYGON:
-        k = np.arange(1, max(n - 1, 1))
-        return np.stack([k, k + 1, np.zeros_like(k)], axis=1)
-    if m == GL_QUADS:
-        q = np.arange(n // 4) * 4
-        return np.stack([np.stack([q, q + 1, q + 3], 1), np.stack([q + 1, q + 2, q + 3], 1)],
-                        axis=1).reshape(-1, 3)
-    if m == GL_QUAD_STRIP:
-        q = np.arange(max(n // 2 - 1, 0)) * 2
-        return np.stack([np.stack([q + 2, q, q + 3], 1), np.stack([q, q + 1, q + 3], 1)],
-                        axis=1).reshape(-1, 3)
-    raise ValueError(f"not a polygon primitive: {m}")
