@@ -3,7 +3,7 @@
     python benchmarks/bench_gl.py                         # Mesa (PyOpenGL on EGL llvmpipe) and the baseline
     python benchmarks/bench_gl.py --vertices 300000 --runs 7
     python benchmarks/bench_gl.py --no-error-checking     # PyOpenGL with OpenGL.ERROR_CHECKING = False
-    python benchmarks/bench_gl.py --shade                 # also shade.gl (once `shade_side` is written)
+    python benchmarks/bench_gl.py --shade                 # also shade.gl
 
 One frame: glBegin(GL_TRIANGLES), then per vertex glNormal3f(nx, ny, nz) and glVertex3f(x, y, z)
 (--vertices of them, 100 000 small triangles inside the viewport by default), glEnd, then the
@@ -117,12 +117,18 @@ def baseline_side():
 
 
 def shade_side():
-    """LEAD: shade's side of the same loop. Return (gl, finish, note, keepalive): `gl` the module
-    (or a namespace) whose glBegin/glNormal3f/glVertex3f/glEnd/GL_TRIANGLES a GLUT program gets
-    from `from OpenGL.GL import *` under `shade run`, with a 64x64 window/context current and
-    lighting on as in mesa_side; `finish` what makes the frame complete (its glFinish, or the
-    draw at glEnd). Everything else (timing, printing) is shared."""
-    raise NotImplementedError("shade's side of bench_gl.py is not written yet (benchmarks/bench_gl.py: shade_side)")
+    """shade.gl, as `shade run` gives it to a program (OpenGL.GL is shade.gl), on a 64x64 Context with
+    lighting on as in mesa_side; `finish` draws the queue (what glFinish, glutSwapBuffers and
+    glReadPixels do). glEnd runs the fixed-function vertex stage (numpy and the lighting kernel)."""
+    import shade.gl as gl
+
+    ctx = gl.Context(64, 64)
+    gl.glViewport(0, 0, 64, 64)
+    gl.glEnable(gl.GL_LIGHTING)
+    gl.glEnable(gl.GL_LIGHT0)
+    gl.glEnable(gl.GL_DEPTH_TEST)
+    gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT)
+    return gl, gl.glFinish, "shade.gl (glEnd: vertex stage; glFinish: the draw)", ctx
 
 
 def measure(gl, finish, vertices, normals, runs: int) -> dict:
@@ -140,13 +146,81 @@ def measure(gl, finish, vertices, normals, runs: int) -> dict:
     return {"vertices": n, "cpu_s": t, "wall_s": w, "vertex3f_per_s": n / t, "ns_per_pair": 1e9 * t / n}
 
 
+def mesh_frames(path, size, runs: int, mode: str = "gouraud") -> dict:
+    """One mesh, one size: shade.gl's vertex arrays (glDrawElements), its display list (the same
+    call compiled once) and shade.render (a Renderer, Gouraud) drawing it, each frame from the
+    clear to the finished pixels, medians of `runs` frames after one untimed: seconds per frame
+    (perf_counter, all threads working)."""
+    import shade
+    import shade.gl as gl
+    import shade.glu as glu
+
+    mesh = shade.load_mesh(path)
+    V, F, N = mesh.vertices, mesh.faces, mesh.vertex_normals
+    W, H = size
+    r = shade.Renderer((W, H))
+    view = shade.camera.resolve(shade.Camera(), mesh.bounds, W, H, V)  # shade's auto-framing, given to GL too
+    out = {"faces": len(F)}
+
+    def gl_frame(draw):
+        gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT)
+        draw()
+        gl.glFinish()
+
+    ctx = gl.Context(W, H)
+    gl.glMatrixMode(gl.GL_PROJECTION)
+    glu.gluPerspective(view.fov, W / H, view.near, view.far)
+    gl.glMatrixMode(gl.GL_MODELVIEW)
+    glu.gluLookAt(*view.eye, *view.target, *view.up)
+    gl.glEnable(gl.GL_LIGHTING)
+    gl.glEnable(gl.GL_LIGHT0)
+    gl.glEnable(gl.GL_DEPTH_TEST)
+    gl.glShadeModel(gl.GL_FLAT if mode == "flat" else gl.GL_PHONG_WIN if mode == "phong" else gl.GL_SMOOTH)
+    gl.glEnableClientState(gl.GL_VERTEX_ARRAY)
+    gl.glEnableClientState(gl.GL_NORMAL_ARRAY)
+    gl.glVertexPointer(3, gl.GL_DOUBLE, 0, V)
+    gl.glNormalPointer(gl.GL_DOUBLE, 0, N)
+    idx = np.ascontiguousarray(F.reshape(-1), np.uint32)
+    elements = lambda: gl.glDrawElements(gl.GL_TRIANGLES, len(idx), gl.GL_UNSIGNED_INT, idx)  # noqa: E731
+    lst = gl.glGenLists(1)
+    gl.glNewList(lst, gl.GL_COMPILE)
+    elements()
+    gl.glEndList()
+    sides = {"glDrawElements": lambda: gl_frame(elements), "display list": lambda: gl_frame(lambda: gl.glCallList(lst)),
+             "shade.render": lambda: r.render(mesh, mode=mode, size=(W, H))}
+    for name, frame in sides.items():
+        frame()
+        ts = []
+        for _ in range(runs):
+            t = time.perf_counter()
+            frame()
+            ts.append(time.perf_counter() - t)
+        out[name] = statistics.median(ts)
+    del ctx
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vertices", type=int, default=300_000)
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-error-checking", action="store_true", help="OpenGL.ERROR_CHECKING = False (Mesa side)")
     ap.add_argument("--shade", action="store_true", help="also run shade_side")
+    ap.add_argument("--mesh", action="append", default=[],
+                    help="also time shade.gl's vertex arrays and display list against shade.render on this mesh "
+                         "(repeatable; e.g. ../shared/meshes/bunny.obj, or sphere:6)")
+    ap.add_argument("--size", default="1024x1024", help="the frame for --mesh, WxH")
     args = ap.parse_args(argv)
+    if args.mesh:
+        W, H = (int(v) for v in args.size.split("x"))
+        for mode in ("flat", "gouraud", "phong"):
+            print(f"\n{mode}: frames of {W}x{H} (clear, draw, finish), median of {args.runs}, wall seconds")
+            print(f"{'mesh':<28} {'faces':>9} {'glDrawElements':>15} {'display list':>13} {'shade.render':>13}")
+            for path in args.mesh:
+                m = mesh_frames(path, (W, H), args.runs, mode)
+                print(f"{os.path.basename(path):<28} {m['faces']:>9,} {m['glDrawElements']:>15.4f} "
+                      f"{m['display list']:>13.4f} {m['shade.render']:>13.4f}")
+        return 0
     vertices, normals = geometry(args.vertices)
     sides = [("baseline", baseline_side), ("mesa", lambda: mesa_side(not args.no_error_checking)),
              ("mesa-raw", mesa_raw_side)]

@@ -126,7 +126,7 @@ def emit(batches):
         P[:, :3] = b.vertices
         if ctx.compiling is not None:
             ctx.compiling[2].append(("arrays", b.mode, P, None if b.normals is None else np.asarray(b.normals, float),
-                                     None))
+                                     None, None))
             if b.normals is not None:  # the list's own normal from here on
                 ctx.set_normal(tuple(float(x) for x in b.normals[-1]))
             continue

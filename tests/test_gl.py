@@ -491,7 +491,7 @@ def test_the_viewport_is_a_window_rectangle_from_the_bottom_left():
 
 
 def test_clear_colour_and_8_bit_readback():
-    ctx = Context(4, 2)
+    Context(4, 2)
     g.glClearColor(1.0, 0.5, 0.0, 1.0)
     g.glClear(g.GL_COLOR_BUFFER_BIT)
     data = g.glReadPixels(0, 0, 4, 2, g.GL_RGB, g.GL_UNSIGNED_BYTE)

@@ -88,37 +88,40 @@ def glEnd():
         ctx.record(err.code)
 
 
+# The hot path: a vertex is one tuple of floats, its position and the current attributes
+# (Context.attr), appended to the primitive; glNormal and glColor make the next attributes.
+
 def glVertex3f(x, y, z):
     c = _CUR[0] or current()
-    c.prim.append((x, y, z, 1.0, c.attr))
+    c.prim.append((x, y, z, 1.0) + c.attr)
 
 
 def glVertex2f(x, y):
     c = _CUR[0] or current()
-    c.prim.append((x, y, 0.0, 1.0, c.attr))
+    c.prim.append((x, y, 0.0, 1.0) + c.attr)
 
 
 def glVertex4f(x, y, z, w):
     c = _CUR[0] or current()
-    c.prim.append((x, y, z, w, c.attr))
+    c.prim.append((x, y, z, w) + c.attr)
 
 
 def glNormal3f(x, y, z):
     c = _CUR[0] or current()
-    c.normal = n = (x, y, z)
-    c.attr = (n, c.colour, c.matver)
+    a = c.attr
+    c.attr = (x, y, z, a[3], a[4], a[5], a[6], a[7])
 
 
 def glColor3f(r, g, b):
     c = _CUR[0] or current()
-    c.colour = k = (r, g, b, 1.0)
-    c.attr = (c.normal, k, c.matver)
+    a = c.attr
+    c.attr = (a[0], a[1], a[2], r, g, b, 1.0, a[7])
 
 
-def glColor4f(r, g, b, a):
+def glColor4f(r, g, b, alpha):
     c = _CUR[0] or current()
-    c.colour = k = (r, g, b, a)
-    c.attr = (c.normal, k, c.matver)
+    a = c.attr
+    c.attr = (a[0], a[1], a[2], r, g, b, alpha, a[7])
 
 
 glVertex2d = glVertex2i = glVertex2s = glVertex2f
@@ -722,23 +725,21 @@ def glNewList(ctx, n, mode):
         raise GLError(E["GL_INVALID_ENUM"])
     if ctx.compiling is not None:
         raise GLError(E["GL_INVALID_OPERATION"])
-    ctx.compiling = (n, mode, [], (ctx.normal, ctx.colour, ctx.matver))
+    ctx.compiling = (n, mode, [], (ctx.attr, ctx.matver))
     ctx.set_normal(None)  # inside the list: the normal and colour the list itself gives, else the caller's
     ctx.set_colour(None)
-    ctx.matver = None
-    ctx.attr = (None, None, None)
+    ctx.set_matver(None)
 
 
 @_command(listed=False)
 def glEndList(ctx):
     if ctx.compiling is None:
         raise GLError(E["GL_INVALID_OPERATION"])
-    n, mode, ops, (normal, colour, matver) = ctx.compiling
+    n, mode, ops, (attr, matver) = ctx.compiling
     if ctx.normal is not None or ctx.colour is not None:
         ops.append(("current", ctx.normal, ctx.colour))
     ctx.compiling = None
-    ctx.normal, ctx.colour, ctx.matver = normal, colour, matver
-    ctx.attr = (normal, colour, matver)
+    ctx.attr, ctx.matver = attr, matver
     ctx.lists[n] = ops
     if mode == E["GL_COMPILE_AND_EXECUTE"]:
         _execute(ctx, n, 0)
@@ -774,24 +775,18 @@ def _execute(ctx, n, depth):
                 op[1](ctx, *op[2])
             except GLError as err:
                 ctx.record(err.code)
-        elif kind == "prim":
-            _, mode, P, attrs = op
-            normal, colour = ctx.normal, ctx.colour
-            N = np.array([normal if a[0] is None else a[0] for a in attrs], np.float64)
-            C = np.array([colour if a[1] is None else a[1] for a in attrs], np.float64)
-            if attrs[-1][0] is not None:
-                ctx.set_normal(attrs[-1][0])
-            if attrs[-1][1] is not None:
-                ctx.set_colour(attrs[-1][1])
-            ctx.draw(mode, P, N, C, None, ctx.matver)
+        elif kind == "prim":  # NaN: the caller's normal or colour (the list gave none before)
+            _, mode, A = op
+            N, C = A[:, 4:7].copy(), A[:, 7:11].copy()
+            N[np.isnan(N[:, 0])] = ctx.normal
+            C[np.isnan(C[:, 0])] = ctx.colour
+            ctx.draw(mode, A[:, :4], N, C, None, ctx.matver)
+            if not np.isnan(A[-1, 4]):
+                ctx.set_normal(A[-1, 4:7])
+            if not np.isnan(A[-1, 7]):
+                ctx.set_colour(A[-1, 7:11])
         elif kind == "arrays":
-            _, mode, P, N, C = op
-            ctx.draw(mode, P, np.broadcast_to(ctx.normal, (len(P), 3)) if N is None else N,
-                     np.broadcast_to(ctx.colour, (len(P), 4)) if C is None else C, None, ctx.matver)
-            if N is not None and len(N):
-                ctx.set_normal(tuple(float(v) for v in N[-1]))
-            if C is not None and len(C):
-                ctx.set_colour(tuple(float(v) for v in C[-1]))
+            _arrays(ctx, *op[1:])
         elif kind == "current":
             if op[1] is not None:
                 ctx.set_normal(op[1])
@@ -915,23 +910,36 @@ def _draw_arrays(ctx, mode, index):
     if mode not in _c.PRIMITIVES:
         raise GLError(E["GL_INVALID_ENUM"])
     va, na, ca = (ctx.arrays[a] for a in _CLIENT)
-    if not va.enabled or va.data is None:
+    if not va.enabled or va.data is None or len(index) == 0:
         return
-    n = len(va.data)
-    if len(index) and (index.min() < 0 or index.max() >= n):
+    lo, hi = int(index.min()), int(index.max())
+    if lo < 0 or hi >= len(va.data):
         raise GLError(E["GL_INVALID_VALUE"])  # (GL reads out of bounds; shade refuses)
-    P = va.data[index]
-    N = na.data[index] if na.enabled and na.data is not None and len(na.data) == n else None
-    C = ca.data[index] if ca.enabled and ca.data is not None and len(ca.data) == n else None
+    for a in (na, ca):
+        if a.enabled and a.data is not None and len(a.data) <= hi:
+            raise GLError(E["GL_INVALID_VALUE"])
+    used = slice(lo, hi + 1)  # the arrays' rows the primitive uses, each lit once
+    P = va.data[used]
+    N = na.data[used] if na.enabled and na.data is not None else None
+    C = ca.data[used] if ca.enabled and ca.data is not None else None
+    index = index - lo
     if ctx.compiling is not None:
-        ctx.compiling[2].append(("arrays", mode, P, N, C))
+        ctx.compiling[2].append(("arrays", mode, P, N, C, index))
         return
-    ctx.draw(mode, P, np.broadcast_to(ctx.normal, (len(P), 3)) if N is None else N,
-             np.broadcast_to(ctx.colour, (len(P), 4)) if C is None else C)
-    if N is not None and len(N):  # the arrays leave the current normal and colour at their last
-        ctx.set_normal(tuple(N[-1]))
-    if C is not None and len(C):
-        ctx.set_colour(tuple(C[-1]))
+    _arrays(ctx, mode, P, N, C, index)
+
+
+def _arrays(ctx, mode, P, N, C, index=None):
+    """Draw arrays with the current normal and colour where none is given; GL leaves them as the
+    arrays have them at the last vertex drawn."""
+    n = len(P)
+    ctx.draw(mode, P, np.broadcast_to(ctx.normal, (n, 3)) if N is None else N,
+             np.broadcast_to(ctx.colour, (n, 4)) if C is None else C, None, ctx.matver, index)
+    last = n - 1 if index is None else int(index[-1])
+    if N is not None and n:
+        ctx.set_normal(N[last])
+    if C is not None and n:
+        ctx.set_colour(C[last])
 
 
 @_command(listed=False)

@@ -14,6 +14,7 @@ take for a whole draw changes (the shading method, the depth test, the viewport,
 """
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 from dataclasses import dataclass, field
@@ -104,12 +105,14 @@ class ClientArray:
 
 @dataclass
 class Queue:
-    """Triangles waiting to be drawn with one kernel: clip coordinates (3 per triangle), the
-    attributes the kernel interpolates, flat's face colours, Phong's face materials."""
+    """Triangles waiting to be drawn with one kernel: their vertices' clip coordinates and the
+    attributes the kernel interpolates, the triangles, flat's face colours, Phong's face materials."""
 
     key: tuple | None = None
     clip: list = field(default_factory=list)
     attr: list = field(default_factory=list)
+    faces: list = field(default_factory=list)   # (k, 3) vertex ids, counted from the queue's first vertex
+    vertices: int = 0
     face_rgb: list = field(default_factory=list)
     fmat: list = field(default_factory=list)
     rows: list = field(default_factory=list)   # Phong: the material rows
@@ -141,10 +144,12 @@ class Context:
         self.inside = False
         self.prim_mode = 0
         self.prim = []
-        self.normal = (0.0, 0.0, 1.0)
-        self.colour = (1.0, 1.0, 1.0, 1.0)
         self.matver = 0
-        self.attr = (self.normal, self.colour, self.matver)
+        # the current normal, colour and material version, the attributes each glVertex takes: a
+        # tuple of floats (nx ny nz r g b a version), so a vertex is (x y z w) + attr, 12 floats that
+        # the garbage collector does not track; NaN (and version -1) while a display list is
+        # compiled: the caller's, when the list runs
+        self.attr = (0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0)
         self.enabled = set()
         self.matrix_mode = GL["GL_MODELVIEW"]
         self.stacks = {GL["GL_MODELVIEW"]: [np.eye(4)], GL["GL_PROJECTION"]: [np.eye(4)], GL["GL_TEXTURE"]: [np.eye(4)]}
@@ -195,21 +200,46 @@ class Context:
         stack[-1] = stack[-1] @ M
 
     # -- the current vertex state ---------------------------------------------------------------
+    @property
+    def normal(self):
+        """The current normal (a tuple), None while a display list's own is not given yet."""
+        a = self.attr
+        return None if a[0] != a[0] else a[0:3]
+
+    @normal.setter
+    def normal(self, n) -> None:
+        self.set_normal(n)
+
+    @property
+    def colour(self):
+        """The current colour (r, g, b, a), None while a display list's own is not given yet."""
+        a = self.attr
+        return None if a[3] != a[3] else a[3:7]
+
+    @colour.setter
+    def colour(self, c) -> None:
+        self.set_colour(c)
+
     def set_normal(self, n) -> None:
-        self.normal = n
-        self.attr = (n, self.colour, self.matver)
+        x, y, z = (math.nan,) * 3 if n is None else (float(v) for v in n)
+        a = self.attr
+        self.attr = (x, y, z, a[3], a[4], a[5], a[6], a[7])
 
     def set_colour(self, c) -> None:
-        self.colour = c
-        self.attr = (self.normal, c, self.matver)
+        r, g, b, al = (math.nan,) * 4 if c is None else (float(v) for v in c)
+        a = self.attr
+        self.attr = (a[0], a[1], a[2], r, g, b, al, a[7])
+
+    def set_matver(self, v) -> None:
+        self.matver = v
+        self.attr = self.attr[:7] + (-1.0 if v is None else float(v),)
 
     def material_changed(self) -> None:
         """A new material version, its rows taken now (the vertices given from here on use it)."""
         if self.matver is None:  # compiling a display list: its vertices take the caller's material
             return
-        self.matver += 1
-        self.snapshots[self.matver] = self.material_rows()
-        self.attr = (self.normal, self.colour, self.matver)
+        self.snapshots[self.matver + 1] = self.material_rows()
+        self.set_matver(self.matver + 1)
 
     def snapshot(self, ver: int) -> tuple:
         """The material rows (front, back) that vertices of material version `ver` are lit with."""
@@ -241,31 +271,34 @@ class Context:
         prim, self.prim = self.prim, []
         if not prim:
             return
-        P = np.array([v[:4] for v in prim], np.float64)
-        attrs = [v[4] for v in prim]
+        # (n, 12): x y z w, nx ny nz, r g b a, material version (fromiter: 2.5 x np.array's speed)
+        A = np.fromiter(itertools.chain.from_iterable(prim), np.float64, count=12 * len(prim)).reshape(-1, 12)
         if self.compiling is not None:
-            self.compiling[2].append(("prim", self.prim_mode, P, attrs))
+            self.compiling[2].append(("prim", self.prim_mode, A))
             return
-        N = np.array([a[0] for a in attrs], np.float64)
-        C = np.array([a[1] for a in attrs], np.float64)
-        vers = [a[2] for a in attrs]
-        M = np.array(vers, np.int64) if vers[0] != vers[-1] or len(set(vers)) > 1 else None
-        self.draw(self.prim_mode, P, N, C, M, vers[0])
+        vers = A[:, 11]
+        M = vers.astype(np.int64) if (vers != vers[0]).any() else None
+        self.draw(self.prim_mode, A[:, :4], A[:, 4:7], A[:, 7:11], M, int(vers[0]))
 
-    def draw(self, mode: int, P: np.ndarray, N: np.ndarray, C: np.ndarray, M=None, ver=None) -> None:
+    def draw(self, mode: int, P: np.ndarray, N: np.ndarray, C: np.ndarray, M=None, ver=None, index=None) -> None:
         """A primitive's vertices (object coordinates P (n, 4), normals N, colours C (n, 4)) and
         their material versions (M per vertex, or one `ver` for all; None: the current material)
-        through the fixed-function vertex stage into the queue."""
+        through the fixed-function vertex stage into the queue; `index` (glDrawElements): the
+        primitive's vertices as indices into these, which are then lit once each, however many
+        triangles share them."""
         if mode not in SURFACES:
             self.warn("points and lines are skipped: shade draws surfaces (GL_POINTS, GL_LINES, GL_LINE_LOOP, "
                       "GL_LINE_STRIP, glutWire*)")
             return
-        tri, prov = triangles(mode, len(P))
+        tri, prov = triangles(mode, len(P) if index is None else len(index))
         if len(tri) == 0:
             return
+        if index is not None:
+            tri, prov = index[tri], index[prov]
         MV, PR = self.stacks[GL["GL_MODELVIEW"]][-1], self.stacks[GL["GL_PROJECTION"]][-1]
-        Pe = P @ MV.T
-        clip = Pe @ PR.T
+        N, C = np.ascontiguousarray(N), np.ascontiguousarray(C)
+        Pe = np.einsum("ij,kj->ik", P, MV)  # (einsum: numpy's @ calls BLAS, whose threads a busy
+        clip = np.einsum("ij,kj->ik", Pe, PR)  # machine makes 10 x slower on small matrices)
         ccw = facing(clip, tri)
         front = ccw if self.front == GL["GL_CCW"] else ~ccw
         if GL["GL_CULL_FACE"] in self.enabled:
@@ -277,7 +310,7 @@ class Context:
                 return
         method = self.mode or SHADE_MODELS[self.shade_model]
         lit = GL["GL_LIGHTING"] in self.enabled
-        two = lit and self.two_side
+        back = lit and self.two_side and not front.all()  # some triangles take the back material and -N
         # material rows: one per (version, side) used, indices per vertex
         if M is None:
             M = np.zeros(len(P), np.int64)
@@ -287,53 +320,62 @@ class Context:
             versions = [int(v) for v in versions]
         rows = [self.snapshot(v)[0] for v in versions] + [self.snapshot(v)[1] for v in versions]
         k = len(versions)
-        back_row = M + k  # the back material of each vertex's version
         if lit:
             Ne = eye_normals(N, MV, GL["GL_NORMALIZE"] in self.enabled, GL["GL_RESCALE_NORMAL"] in self.enabled)
+        n = len(P)
+        if back:  # the back faces' corners: a second copy of the vertices, -N and the back material
+            tri = np.where(front[:, None], tri, tri + n)
+            prov = np.where(front, prov, prov + n)
+            clip, Pe, C = np.concatenate([clip, clip]), np.concatenate([Pe, Pe]), np.concatenate([C, C])
+            Ne, M = np.concatenate([Ne, -Ne]), np.concatenate([M, M + k])
         if method == "phong" and lit:
-            self.queue_phong(tri, prov, front, two, clip, Pe, Ne, C, M, back_row, rows)
+            self.queue_phong(tri, prov, clip, Pe, Ne, C, M, rows)
             return
+        if method == "flat":  # the provoking vertex's colour, each face's
+            if lit:
+                rgb = self.light_vertices(Pe[prov], Ne[prov], C[prov], M[prov], rows)
+            else:
+                rgb = np.clip(C[prov, :3], 0.0, 1.0)
+            self.enqueue(("flat",), clip, np.zeros((len(clip), 0)), tri, rgb)
+            return
+        used = np.zeros(len(clip), np.bool_)  # light only the vertices a triangle uses
+        used[tri.ravel()] = True
+        colour = np.zeros((len(clip), 3))
         if lit:
-            colour_f = self.light_vertices(Pe, Ne, C, M, rows)
-            colour_b = self.light_vertices(Pe, -Ne, C, back_row, rows) if two and not front.all() else colour_f
+            colour[used] = self.light_vertices(Pe[used], Ne[used], C[used], M[used], rows)
         else:
-            colour_f = colour_b = np.clip(C[:, :3], 0.0, 1.0)
-        if method == "flat":
-            rgb = np.where(front[:, None], colour_f[prov], colour_b[prov])
-            self.enqueue(("flat",), clip[tri.ravel()], np.zeros((3 * len(tri), 0)), rgb)
-            return
-        corner = np.where(np.repeat(front, 3)[:, None], colour_f[tri.ravel()], colour_b[tri.ravel()])
-        self.enqueue(("gouraud",), clip[tri.ravel()], corner, None)
+            colour[used] = np.clip(C[used, :3], 0.0, 1.0)
+        self.enqueue(("gouraud",), clip, colour, tri, None)
 
     def light_vertices(self, Pe, Ne, C, M, rows) -> np.ndarray:
         """Each vertex lit in eye space by the enabled lights (fixed.py), clamped to [0, 1]."""
-        from ..kernels import launch
+        from ..kernels import cores, launch
         from ..kernels.lighting import shade_points
 
         w = Pe[:, 3:4]
         P3 = np.divide(Pe[:, :3], w, out=Pe[:, :3].copy(), where=w != 0)
         out = np.empty((len(Pe), 3))
-        launch(shade_points, 1, np.ascontiguousarray(P3), np.ascontiguousarray(Ne), np.ascontiguousarray(C[:, :3]),
-               np.ascontiguousarray(M), material_bundle(rows), self.lights_now(), out)
+        launch(shade_points, (self.threads or cores()) if len(Pe) > 20000 else 1, np.ascontiguousarray(P3),
+               np.ascontiguousarray(Ne), np.ascontiguousarray(C[:, :3]), np.ascontiguousarray(M),
+               material_bundle(rows), self.lights_now(), out)
         return out
 
     def lights_now(self, scale: float = 1.0):
         return lights_bundle(light_table(self.lights), self.model_ambient, self.local_viewer, scale)
 
-    def queue_phong(self, tri, prov, front, two, clip, Pe, Ne, C, M, back_row, rows) -> None:
-        """Phong: per corner the eye-space normal (a back face's flipped where two-sided), position
-        and colour; per face the material of its provoking vertex (its side's)."""
+    def queue_phong(self, tri, prov, clip, Pe, Ne, C, M, rows) -> None:
+        """Phong: per vertex the eye-space normal (the back faces' copies flipped, two-sided),
+        position and colour; per face the material of its provoking vertex."""
         w = Pe[:, 3:4]
         P3 = np.divide(Pe[:, :3], w, out=Pe[:, :3].copy(), where=w != 0)
-        flip = np.repeat(np.where(front | (not two), 1.0, -1.0), 3)[:, None]
-        idx = tri.ravel()
-        attr = np.hstack([Ne[idx] * flip, P3[idx], C[idx, :3]])
-        side = np.where(front | (not two), M[prov], back_row[prov])
-        self.enqueue(("phong", self.lights_version), clip[idx], attr, None, side, rows)
+        attr = np.hstack([Ne, P3, C[:, :3]])
+        self.enqueue(("phong", self.lights_version), clip, attr, tri, None, M[prov], rows)
         if self.queue.lights is None:  # the lights of the moment, for the whole queue (its key holds their version)
             self.queue.lights = (light_table(self.lights), self.model_ambient, self.local_viewer)
 
-    def enqueue(self, key, clip, attr, face_rgb, side=None, rows=None) -> None:
+    def enqueue(self, key, clip, attr, tri, face_rgb, side=None, rows=None) -> None:
+        """Vertices (clip coordinates, attributes) and their triangles into the queue of kernel
+        `key`, drawing the queue first when the key changes."""
         key = key + (self.depth_key(), self.viewport)
         q = self.queue
         if q.key != key:
@@ -342,6 +384,8 @@ class Context:
             q.key = key
         q.clip.append(clip)
         q.attr.append(attr)
+        q.faces.append(tri + q.vertices)
+        q.vertices += len(clip)
         if face_rgb is not None:
             q.face_rgb.append(face_rgb)
         if side is not None:  # Phong: the rows of this draw into the queue's table
@@ -353,7 +397,7 @@ class Context:
                     q.rows.append(r)
                 ids[j] = q.row_ids[rk]
             q.fmat.append(ids[side])
-        q.count += len(clip) // 3
+        q.count += len(tri)
 
     def depth_key(self) -> tuple:
         if GL["GL_DEPTH_TEST"] not in self.enabled:
@@ -375,8 +419,8 @@ class Context:
         method, zkey, viewport = q.key[0], q.key[-2], q.key[-1]
         clip = np.ascontiguousarray(np.concatenate(q.clip))
         attr = np.ascontiguousarray(np.concatenate(q.attr))
-        n = len(clip) // 3
-        faces = np.arange(3 * n, dtype=np.int64).reshape(n, 3)
+        faces = np.ascontiguousarray(np.concatenate(q.faces), np.int64)
+        n = len(faces)
         if method == "phong":
             mat = material_bundle(q.rows, n)._replace(fmat=np.ascontiguousarray(np.concatenate(q.fmat)))
             P = attr[:, 3:6]

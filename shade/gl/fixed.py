@@ -47,7 +47,7 @@ def eye_normals(N: np.ndarray, modelview: np.ndarray, normalize: bool, rescale: 
         inv = np.linalg.inv(A)
     except np.linalg.LinAlgError:  # a singular modelview: GL's result is undefined; flatten to 0
         inv = np.zeros((3, 3))
-    Ne = N @ inv  # row vectors: (inv^T n)^T = n^T inv
+    Ne = np.einsum("ij,jk->ik", N, inv)  # row vectors: (inv^T n)^T = n^T inv
     if normalize:
         length = np.sqrt((Ne * Ne).sum(axis=1, keepdims=True))
         return np.divide(Ne, length, out=np.zeros_like(Ne), where=length > 0)
