@@ -22,6 +22,7 @@ def main() -> None:
     iio.imwrite(HERE / "modes.png", grid, extension=".png")
     print(HERE / "modes.png")
     views()
+    gl_lecture()
 
 
 def views() -> None:
@@ -61,6 +62,19 @@ def views() -> None:
                                                                camera=shade.Camera(fit=0.05)).to_uint8()
                                                   for m in ("flat", "gouraud", "phong")]), extension=".png")
     print(HERE / "textures.png")
+
+
+def gl_lecture() -> None:
+    """docs/lecture.py, an unmodified OpenGL program, under --mode flat, gouraud and phong."""
+    import tempfile
+
+    from shade.gl.run import run
+
+    with tempfile.TemporaryDirectory() as tmp:
+        frames = [iio.imread(run(str(HERE / "lecture.py"), output=str(Path(tmp) / f"{m}.png"), size=(240, 150), mode=m))
+                  for m in ("flat", "gouraud", "phong")]
+    iio.imwrite(HERE / "gl.png", np.hstack(frames), extension=".png")
+    print(HERE / "gl.png")
 
 
 if __name__ == "__main__":

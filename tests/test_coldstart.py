@@ -33,7 +33,7 @@ def test_help_and_version_load_neither_numba_nor_trimesh(tmp_path):
             "print(sorted(m for m in ('numba', 'trimesh', 'numpy') if m in sys.modules)); "
             "print(sorted(m for m in sys.modules if m.startswith('shade.')))")
     count, loaded, library = _heavy(code, tmp_path)
-    assert int(count) == 2 + 8 and loaded == "[]"  # render trace compare error info turntable batch warmup
+    assert int(count) == 2 + 9 and loaded == "[]"  # render trace compare error info turntable batch run warmup
     # the options' choices and limits, which the flags and their help show: the library's own (shade.options)
     assert library == "['shade.errors', 'shade.options']"
 
