@@ -702,3 +702,20 @@ def test_a_context_renders_the_same_pixels_every_time():
         quad(normal=[(-0.6, 0, 0.8), (0.6, 0, 0.8), (0.6, 0.3, 0.8), (-0.6, 0.3, 0.8)])
         return ctx.image()
     assert np.array_equal(frame(), frame())
+
+
+def test_a_viewport_beyond_the_window_draws_its_part_in_place():
+    """glViewport(-8, -4, 32, 16) on a 16 x 8 window: NDC [-1, 1] spans window x -8..24, y -4..12;
+    a square over NDC [-0.25, 0.25] covers window x 4..12, y 2..6 (rows 2..6 from the top), the
+    same pixels as without the window's edge, and no buffer beyond the window's is made."""
+    ctx = scene(16, 8)
+    g.glViewport(-8, -4, 32, 16)
+    quad(colours=[(1, 1, 1)] * 4, extent=0.25)
+    ctx.flush()
+    drawn = ctx.color[..., 0] > 0
+    assert drawn[2:6, 4:12].all() and drawn.sum() == 32
+    g.glViewport(0, 0, 100_000, 100_000)  # clamped to GL_MAX_VIEWPORT_DIMS, drawn in the window only
+    assert g.glGetIntegerv(g.GL_VIEWPORT).tolist() == [0, 0, 16384, 16384]
+    quad(colours=[(1, 0, 0)] * 4, extent=1.0)
+    ctx.flush()
+    assert ctx.color[..., 0].all()

@@ -437,39 +437,39 @@ class Context:
                 kernel, layout, face_rgb = GOURAUD, Layout.of("gouraud"), np.zeros((0, 3))
         x, y, w, h = viewport
         W, H = self.width, self.height
-        full = (x, y, w, h) == (0, 0, W, H)
+        x0, x1, y0, y1 = max(x, 0), min(x + w, W), max(y, 0), min(y + h, H)  # the viewport within the window
+        if x0 >= x1 or y0 >= y1:
+            return
+        full = (x0, x1, y0, y1) == (0, W, 0, H)
+        if (x0, x1, y0, y1) != (x, x + w, y, y + h):
+            # the part of the viewport inside the window, as a viewport of its own: the window x of
+            # NDC x is x + (x_ndc + 1) w / 2; in the part's NDC that is x_ndc w / (x1 - x0) + (2 x + w -
+            # 2 x0) / (x1 - x0) - 1, a linear map of the clip coordinates (and likewise y, from the
+            # bottom). Pixels outside the window are dropped anyway, so the picture is GL's, and no
+            # buffer is larger than the window, whatever glViewport asked.
+            sx, sy = w / (x1 - x0), h / (y1 - y0)
+            tx, ty = (2 * x + w - 2 * x0) / (x1 - x0) - 1, (2 * y + h - 2 * y0) / (y1 - y0) - 1
+            clip = clip.copy()
+            clip[:, 0] = clip[:, 0] * sx + clip[:, 3] * tx
+            clip[:, 1] = clip[:, 1] * sy + clip[:, 3] * ty
         if full:
             bufs = (self.color, self.depth, self._face, self._frags, self._mask)
-        else:  # the viewport's rectangle, drawn over what the window holds there
-            bufs = (np.zeros((h, w, 3), np.float32), np.ones((h, w), np.float32), np.empty((h, w), np.int32),
-                    np.empty((h, w), np.int32), np.zeros((h, w), np.bool_))
-            win, view = self.overlap(viewport)
-            if win is not None:
-                bufs[0][view] = self.color[win]
-                bufs[1][view] = self.depth[win]
+        else:  # the rectangle, drawn over what the window holds there
+            win = (slice(H - y1, H - y0), slice(x0, x1))
+            h1, w1 = y1 - y0, x1 - x0
+            bufs = (np.ascontiguousarray(self.color[win]), np.ascontiguousarray(self.depth[win]),
+                    np.empty((h1, w1), np.int32), np.empty((h1, w1), np.int32), np.zeros((h1, w1), np.bool_))
         from ..kernels import cores
         threads = self.threads or cores()
         s = setup(clip, faces, attr, True, 0, bufs[1].shape[1], bufs[1].shape[0], threads)
         draw(kernel, layout, threads, s, faces, face_rgb, lighting, (0.0, 0.0, 0.0), *bufs,
              load=True, zfunc=zkey[0], zwrite=zkey[1])
-        if not full and win is not None:
-            self.color[win] = bufs[0][view]
-            self.depth[win] = bufs[1][view]
-            self._mask[win] |= bufs[4][view]
+        if not full:
+            self.color[win] = bufs[0]
+            self.depth[win] = bufs[1]
+            self._mask[win] |= bufs[4]
         self.stats["triangles"] += n
         self.stats["draws"] += 1
-
-    def overlap(self, viewport):
-        """The window rows/columns (top row first) the viewport covers, and the same part of the
-        viewport's own buffers: (window slices, viewport slices), or (None, None)."""
-        x, y, w, h = viewport
-        W, H = self.width, self.height
-        x0, x1, y0, y1 = max(x, 0), min(x + w, W), max(y, 0), min(y + h, H)
-        if x0 >= x1 or y0 >= y1:
-            return None, None
-        win = (slice(H - y1, H - y0), slice(x0, x1))
-        view = (slice((y + h) - y1, (y + h) - y0), slice(x0 - x, x1 - x))
-        return win, view
 
     def clear(self, mask: int) -> None:
         self.flush()
