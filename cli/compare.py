@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import click
 
-from .options import (build_options, camera_options, check_picture, compile_note, modes_option, lighting_options,
-                      overlay_option, surface_options)
+from .options import (build_options, camera_options, check_picture, compile_note, grid_surface_options, modes_option,
+                      lighting_options, overlay_option)
 from .app import check_output
 from .params import Size
 
@@ -44,12 +44,14 @@ Examples:
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="Output .png. [default: <mesh stem>_compare.png]")
 @overlay_option
-@surface_options
+@grid_surface_options
 @camera_options
 @lighting_options
 def compare(mesh, modes, levels, size, output, overlay, **opts):
     """Draw MESH in a labelled grid: one column per mode, one row per tessellation level, each
     cell labelled with its mode and triangle count. The lecture's flat / Gouraud / Phong figure.
+    Flat has two columns: "flat" lit at each triangle's centroid with the face normal, and
+    "flat (vertex)" at its last (provoking) vertex with that vertex's normal, as OpenGL's GL_FLAT.
 
     \b
     How a level f is made:

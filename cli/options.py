@@ -4,8 +4,8 @@ The choices and limits are the library's (shade.options), never copies."""
 from __future__ import annotations
 
 import click
-from shade.options import (BYTES_PER_PIXEL, CAMERA_KEYS, CULL, HARD_MAX_PIXELS, INTERP, MAX_PIXELS, MAX_THREADS,
-                           MODES, NORMALS, SPECULAR, VIEWER)
+from shade.options import (BYTES_PER_PIXEL, CAMERA_KEYS, CULL, FLAT_AT, HARD_MAX_PIXELS, INTERP, MAX_PIXELS,
+                           MAX_THREADS, MODES, NORMALS, SPECULAR, VIEWER)
 
 from .params import Atten, Color, LightSpec, Number, Vec3
 
@@ -102,7 +102,12 @@ lighting_options = _stack(
     click.option("--two-sided/--no-two-sided", default=False, help="Flip N toward the viewer where N.V < 0."),
 )
 
-surface_options = _stack(
+flat_at_option = click.option(
+    "--flat-at", type=click.Choice(FLAT_AT), default=FLAT_AT[0], show_default=True,
+    help="Where flat lights each triangle: centroid: at (v0+v1+v2)/3 with the face normal Nf (the lecture's); "
+         "vertex: at its last (provoking) vertex with that vertex's own normal Nv and colour (OpenGL's GL_FLAT).")
+
+_surface = (
     click.option("--interp", type=click.Choice(INTERP), default=INTERP[0],
                  show_default=True,
                  help="perspective: attribute/w and 1/w interpolated (OpenGL 'smooth'); "
@@ -126,6 +131,8 @@ surface_options = _stack(
                       f"2^{HARD_MAX_PIXELS.bit_length() - 1}, {HARD_MAX_PIXELS * BYTES_PER_PIXEL / 2**40:.0f} TiB, "
                       "more than a 64-bit process can address)."),
 )
+surface_options = _stack(flat_at_option, *_surface)
+grid_surface_options = _stack(*_surface)  # shade compare draws flat both ways, side by side: no --flat-at
 
 
 def _reword(options, **helps):
@@ -158,6 +165,7 @@ overlay_option = click.option(
 CAMERA = CAMERA_KEYS
 LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
 SURFACE = ("interp", "normals", "crease", "cull", "background", "threads", "max_pixels")
+OPTIONAL = ("flat_at",)  # what some commands leave out (grid_surface_options); None there: the default
 
 
 def check_picture(path, hint: str) -> None:
@@ -207,5 +215,6 @@ def build_options(opts: dict, **fields):
 
     check_lights(len(opts.get("lights") or ()), "--light")  # before any mesh is loaded
     values = {k: opts.pop(k) for k in CAMERA + LIGHTING + SURFACE}
+    values.update({k: opts.pop(k) for k in OPTIONAL if k in opts})
     machine = {k: values.pop(k) for k in MACHINE_KEYS}
     return Options.from_record(values, **machine, **fields)

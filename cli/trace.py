@@ -40,7 +40,8 @@ Examples:
 @click.option("--xy", type=Numbers(6, "triangle"), help="Without MESH: the triangle's screen points "
               "x0,y0,x1,y1,x2,y2 in pixels (x right, y down, pixel centres at half-integers).")
 @click.option("--I", "intensities", type=Numbers(3, "intensities"),
-              help="With --xy: vertex intensities I0,I1,I2 in [0, 1] (Gouraud; flat uses their mean).")
+              help="With --xy: vertex intensities I0,I1,I2 in [0, 1] (Gouraud; flat uses their mean, or I2 with "
+                   "--flat-at vertex).")
 @click.option("--N", "vertex_normals", type=Numbers(3, "normal"), multiple=True,
               help="With --xy, three times: vertex normals in the eye frame (x right, y up, z toward you); "
                    "Phong interpolates them, Gouraud lights them at the vertices.")
@@ -110,7 +111,8 @@ def trace(mesh, face, xy, intensities, vertex_normals, mode, size, as_json, as_c
             raise click.UsageError("give the vertex intensities (--I I0,I1,I2) or the normals (--N three times)")
         t = trace_triangle(((xy[0], xy[1]), (xy[2], xy[3]), (xy[4], xy[5])), intensities=intensities,
                            normals=vertex_normals or None, mode=mode, size=size, lights=o.lights,
-                           material=o.material, ambient=o.ambient, specular=o.specular, two_sided=o.two_sided)
+                           material=o.material, ambient=o.ambient, specular=o.specular, two_sided=o.two_sided,
+                           flat_at=o.flat_at)
     click.echo(t.to_json() if as_json else t.to_csv() if as_csv else t.table(), nl=not as_csv)
     if png:
         click.echo(t.save_png(png, zoom), err=True)

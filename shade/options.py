@@ -30,6 +30,7 @@ if TYPE_CHECKING:
     from .lighting import Material
 
 MODES = ("flat", "gouraud", "phong")
+FLAT_AT = ("centroid", "vertex")  # where flat lights a triangle: (v0+v1+v2)/3 with Nf, or v2 with its Nv (GL_FLAT)
 INTERP = ("perspective", "screen")
 NORMALS = ("mean", "area", "angle", "file")
 SPECULAR = ("phong", "blinn")
@@ -55,7 +56,7 @@ BIT_DEPTHS = (8, 16)        # a PNG's bits per channel
 # The record's names: those of `shade render`'s flags (and of a scene file's keys)
 CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far", "azimuth", "elevation", "fit", "ortho")
 MATERIAL_KEYS = ("ka", "kd", "ks", "ns")
-RECORDED = ("mode", "size", "ssaa") + CAMERA_KEYS + ("lights", "atten", "ambient") + MATERIAL_KEYS + (
+RECORDED = ("mode", "flat_at", "size", "ssaa") + CAMERA_KEYS + ("lights", "atten", "ambient") + MATERIAL_KEYS + (
     "specular", "viewer", "two_sided", "interp", "normals", "crease", "cull", "background")
 # How the picture is encoded and what is drawn over it afterwards: the output's settings, not
 # render options; shade render records them beside the record so that --from writes the same file.
@@ -107,6 +108,7 @@ class Options:
     lights a tuple (None: the default light), size (W, H), ambient and background (r, g, b)."""
 
     mode: str = "phong"
+    flat_at: str = "centroid"     # flat only: 'centroid' or 'vertex' (the provoking, last, vertex)
     size: tuple = (800, 600)
     camera: Camera | None = None
     lights: tuple | None = None   # DirectionalLight, PointLight, SpotLight, Headlight
@@ -141,6 +143,7 @@ class Options:
         W, H = _size(self.size, self.max_pixels)
         put("size", (W, H))
         _choice(self.mode, MODES, "mode")
+        _choice(self.flat_at, FLAT_AT, "flat lighting point")
         _choice(self.interp, INTERP, "interpolation")
         _choice(self.specular, SPECULAR, "specular model")
         _choice(self.viewer, VIEWER, "viewer")
@@ -211,7 +214,7 @@ class Options:
         camera = dict(eye=_floats(c.eye), target=_floats(c.target), up=_floats(c.up), fov=float(c.fov),
                       near=_float(c.near), far=_float(c.far), azimuth=float(c.azimuth),
                       elevation=float(c.elevation), fit=_float(c.fit), ortho=bool(c.ortho))
-        out = dict(mode=self.mode, size=list(self.size), ssaa=self.ssaa, **camera,
+        out = dict(mode=self.mode, flat_at=self.flat_at, size=list(self.size), ssaa=self.ssaa, **camera,
                    lights=[light_record(l) for l in self.lights or ()], atten=list(attens.pop() if attens else ATTEN),
                    ambient=list(self.ambient), ka=_floats(m.ka), kd=_floats(m.kd), ks=_floats(m.ks),
                    ns=_float(m.ns), specular=self.specular, viewer=self.viewer, two_sided=self.two_sided,

@@ -66,7 +66,7 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
         Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided), scale=_scale(mesh, view)))
 
     t0 = time.perf_counter()
-    attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads)
+    attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads, o.flat_at)
     t1 = time.perf_counter()
     s = setup(mesh.vertices, mesh.faces, attr, perspective, cull_id, W, H, threads, view.clip_from_world)
     ms = dict(vertex=1e3 * (t1 - t0), setup=1e3 * (time.perf_counter() - t1))
@@ -95,6 +95,9 @@ def render(mesh, options: Options | None = None, **kwargs) -> Image:
         mode: 'flat' (one intensity per triangle, lit at its centroid with the face normal),
             'gouraud' (lit at the vertices, intensities interpolated) or 'phong' (normals
             interpolated, renormalised and lit at every pixel). Default 'phong'.
+        flat_at: where flat lights each triangle: 'centroid' (default), (v0 + v1 + v2)/3 with the
+            face normal Nf, or 'vertex', OpenGL's GL_FLAT: at its provoking vertex (the last, v2)
+            with that vertex's normal Nv and kd (its vertex colour, else the face's material kd).
         size: (W, H) in pixels, positive whole numbers. Default (800, 600).
         camera: a shade.Camera (eye, target, up, fov, near, far, azimuth, elevation, ortho, fit);
             None (default) frames the mesh's bounding sphere from azimuth 30, elevation 20.

@@ -1,13 +1,15 @@
 """Pipeline stage 3, the vertex stage: clip coordinates and what each mode interpolates.
 
-  flat     the lighting model once per triangle, at its centroid (v0 + v1 + v2)/3 with Nf
+  flat     the lighting model once per triangle, at its centroid (v0 + v1 + v2)/3 with Nf, or
+           (flat_at='vertex', OpenGL's GL_FLAT) at its provoking vertex, the last one v2, with that
+           vertex's own normal Nv and kd (its vertex colour, else the face's material kd)
   gouraud  the lighting model at each vertex with Nv, clamped to [0, 1] before interpolation
   phong    nothing lit yet: the vertex normal N and world position P are interpolated (and kd,
            when vertex colours vary it within faces, and uv)
 Textured, every mode does what OpenGL's modulate with a separate specular colour does:
     I = min(1, texture(uv) clamp(ka Ia + sum kd NL ...) + clamp(sum ks (V.R)^ns ...))
-flat at the centroid, Gouraud with both parts clamped at the vertices and interpolated, Phong per
-pixel.
+flat at the centroid (or the provoking vertex, with its uv), Gouraud with both parts clamped at the
+vertices and interpolated, Phong per pixel.
 """
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ import numpy as np
 from .kernels import launch
 from .kernels.lighting import sample_points, shade_faces, shade_points, shade_points_split
 from .kernels.vertex import to_clip
-from .options import MODES  # noqa: F401  (the modes this stage serves)
+from .options import FLAT_AT, MODES  # noqa: F401  (the modes this stage serves)
 
 
 
@@ -75,23 +77,29 @@ def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.nd
     return out
 
 
-def vertex_stage(mesh, mode: str, lighting, workers: int = 1):
+def vertex_stage(mesh, mode: str, lighting, workers: int = 1, flat_at: str = "centroid"):
     """Per-vertex attributes (n, K), per-face colours (m, 3) and the attributes' Layout for `mode`,
-    lit with `lighting` (lighting.Lighting)."""
+    lit with `lighting` (lighting.Lighting); flat lights each face at `flat_at` (FLAT_AT)."""
     V, F = mesh.vertices, mesh.faces
     mat = lighting.materials
     textured = mesh.uv is not None
     layout = Layout.of(mode, textured, mat.varying)
     if mode == "flat":
         face_rgb = np.empty((len(F), 3))
-        if textured:  # at the centroid: texture(uv) (ambient + diffuse) + specular, as Gouraud and Phong
+        vertex = FLAT_AT.index(flat_at) == 1  # GL_FLAT: at the provoking (last) vertex v2, its Nv and own kd
+        pv = F[:, 2]
+        N = np.ascontiguousarray(mesh.vertex_normals[pv]) if vertex else mesh.face_normals
+        kd = np.ascontiguousarray(mat.vkd[pv]) if vertex and mat.varying else mat.fkd  # centroid: vertex colours' mean
+        if textured:  # texture(uv) (ambient + diffuse) + specular, as Gouraud and Phong
+            P, uv = (V[pv], mesh.uv[pv]) if vertex else (V[F].mean(axis=1), mesh.uv[F].mean(axis=1))
             t, parts = np.empty((len(F), 3)), np.empty((len(F), 6))
-            launch(sample_points, workers, np.ascontiguousarray(mesh.uv[F].mean(axis=1)), mat.fmat, mat.tex, mat.tinfo, t)
-            launch(shade_points_split, workers, np.ascontiguousarray(V[F].mean(axis=1)), mesh.face_normals, mat.fkd,
-                   mat.fmat, *lighting, parts)
+            launch(sample_points, workers, np.ascontiguousarray(uv), mat.fmat, mat.tex, mat.tinfo, t)
+            launch(shade_points_split, workers, np.ascontiguousarray(P), N, kd, mat.fmat, *lighting, parts)
             face_rgb[:] = np.minimum(1.0, t * parts[:, :3] + parts[:, 3:])
-            return np.empty((len(V), 0)), face_rgb, layout
-        launch(shade_faces, workers, V, F, mesh.face_normals, mat.fkd, mat.fmat, *lighting, face_rgb)
+        elif vertex:
+            launch(shade_points, workers, np.ascontiguousarray(V[pv]), N, kd, mat.fmat, *lighting, face_rgb)
+        else:
+            launch(shade_faces, workers, V, F, N, kd, mat.fmat, *lighting, face_rgb)
         return np.empty((len(V), 0)), face_rgb, layout
     if mode == "gouraud":
         if textured:  # (ambient + diffuse, specular) at the vertices, and uv: I = texture(uv) first + second

@@ -1,6 +1,8 @@
 """The comparison grid, the lecture's figure: one mesh at several tessellation levels (rows)
 drawn by several surface-rendering methods (columns), every cell with the same camera and
-lights and a label strip "mode · N tris".
+lights and a label strip "mode · N tris". Flat has two columns side by side: "flat", lit at each
+triangle's centroid with Nf (the lecture's), and "flat (vertex)", lit at its provoking vertex with
+that vertex's Nv (OpenGL's GL_FLAT, flat_at='vertex').
 
 A level is a face-count factor f relative to the mesh as given (1 = as given, 0.25 = about a
 quarter of the faces, 4 = about four times as many):
@@ -26,7 +28,7 @@ from .. import shapes
 from ..camera import resolve
 from ..errors import ShadeError
 from ..mesh import Mesh, load_mesh
-from ..options import MODES, Options
+from ..options import FLAT_AT, MODES, Options
 
 MAX_FACES = 5_000_000  # Loop subdivision refuses to go past this many faces
 GAP = 4                 # pixels between cells and around the grid
@@ -47,6 +49,7 @@ class Cell:
     source: str        # how the level was made: 'as given', 'sphere:2', 'quadric decimation' ...
     rect: tuple
     image: np.ndarray
+    flat_at: str = "centroid"  # where a flat cell's triangles were lit: 'centroid' or 'vertex'
 
 
 @dataclass(eq=False)
@@ -191,7 +194,9 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), pr
     """The grid of `modes` (columns) x tessellation `levels` (rows) of `mesh` (a path, built-in
     shape spec, trimesh object or shade.Mesh); `size` is each cell's W x H. Every cell is
     shade.render(level mesh, options, mode, size, the one camera), overlaid with `overlay`
-    ('edges', 'normals'); render_kwargs (camera, normals, lights ...) replace fields of `options`.
+    ('edges', 'normals'); flat is drawn twice, flat_at 'centroid' then 'vertex' (labelled "flat" and
+    "flat (vertex)"), whatever the options' flat_at. render_kwargs (camera, normals, lights ...)
+    replace fields of `options`.
     `progress(text)`, if given, hears about each level and cell."""
     from ..render import Renderer
     from .overlay import OVERLAYS, overlay as draw_overlay
@@ -217,24 +222,26 @@ def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), pr
         meshes.append(m)
         made.append(how)
 
-    labels = [f"{mode} · {len(m.faces)} tris" for m in meshes for mode in modes]
+    columns = [(mode, at) for mode in modes for at in (FLAT_AT if mode == "flat" else (FLAT_AT[0],))]
+    names = [f"{mode} ({at})" if at != FLAT_AT[0] else mode for mode, at in columns]
+    labels = [f"{name} · {len(m.faces)} tris" for m in meshes for name in names]
     strips = label_strips(labels, W, H)
     strip_h = strips[0].shape[0]
-    cols, rows = len(modes), len(levels)
+    cols, rows = len(columns), len(levels)
     picture = np.empty((GAP + rows * (H + strip_h + GAP), GAP + cols * (W + GAP), 3), np.uint8)
     picture[:] = GAP_RGB
     cells = []
     renderer = Renderer((W, H))  # every cell into the same buffers (threads: the options')
     for r, (f, m, how) in enumerate(zip(levels, meshes, made)):
-        for c, mode in enumerate(modes):
+        for c, (mode, at) in enumerate(columns):
             label = labels[r * cols + c]
             say(f"cell {len(cells) + 1}/{rows * cols}: {label} (level {f:g})")
-            image = renderer.render(m, o, mode=mode, camera=fixed, outputs=("face",) if kinds else ())
+            image = renderer.render(m, o, mode=mode, flat_at=at, camera=fixed, outputs=("face",) if kinds else ())
             if kinds:
                 image = draw_overlay(image, m, kinds)
             rgb8 = image.to_uint8(o.threads)  # the cell's own (it keeps it)
             x, y = GAP + c * (W + GAP), GAP + r * (H + strip_h + GAP)
             picture[y:y + H, x:x + W] = rgb8
             picture[y + H:y + H + strip_h, x:x + W] = strips[r * cols + c]
-            cells.append(Cell(mode, f, len(m.faces), label, how, (x, y, W, H), rgb8))
+            cells.append(Cell(mode, f, len(m.faces), label, how, (x, y, W, H), rgb8, at))
     return Grid(picture, cells, meshes, view)

@@ -11,7 +11,8 @@ A triangle given directly in screen coordinates (trace_triangle) is traced in th
 setting: screen-space interpolation (q = 1/w = 1), an eye frame with x right, y up, z toward the
 viewer, the distant viewer V = (0, 0, 1), and by default one directional light toward
 normalize(-1, 1, 1). Its vertices carry intensities I (Gouraud; flat uses their mean) or normals
-N (Phong; Gouraud lights them at the vertices, flat at normalize(N0 + N1 + N2)).
+N (Phong; Gouraud lights them at the vertices, flat at normalize(N0 + N1 + N2)); flat_at='vertex'
+takes the provoking vertex's instead (the last: I2, or N2 lit at vertex 2), as OpenGL's GL_FLAT.
 """
 from __future__ import annotations
 
@@ -345,17 +346,19 @@ def trace(mesh, face: int, mode: str = "gouraud", size=(800, 600), options=None,
 
 
 def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None = None, size=None,
-                   lights=None, material=None, ambient=None, specular: str = "phong", two_sided: bool = False) -> Trace:
+                   lights=None, material=None, ambient=None, specular: str = "phong", two_sided: bool = False,
+                   flat_at: str = "centroid") -> Trace:
     """Trace a triangle given in screen coordinates xy = ((x0, y0), (x1, y1), (x2, y2)) (pixels,
     y down) with vertex intensities I (three numbers in [0, 1]) or normals N (three x,y,z
     vectors, eye frame: x right, y up, z toward the viewer). Screen-space interpolation; see the
-    module docstring for the lighting. mode defaults to gouraud with intensities, phong with normals."""
+    module docstring for the lighting (and for flat_at, 'centroid' or 'vertex'). mode defaults to
+    gouraud with intensities, phong with normals."""
     from ..clip import Setup
     from ..kernels import launch
     from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
     from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, Materials, pack_lights, rgb
-    from ..options import AMBIENT as Ia_DEFAULT, MODES, SPECULAR
+    from ..options import AMBIENT as Ia_DEFAULT, FLAT_AT, MODES, SPECULAR, _choice
     from ..vertex import Layout
 
     P2 = _array(xy, (3, 2), "xy: three screen points x,y")
@@ -364,6 +367,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     mode = mode or ("gouraud" if normals is None else "phong")
     if mode not in MODES:
         raise ShadeError(f"unknown mode {mode!r}; choose one of {', '.join(MODES)}")
+    at_vertex = _choice(flat_at, FLAT_AT, "flat lighting point") == 1
     if normals is None and mode == "phong":
         raise ShadeError("phong interpolates normals: give the vertex normals, not intensities")
     sz = np.full(3, 0.5) if z is None else _array(z, (3,), "z: three depths")
@@ -394,8 +398,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
             attr = np.ascontiguousarray(np.hstack([N, P]))
         else:
             centre = N.sum(axis=0)
-            pts = P if mode == "gouraud" else P.mean(axis=0, keepdims=True)
-            nrm = N if mode == "gouraud" else (centre / np.linalg.norm(centre))[None]
+            pts = P if mode == "gouraud" else P[2:] if at_vertex else P.mean(axis=0, keepdims=True)
+            nrm = N if mode == "gouraud" else N[2:] if at_vertex else (centre / np.linalg.norm(centre))[None]
             lit = np.empty((len(pts), 3))
             launch(shade_points, 1, np.ascontiguousarray(pts), np.ascontiguousarray(nrm),
                    lighting.materials.vkd[:len(pts)], lighting.materials.vmat[:len(pts)], *lighting, lit)
@@ -407,7 +411,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
             raise ShadeError("intensities must lie in [0, 1] (the vertex stage clamps them), got "
                          f"{','.join(f'{v:g}' for v in I)}")
         attr = np.repeat(I[:, None], 3, axis=1) if mode == "gouraud" else np.empty((3, 0))
-        face_rgb = np.full((1, 3), I.mean()) if mode == "flat" else np.empty((0, 3))
+        face_rgb = np.full((1, 3), I[2] if at_vertex else I.mean()) if mode == "flat" else np.empty((0, 3))
     if mode == "phong":
         face_rgb = np.empty((0, 3))
     faces = np.array([[0, 1, 2]], np.int64)
