@@ -24,29 +24,33 @@ def fixed_camera(source, size=CELL):
 def test_cells_are_the_individual_renders_and_counts_are_the_faces():
     g = compare("sphere:1", levels=(1, 0.25, 4), size=CELL)
     cam = fixed_camera("sphere:1")
-    assert [c.faces for c in g.cells] == [80] * 3 + [20] * 3 + [320] * 3
+    assert [c.faces for c in g.cells] == [80] * 4 + [20] * 4 + [320] * 4  # flat twice: centroid and vertex
     assert [m.faces.shape[0] for m in g.meshes] == [80, 20, 320]
     for c in g.cells:
         k = {1: 1, 0.25: 0, 4: 2}[c.level]
-        assert c.faces == 20 * 4 ** k and c.label == f"{c.mode} · {20 * 4 ** k} tris" and c.source in ("as given",
-                                                                                                     f"sphere:{k}")
-        want = shade.render(shade.load_mesh(f"sphere:{k}"), mode=c.mode, size=CELL, camera=cam).to_uint8()
+        name = "flat (vertex)" if c.flat_at == "vertex" else c.mode
+        assert c.faces == 20 * 4 ** k and c.label == f"{name} · {20 * 4 ** k} tris" and c.source in ("as given",
+                                                                                                   f"sphere:{k}")
+        want = shade.render(shade.load_mesh(f"sphere:{k}"), mode=c.mode, flat_at=c.flat_at, size=CELL,
+                            camera=cam).to_uint8()
         x, y, w, h = c.rect
         assert (w, h) == CELL
         assert np.array_equal(c.image, want) and np.array_equal(g.picture[y:y + h, x:x + w], want)
     # columns in the order of the modes, rows in the order of the levels, aligned
-    assert [c.mode for c in g.cells[:3]] == ["flat", "gouraud", "phong"]
-    assert len({c.rect[0] for c in g.cells}) == 3 and len({c.rect[1] for c in g.cells}) == 3
+    assert [(c.mode, c.flat_at) for c in g.cells[:4]] == [("flat", "centroid"), ("flat", "vertex"),
+                                                          ("gouraud", "centroid"), ("phong", "centroid")]
+    assert len({c.rect[0] for c in g.cells}) == 4 and len({c.rect[1] for c in g.cells}) == 3
     # the label strip under each cell is dark with white text
     x, y, w, h = g.cells[0].rect
-    strip = g.picture[y + h:g.cells[3].rect[1] - 4, x:x + w]
+    strip = g.picture[y + h:g.cells[4].rect[1] - 4, x:x + w]
     assert strip.max() > 200 and np.median(strip) < 40
 
 
 def test_sphere3_levels():
     g = compare("sphere:3", modes=("flat",), levels="1,0.25,4", size=(24, 18))
-    assert [c.faces for c in g.cells] == [1280, 320, 5120]
-    assert [c.label for c in g.cells] == ["flat · 1280 tris", "flat · 320 tris", "flat · 5120 tris"]
+    assert [c.faces for c in g.cells] == [1280, 1280, 320, 320, 5120, 5120]
+    assert [c.label for c in g.cells] == ["flat · 1280 tris", "flat (vertex) · 1280 tris", "flat · 320 tris",
+                                          "flat (vertex) · 320 tris", "flat · 5120 tris", "flat (vertex) · 5120 tris"]
 
 
 def test_file_levels_decimate_and_subdivide():
@@ -80,7 +84,8 @@ def test_overlay_on_every_cell():
     cam = fixed_camera("sphere:1")
     for c in g.cells:
         m = g.meshes[0 if c.level == 1 else 1]
-        want = overlay(shade.render(m, mode=c.mode, size=CELL, camera=cam), m, ["edges"]).to_uint8()
+        want = overlay(shade.render(m, mode=c.mode, flat_at=c.flat_at, size=CELL, camera=cam), m,
+                       ["edges"]).to_uint8()
         assert np.array_equal(c.image, want)
 
 

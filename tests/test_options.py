@@ -25,15 +25,15 @@ RICH = dict(mode="gouraud", size=(40, 30), ssaa=2, camera=shade.Camera(eye=(0.0,
                     shade.Headlight((0.25, 0.25, 0.25))),
             material=shade.Material(ks=(0.3, 0.3, 0.3), ns=8.0), ambient=(0.1, 0.1, 0.1), interp="screen",
             normals="area", specular="blinn", viewer="infinite", two_sided=True, cull="back",
-            background=(0.0, 0.0, 0.2), crease=30.0)
+            background=(0.0, 0.0, 0.2), crease=30.0, flat_at="vertex")
 
 
 def test_the_defaults_are_renders():
     o = Options()
-    assert (o.mode, o.size, o.camera, o.lights, o.material, o.ambient, o.interp, o.normals, o.specular, o.viewer,
-            o.two_sided, o.cull, o.background, o.threads, o.max_pixels, o.ssaa, o.aux, o.crease) == (
-        "phong", (800, 600), shade.Camera(), None, shade.Material(), (0.2, 0.2, 0.2), "perspective", None, "phong",
-        "local", False, "none", (0.0, 0.0, 0.0), None, 64_000_000, 1, (), None)
+    assert (o.mode, o.flat_at, o.size, o.camera, o.lights, o.material, o.ambient, o.interp, o.normals, o.specular,
+            o.viewer, o.two_sided, o.cull, o.background, o.threads, o.max_pixels, o.ssaa, o.aux, o.crease) == (
+        "phong", "centroid", (800, 600), shade.Camera(), None, shade.Material(), (0.2, 0.2, 0.2), "perspective", None,
+        "phong", "local", False, "none", (0.0, 0.0, 0.0), None, 64_000_000, 1, (), None)
     assert Options(aux="normals").aux == ("normals",) and Options(ambient=0.5).ambient == (0.5, 0.5, 0.5)
     assert Options(lights=[shade.Headlight()]).lights == (shade.Headlight(),)  # a tuple: frozen all the way
 
@@ -54,6 +54,7 @@ def test_options_are_frozen_and_replace_checks_again():
 
 @pytest.mark.parametrize("field, value, message", [
     ("mode", "toon", "unknown mode 'toon'; choose one of flat, gouraud, phong"),
+    ("flat_at", "corner", "unknown flat lighting point 'corner'; choose one of centroid, vertex"),
     ("interp", "cubic", "unknown interpolation 'cubic'; choose one of perspective, screen"),
     ("specular", "cook", "unknown specular model 'cook'; choose one of phong, blinn"),
     ("viewer", "far", "unknown viewer 'far'; choose one of local, infinite"),
@@ -152,7 +153,7 @@ def test_the_command_line_and_the_python_api_make_the_same_options(tmp_path, mon
     real = shade.render
     monkeypatch.setattr(shade, "render", lambda *a, **k: seen.append(Options.of(*a[1:], **k)) or real(*a, **k))
     out = tmp_path / "a.png"
-    r = run("render", "sphere:1", "--mode", "gouraud", "--size", "40x30", "--ssaa", "2", "--eye", "0,1,4",
+    r = run("render", "sphere:1", "--mode", "gouraud", "--flat-at", "vertex", "--size", "40x30", "--ssaa", "2", "--eye", "0,1,4",
             "--target", "0,0,0", "--fov", "40", "--near", "1", "--far", "9", "--light", "point:2,2,2:1,0.5,0.5",
             "--light", "dir:0,-1,0:0.3", "--light", "spot:0,0,3:0,0,-1:25:2", "--light", "headlight:0.25",
             "--atten", "1,0.5,0", "--ks", "0.3", "--ns", "8", "--ambient", "0.1", "--interp", "screen",
