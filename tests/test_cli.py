@@ -46,6 +46,10 @@ def test_each_option_changes_the_picture(tmp_path, base, args):
 def test_options_that_must_not_change_the_picture(tmp_path, base):
     assert (pixels(tmp_path, "--threads", "1") == base).all()
     assert (pixels(tmp_path, "--cull", "back") == base).all()  # a closed mesh hides its back faces
+    assert (pixels(tmp_path, "--flat-at", "vertex") == base).all()  # only flat lights at a vertex
+    flat = pixels(tmp_path, "--mode", "flat")
+    assert (pixels(tmp_path, "--mode", "flat", "--flat-at", "centroid") == flat).all()  # the default
+    assert np.abs(pixels(tmp_path, "--mode", "flat", "--flat-at", "vertex") - flat).max() > 1e-3
     assert (pixels(tmp_path, "--mode", "phong", "--interp", "perspective", "--normals", "mean",
                    "--size", "48x36", "--fov", "35", "--specular", "phong") == base).all()
 

@@ -107,7 +107,7 @@ def test_the_cli_renders_the_scene_and_its_options_override_the_file(scene_file,
 
 
 @pytest.mark.parametrize("text, message", [
-    ("colour = 1\n[[meshes]]\nshape='cube'\n", "unknown key 'colour'; use mode, size,"),
+    ("colour = 1\n[[meshes]]\nshape='cube'\n", "unknown key 'colour'; use mode, flat_at, size,"),
     ("[camera]\nzoom = 2\n[[meshes]]\nshape='cube'\n", "[camera]: unknown key 'zoom'; use eye, target, up"),
     ("[[lights]]\nkind = 'area'\n[[meshes]]\nshape='cube'\n", "[[lights]] 1: kind must be point, dir, spot or "
                                                              "headlight, got 'area'"),
