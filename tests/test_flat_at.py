@@ -17,7 +17,7 @@ from shade.views.trace import trace, trace_triangle
 from conftest import run, write_obj
 
 V = np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]])  # CCW seen from +z: Nf = +z
-NV = np.array([[-0.6, 0.0, 0.8], [0.8, 0.0, 0.6], [0.0, 0.6, 0.8]])    # distinct unit vertex normals
+NV = np.array([[0.0, -0.6, 0.8], [0.48, 0.6, 0.64], [0.0, 0.6, 0.8]])  # unit; N.L differ (and from Nf)
 EYE = np.array([0.0, 0.0, 5.0])
 CAM = shade.Camera(eye=tuple(EYE), target=(0.0, 0.0, 0.0), fov=35.0, near=1.0, far=10.0)
 LIGHT = shade.DirectionalLight(direction=(-1.0, 1.0, -2.0), Il=(1.0, 0.9, 0.8))
@@ -213,3 +213,85 @@ def test_trace_agrees_with_the_option():
     f = prepare("sphere:1", shade.Options(mode="flat", size=(64, 48), flat_at="vertex"))
     t = trace("sphere:1", 7, mode="flat", size=(64, 48), flat_at="vertex")
     assert np.array_equal(t.face_rgb, f.face_rgb[7])
+
+
+GL_FLAT = r"""
+import json, os, sys, ctypes
+os.environ["PYOPENGL_PLATFORM"], os.environ["EGL_PLATFORM"] = "egl", "surfaceless"
+try:
+    from OpenGL import EGL, GL, GLU
+except Exception as exc:
+    print(json.dumps({"skip": f"PyOpenGL with EGL: {exc}"})); sys.exit()
+import numpy as np
+a = json.loads(sys.argv[1])
+W, H = a["size"]
+d = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
+if not d or not EGL.eglInitialize(d, None, None):
+    print(json.dumps({"skip": "no EGL display"})); sys.exit()
+cfg, n = EGL.EGLConfig(), EGL.EGLint()
+want = (EGL.EGLint * 13)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT, EGL.EGL_RED_SIZE, 8, EGL.EGL_GREEN_SIZE, 8,
+                         EGL.EGL_BLUE_SIZE, 8, EGL.EGL_DEPTH_SIZE, 24, EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT,
+                         EGL.EGL_NONE)
+if not EGL.eglChooseConfig(d, want, ctypes.pointer(cfg), 1, ctypes.pointer(n)) or n.value < 1:
+    print(json.dumps({"skip": "no EGL pbuffer config with OpenGL"})); sys.exit()
+surf = EGL.eglCreatePbufferSurface(d, cfg, (EGL.EGLint * 5)(EGL.EGL_WIDTH, W, EGL.EGL_HEIGHT, H, EGL.EGL_NONE))
+EGL.eglBindAPI(EGL.EGL_OPENGL_API)
+ctx = EGL.eglCreateContext(d, cfg, EGL.EGL_NO_CONTEXT, None)
+if not ctx or not EGL.eglMakeCurrent(d, surf, surf, ctx):
+    print(json.dumps({"skip": "no OpenGL context"})); sys.exit()
+GL.glViewport(0, 0, W, H)
+GL.glClearColor(0, 0, 0, 1)
+GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+GL.glMatrixMode(GL.GL_PROJECTION)
+GLU.gluPerspective(a["fov"], W / H, a["near"], a["far"])
+GL.glMatrixMode(GL.GL_MODELVIEW)
+GLU.gluLookAt(*a["eye"], *a["target"], 0, 1, 0)
+GL.glEnable(GL.GL_LIGHTING); GL.glEnable(GL.GL_LIGHT0); GL.glEnable(GL.GL_NORMALIZE)
+GL.glShadeModel(GL.GL_FLAT)
+GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, [*a["Ia"], 1.0])
+GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE)
+GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, [*a["L"], 0.0])  # toward the light, world space (after gluLookAt)
+GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, [0, 0, 0, 1])
+GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, [*a["Il"], 1.0])
+GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, [*a["Il"], 1.0])
+GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_AMBIENT, [*a["ka"], 1.0])
+GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_DIFFUSE, [*a["kd"], 1.0])
+GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_SPECULAR, [*a["ks"], 1.0])
+GL.glMaterialf(GL.GL_FRONT_AND_BACK, GL.GL_SHININESS, a["ns"])
+GL.glBegin(GL.GL_TRIANGLES)
+for i in a["face"]:
+    GL.glNormal3dv(a["N"][i]); GL.glVertex3dv(a["V"][i])
+GL.glEnd()
+GL.glFinish()
+px = np.frombuffer(GL.glReadPixels(0, 0, W, H, GL.GL_RGB, GL.GL_UNSIGNED_BYTE), np.uint8).reshape(H, W, 3)[::-1]
+print(json.dumps({"rgb": px.tolist(), "renderer": GL.glGetString(GL.GL_RENDERER).decode()}))
+"""
+
+
+@pytest.mark.parametrize("face", [(0, 1, 2), (1, 2, 0), (2, 0, 1)])
+def test_vertex_is_what_opengl_gl_flat_draws(face):
+    """Mesa's fixed-function GL_FLAT (glShadeModel, GL_TRIANGLES: the last vertex provokes) draws the
+    triangle in shade's colour at the vertex, within one 8-bit level (GL lights in float32 in eye
+    space); skipped without PyOpenGL, EGL or an OpenGL context."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("OpenGL")
+    args = dict(size=SIZE, fov=CAM.fov, near=CAM.near, far=CAM.far, eye=CAM.eye, target=CAM.target,
+                Ia=[Ia] * 3, L=list(-np.array(LIGHT.direction)), Il=LIGHT.Il, ka=MAT.ka, kd=MAT.kd, ks=MAT.ks,
+                ns=MAT.ns, V=V.tolist(), N=NV.tolist(), face=face)
+    out = subprocess.run([sys.executable, "-c", GL_FLAT, json.dumps(args)], capture_output=True, text=True,
+                         timeout=120)
+    if out.returncode != 0 or not out.stdout.strip():
+        pytest.skip(f"the OpenGL reference did not run: {out.stderr.strip().splitlines()[-1:]}")
+    got = json.loads(out.stdout)
+    if "skip" in got:
+        pytest.skip(got["skip"])
+    gl = np.array(got["rgb"], np.int64)
+    img = draw(triangle((face,)), flat_at="vertex", specular="blinn")  # fixed function's specular: N.H
+    both = img.mask & (gl.sum(axis=-1) > 0)
+    assert both.sum() > 0.95 * img.mask.sum()
+    ours = img.to_uint8().astype(np.int64)
+    assert np.abs(gl[both] - ours[both]).max() <= 1, got["renderer"]
+    centroid = draw(triangle((face,)), flat_at="centroid", specular="blinn").to_uint8().astype(np.int64)
+    assert np.abs(gl[both] - centroid[both]).max() > 8  # what GL_FLAT draws is not the centroid's colour

@@ -306,8 +306,9 @@ def test_turntable_modes_are_labelled_as_compare_labels_its_cells():
     from shade import turntable as tt
     from shade.views.compare import compare
 
-    grid = compare("sphere:1", modes=("flat", "phong"), levels=(1,), size=(40, 30))
-    frame = next(tt.frames("sphere:1", 1, ("flat", "phong"), (40, 30), grid.view.camera()))
+    # (not flat: compare draws it twice, adding "flat (vertex)", a label the turntable does not have)
+    grid = compare("sphere:1", modes=("gouraud", "phong"), levels=(1,), size=(40, 30))
+    frame = next(tt.frames("sphere:1", 1, ("gouraud", "phong"), (40, 30), grid.view.camera()))
     S = frame.shape[0] - 30
     assert S > 0
     for k, cell in enumerate(grid.cells):
