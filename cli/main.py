@@ -26,6 +26,7 @@ def cli():
 
     \b
       flat     one intensity per triangle, lit at its centroid with the face normal
+               (--flat-at vertex: at its last vertex with that vertex's normal, as GL_FLAT)
       gouraud  intensities lit at the vertices, interpolated along edges and spans
       phong    normals interpolated, renormalised and lit at every pixel
 

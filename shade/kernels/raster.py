@@ -152,7 +152,7 @@ def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lig
     only its own path). The one place a mode's per-pixel shading is written, for the renderer,
     the trace and the reference path (Phong: the reference path's, lit per fragment in float64;
     the renderer and the trace light Phong deferred, by light_row, the same formula in float32):
-      FLAT     the face's colour (lit once, at its centroid)
+      FLAT     the face's colour (lit once, at its centroid or provoking vertex)
       GOURAUD  Ip, the interpolated intensity; textured: min(1, texture(uv) I + S)
       NORMAL   N / |N| (the normal map)
       PHONG    illuminate(P, N / |N|, kd) (kd per face, or interpolated when it varies); textured:
