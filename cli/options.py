@@ -165,7 +165,7 @@ overlay_option = click.option(
 CAMERA = CAMERA_KEYS
 LIGHTING = ("lights", "atten", "ambient", "ka", "kd", "ks", "ns", "specular", "viewer", "two_sided")
 SURFACE = ("interp", "normals", "crease", "cull", "background", "threads", "max_pixels")
-OPTIONAL = ("flat_at",)  # what some commands leave out (grid_surface_options); None there: the default
+OPTIONAL = ("flat_at",)  # what some commands leave out (grid_surface_options): the default there
 
 
 def check_picture(path, hint: str) -> None:

@@ -49,8 +49,8 @@ def test_cells_are_the_individual_renders_and_counts_are_the_faces():
 def test_sphere3_levels():
     g = compare("sphere:3", modes=("flat",), levels="1,0.25,4", size=(24, 18))
     assert [c.faces for c in g.cells] == [1280, 1280, 320, 320, 5120, 5120]
-    assert [c.label for c in g.cells] == ["flat · 1280 tris", "flat (vertex) · 1280 tris", "flat · 320 tris",
-                                          "flat (vertex) · 320 tris", "flat · 5120 tris", "flat (vertex) · 5120 tris"]
+    assert [c.label for c in g.cells] == [f"{name} · {n} tris" for n in (1280, 320, 5120)
+                                          for name in ("flat", "flat (vertex)")]
 
 
 def test_file_levels_decimate_and_subdivide():

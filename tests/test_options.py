@@ -153,8 +153,8 @@ def test_the_command_line_and_the_python_api_make_the_same_options(tmp_path, mon
     real = shade.render
     monkeypatch.setattr(shade, "render", lambda *a, **k: seen.append(Options.of(*a[1:], **k)) or real(*a, **k))
     out = tmp_path / "a.png"
-    r = run("render", "sphere:1", "--mode", "gouraud", "--flat-at", "vertex", "--size", "40x30", "--ssaa", "2", "--eye", "0,1,4",
-            "--target", "0,0,0", "--fov", "40", "--near", "1", "--far", "9", "--light", "point:2,2,2:1,0.5,0.5",
+    r = run("render", "sphere:1", "--mode", "gouraud", "--flat-at", "vertex", "--size", "40x30", "--ssaa", "2",
+            "--eye", "0,1,4", "--target", "0,0,0", "--fov", "40", "--near", "1", "--far", "9", "--light", "point:2,2,2:1,0.5,0.5",
             "--light", "dir:0,-1,0:0.3", "--light", "spot:0,0,3:0,0,-1:25:2", "--light", "headlight:0.25",
             "--atten", "1,0.5,0", "--ks", "0.3", "--ns", "8", "--ambient", "0.1", "--interp", "screen",
             "--normals", "area", "--specular", "blinn", "--viewer", "infinite", "--two-sided", "--cull", "back",
