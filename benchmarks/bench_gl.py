@@ -131,6 +131,21 @@ def shade_side():
     return gl, gl.glFinish, "shade.gl (glEnd: vertex stage; glFinish: the draw)", ctx
 
 
+def shade_calls_side():
+    """shade.gl's glBegin, glNormal3f and glVertex3f with a glEnd that drops the primitive: the
+    cost of the calls alone (what a program pays per vertex before glEnd turns them into arrays)."""
+    import shade.gl as gl
+
+    ctx = gl.Context(64, 64)
+
+    def drop():
+        ctx.inside, ctx.prim = False, []
+
+    ns = types.SimpleNamespace(glBegin=gl.glBegin, glNormal3f=gl.glNormal3f, glVertex3f=gl.glVertex3f, glEnd=drop,
+                               GL_TRIANGLES=gl.GL_TRIANGLES)
+    return ns, lambda: None, "shade.gl's calls only (glEnd drops the primitive)", ctx
+
+
 def measure(gl, finish, vertices, normals, runs: int) -> dict:
     immediate_loop(gl, vertices, normals)  # untimed: first-call costs, caches
     finish()
@@ -225,17 +240,17 @@ def main(argv=None) -> int:
     sides = [("baseline", baseline_side), ("mesa", lambda: mesa_side(not args.no_error_checking)),
              ("mesa-raw", mesa_raw_side)]
     if args.shade:
-        sides.append(("shade", shade_side))
+        sides += [("shade", shade_side), ("shade-calls", shade_calls_side)]
     print(f"immediate mode, {len(vertices)} x (glNormal3f + glVertex3f) in one glBegin(GL_TRIANGLES), "
           f"median of {args.runs}, thread_time; {os.cpu_count()} CPUs")
-    print(f"{'side':<9} {'CPU s':>7} {'wall s':>7} {'glVertex3f/s':>13} {'ns/pair':>8}  what")
+    print(f"{'side':<11} {'CPU s':>7} {'wall s':>7} {'glVertex3f/s':>13} {'ns/pair':>8}  what")
     rows, keep = {}, []
     for name, make in sides:
         gl, finish, note, k = make()
         keep.append(k)  # mesa-raw draws into mesa's context
         r = measure(gl, finish, vertices, normals, args.runs)
         rows[name] = r
-        print(f"{name:<9} {r['cpu_s']:>7.3f} {r['wall_s']:>7.3f} {r['vertex3f_per_s']:>13,.0f} "
+        print(f"{name:<11} {r['cpu_s']:>7.3f} {r['wall_s']:>7.3f} {r['vertex3f_per_s']:>13,.0f} "
               f"{r['ns_per_pair']:>8.0f}  {note}")
     base = rows["baseline"]["cpu_s"]
     for name, r in rows.items():

@@ -157,7 +157,7 @@ def _solid(name, make):
     def solid(*args):
         from . import glu
         from .gl import solids
-        glu.emit(getattr(solids, make)(*(float(a) if isinstance(a, float) else a for a in args)))
+        glu.emit(getattr(solids, make)(*args))
     solid.__name__ = name
     solid.__doc__ = f"{name}: freeglut's tessellation (shade/gl/solids.py {make})."
     return solid

@@ -719,3 +719,14 @@ def test_a_viewport_beyond_the_window_draws_its_part_in_place():
     quad(colours=[(1, 0, 0)] * 4, extent=1.0)
     ctx.flush()
     assert ctx.color[..., 0].all()
+
+
+def test_a_context_shows_itself_in_jupyter_as_its_png():
+    import io
+
+    import imageio.v3 as iio
+    ctx = scene(8, 4)
+    quad(colours=[(0, 1, 0)] * 4)
+    picture = iio.imread(io.BytesIO(ctx._repr_png_()))
+    assert picture.shape == (4, 8, 3) and (picture == [0, 255, 0]).all()
+    assert repr(ctx) == "shade.gl.Context(8x4, 2 triangles in 1 draws)"

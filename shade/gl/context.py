@@ -299,18 +299,21 @@ class Context:
         N, C = np.ascontiguousarray(N), np.ascontiguousarray(C)
         Pe = np.einsum("ij,kj->ik", P, MV)  # (einsum: numpy's @ calls BLAS, whose threads a busy
         clip = np.einsum("ij,kj->ik", Pe, PR)  # machine makes 10 x slower on small matrices)
-        ccw = facing(clip, tri)
-        front = ccw if self.front == GL["GL_CCW"] else ~ccw
-        if GL["GL_CULL_FACE"] in self.enabled:
-            if self.cull == GL["GL_FRONT_AND_BACK"]:
-                return
-            keep = ~front if self.cull == GL["GL_FRONT"] else front
-            tri, prov, front = tri[keep], prov[keep], front[keep]
-            if len(tri) == 0:
-                return
         method = self.mode or SHADE_MODELS[self.shade_model]
         lit = GL["GL_LIGHTING"] in self.enabled
-        back = lit and self.two_side and not front.all()  # some triangles take the back material and -N
+        cull = GL["GL_CULL_FACE"] in self.enabled
+        back = False
+        if cull or (lit and self.two_side):  # (only then does a triangle's facing matter)
+            ccw = facing(clip, tri)
+            front = ccw if self.front == GL["GL_CCW"] else ~ccw
+            if cull:
+                if self.cull == GL["GL_FRONT_AND_BACK"]:
+                    return
+                keep = ~front if self.cull == GL["GL_FRONT"] else front
+                tri, prov, front = tri[keep], prov[keep], front[keep]
+                if len(tri) == 0:
+                    return
+            back = lit and self.two_side and not front.all()  # some triangles take the back material and -N
         # material rows: one per (version, side) used, indices per vertex
         if M is None:
             M = np.zeros(len(P), np.int64)
@@ -484,6 +487,19 @@ class Context:
         """The colour buffer as 8-bit RGB, top row first (what a window shows)."""
         self.flush()
         return np.rint(np.clip(self.color, 0.0, 1.0) * 255.0).astype(np.uint8)
+
+    def _repr_png_(self) -> bytes:
+        """Jupyter shows a context as its picture."""
+        import io
+
+        import imageio.v3 as iio
+        buf = io.BytesIO()
+        iio.imwrite(buf, self.image(), extension=".png")
+        return buf.getvalue()
+
+    def __repr__(self) -> str:
+        return (f"shade.gl.Context({self.width}x{self.height}, {self.stats['triangles']} triangles in "
+                f"{self.stats['draws']} draws)")
 
     def save(self, path) -> str:
         """Write the colour buffer as a PNG (to a temporary file renamed into place)."""
