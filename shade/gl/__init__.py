@@ -88,40 +88,69 @@ def glEnd():
         ctx.record(err.code)
 
 
-# The hot path: a vertex is one tuple of floats, its position and the current attributes
-# (Context.attr), appended to the primitive; glNormal and glColor make the next attributes.
+# The hot path: a vertex is its position (a tuple of four floats) and the current attributes
+# (Context.attr: normal, colour, material version, one shared tuple), appended to the primitive
+# one after the other (two appends cost less than making one tuple of twelve); glNormal and
+# glColor make the next attributes. _cx is the current context (a stand-in that keeps nothing
+# until one is made), a global of this module because that is the fastest thing to read.
+
+class _NoContext:
+    """Before any context: vertices go nowhere, as GL's calls without a current context do."""
+
+    attr = (0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0)
+    tail = attr[3:]
+
+    @property
+    def prim(self):
+        return []
+
+
+_cx = _NoContext()
+
+
+def _follow(ctx):
+    global _cx
+    _cx = _NoContext() if ctx is None else ctx
+
+
+_c.FOLLOWERS.append(_follow)
+if _CUR[0] is not None:
+    _follow(_CUR[0])
+
 
 def glVertex3f(x, y, z):
-    c = _CUR[0] or current()
-    c.prim.append((x, y, z, 1.0) + c.attr)
+    p = _cx.prim
+    p.append((x, y, z, 1.0))
+    p.append(_cx.attr)
 
 
 def glVertex2f(x, y):
-    c = _CUR[0] or current()
-    c.prim.append((x, y, 0.0, 1.0) + c.attr)
+    p = _cx.prim
+    p.append((x, y, 0.0, 1.0))
+    p.append(_cx.attr)
 
 
 def glVertex4f(x, y, z, w):
-    c = _CUR[0] or current()
-    c.prim.append((x, y, z, w) + c.attr)
+    p = _cx.prim
+    p.append((x, y, z, w))
+    p.append(_cx.attr)
 
 
 def glNormal3f(x, y, z):
-    c = _CUR[0] or current()
-    a = c.attr
-    c.attr = (x, y, z, a[3], a[4], a[5], a[6], a[7])
+    c = _cx
+    c.attr = (x, y, z) + c.tail
 
 
 def glColor3f(r, g, b):
-    c = _CUR[0] or current()
-    a = c.attr
-    c.attr = (a[0], a[1], a[2], r, g, b, 1.0, a[7])
+    c = _cx
+    c.tail = t = (r, g, b, 1.0, c.tail[4])
+    c.attr = c.attr[:3] + t
 
 
 def glColor4f(r, g, b, alpha):
-    c = _CUR[0] or current()
-    a = c.attr
-    c.attr = (a[0], a[1], a[2], r, g, b, alpha, a[7])
+    c = _cx
+    c.tail = t = (r, g, b, alpha, c.tail[4])
+    c.attr = c.attr[:3] + t
 
 
 glVertex2d = glVertex2i = glVertex2s = glVertex2f
@@ -739,7 +768,8 @@ def glEndList(ctx):
     if ctx.normal is not None or ctx.colour is not None:
         ops.append(("current", ctx.normal, ctx.colour))
     ctx.compiling = None
-    ctx.attr, ctx.matver = attr, matver
+    ctx.put_attr(attr)
+    ctx.matver = matver
     ctx.lists[n] = ops
     if mode == E["GL_COMPILE_AND_EXECUTE"]:
         _execute(ctx, n, 0)

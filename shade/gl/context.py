@@ -149,7 +149,7 @@ class Context:
         # tuple of floats (nx ny nz r g b a version), so a vertex is (x y z w) + attr, 12 floats that
         # the garbage collector does not track; NaN (and version -1) while a display list is
         # compiled: the caller's, when the list runs
-        self.attr = (0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0)
+        self.put_attr((0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0))
         self.enabled = set()
         self.matrix_mode = GL["GL_MODELVIEW"]
         self.stacks = {GL["GL_MODELVIEW"]: [np.eye(4)], GL["GL_PROJECTION"]: [np.eye(4)], GL["GL_TEXTURE"]: [np.eye(4)]}
@@ -220,19 +220,20 @@ class Context:
     def colour(self, c) -> None:
         self.set_colour(c)
 
+    def put_attr(self, attr) -> None:
+        """The current attributes, and their tail (colour and version) that glNormal3f keeps."""
+        self.attr, self.tail = attr, attr[3:]
+
     def set_normal(self, n) -> None:
-        x, y, z = (math.nan,) * 3 if n is None else (float(v) for v in n)
-        a = self.attr
-        self.attr = (x, y, z, a[3], a[4], a[5], a[6], a[7])
+        self.put_attr(((math.nan,) * 3 if n is None else tuple(float(v) for v in n)) + self.attr[3:])
 
     def set_colour(self, c) -> None:
-        r, g, b, al = (math.nan,) * 4 if c is None else (float(v) for v in c)
         a = self.attr
-        self.attr = (a[0], a[1], a[2], r, g, b, al, a[7])
+        self.put_attr(a[:3] + ((math.nan,) * 4 if c is None else tuple(float(v) for v in c)) + a[7:])
 
     def set_matver(self, v) -> None:
         self.matver = v
-        self.attr = self.attr[:7] + (-1.0 if v is None else float(v),)
+        self.put_attr(self.attr[:7] + (-1.0 if v is None else float(v),))
 
     def material_changed(self) -> None:
         """A new material version, its rows taken now (the vertices given from here on use it)."""
@@ -271,8 +272,12 @@ class Context:
         prim, self.prim = self.prim, []
         if not prim:
             return
-        # (n, 12): x y z w, nx ny nz, r g b a, material version (fromiter: 2.5 x np.array's speed)
-        A = np.fromiter(itertools.chain.from_iterable(prim), np.float64, count=12 * len(prim)).reshape(-1, 12)
+        # (n, 12): x y z w, nx ny nz, r g b a, material version; prim alternates position and
+        # attributes (shade.gl's glVertex3f). fromiter: 2.5 x np.array's speed
+        n = len(prim) // 2
+        A = np.empty((n, 12))
+        A[:, :4] = np.fromiter(itertools.chain.from_iterable(prim[0::2]), np.float64, count=4 * n).reshape(n, 4)
+        A[:, 4:] = np.fromiter(itertools.chain.from_iterable(prim[1::2]), np.float64, count=8 * n).reshape(n, 8)
         if self.compiling is not None:
             self.compiling[2].append(("prim", self.prim_mode, A))
             return
@@ -510,8 +515,15 @@ class Context:
 _CURRENT: list = [None]
 
 
+FOLLOWERS = []
+"""Functions told of each new current context (shade.gl keeps it in a global of its own, which its
+glVertex3f reads faster than this list)."""
+
+
 def make_current(ctx) -> None:
     _CURRENT[0] = ctx
+    for follow in FOLLOWERS:
+        follow(ctx)
 
 
 def current() -> Context:

@@ -267,18 +267,19 @@ def _to_light(i, Px, Py, Pz, plx, ply, plz, pw):
 def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
     """One light's term at pixel i, added to the diffuse and specular rows acc: straight-line code
     for every kind of light, so the pixel loop is vector code:
-        fatt F[i] (ka Ial + [N.L > 0] (kd Il N.L + ks Isl s^ns))
+        fatt F[i] [N.L > 0] (kd Il N.L + ks Isl s^ns)
     with L, d from _to_light, fatt = min(fmax, 1/(a0 + a1 d + a2 d^2)) (fmax 1, or inf for OpenGL's
     lights; 0 where d = 0), F[i] the spot factor (1 for other lights), s = max(V.R, 0) (R = 2 (N.L)
     N - L) or max(N.H, 0) (blinn). whole: every ns a whole number (_powi), else pow; whole and blinn
-    are constants where this is inlined. G: the rows N, P, kd; V: V; M: ks, ns, ka; light: its
-    float32 numbers (Pl, pw, a0 a1 a2, fmax, Il, Isl, Ial)."""
+    are constants where this is inlined. G: the rows N, P, kd; V: V; M: ks, ns; light: its float32
+    numbers (Pl, pw, a0 a1 a2, fmax, Il, Isl). (OpenGL's per-light ambient is _ambient_pixel's: one
+    more row per channel here would cost the loop its vector code.)"""
     zero, one, two = np.float32(0.0), np.float32(1.0), np.float32(2.0)
     Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb = G
     Vx, Vy, Vz = V
-    Kr, Kg, Kb, E, Qr, Qg, Qb = M
+    Kr, Kg, Kb, E = M
     Dr, Dg, Db, Sr, Sg, Sb = acc
-    plx, ply, plz, pw, a0, a1, a2, fmax, il0, il1, il2, is0, is1, is2, ia0, ia1, ia2 = light
+    plx, ply, plz, pw, a0, a1, a2, fmax, il0, il1, il2, is0, is1, is2 = light
     lx, ly, lz, d = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
     nx, ny, nz = Nx[i], Ny[i], Nz[i]
     nl = nx * lx + ny * ly + nz * lz
@@ -291,15 +292,11 @@ def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
         rx, ry, rz = two * nl * nx - lx, two * nl * ny - ly, two * nl * nz - lz
         x = max(rx * vx + ry * vy + rz * vz, zero)
     s = _powi(x, np.int32(E[i])) if whole else x ** E[i]
-    fa = min(fmax, one / (a0 + a1 * d + a2 * d * d)) * F[i] if d > zero else zero
-    f = fa if nl > zero else zero
+    f = min(fmax, one / (a0 + a1 * d + a2 * d * d)) * F[i] if d > zero and nl > zero else zero
     fr, fg, fb = f * il0, f * il1, f * il2
     Dr[i] += fr * kr[i] * nl
     Dg[i] += fg * kg[i] * nl
     Db[i] += fb * kb[i] * nl
-    Dr[i] += fa * ia0 * Qr[i]  # OpenGL's per-light ambient: + 0 exactly for shade's lights
-    Dg[i] += fa * ia1 * Qg[i]
-    Db[i] += fa * ia2 * Qb[i]
     fr, fg, fb = f * is0, f * is1, f * is2
     Sr[i] += fr * Kr[i] * s
     Sg[i] += fg * Kg[i] * s
@@ -416,10 +413,17 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
                     F[i] = one
             fmax = np.float32(np.inf) if light.unclamped else one
             lp = (plx, ply, plz, pw, q0, q1, q2, fmax, np.float32(light.Il[0]), np.float32(light.Il[1]),
-                  np.float32(light.Il[2]), np.float32(light.Isl[0]), np.float32(light.Isl[1]), np.float32(light.Isl[2]),
-                  np.float32(light.Ial[0]), np.float32(light.Ial[1]), np.float32(light.Ial[2]))
-            G, V, M = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E, Qr, Qg, Qb)
+                  np.float32(light.Il[2]), np.float32(light.Isl[0]), np.float32(light.Isl[1]), np.float32(light.Isl[2]))
+            G, V, M = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E)
             acc = (Dr, Dg, Db, Sr, Sg, Sb)
+            ia = (np.float32(light.Ial[0]), np.float32(light.Ial[1]), np.float32(light.Ial[2]))
+            if ia[0] != zero or ia[1] != zero or ia[2] != zero:  # OpenGL's per-light ambient: fatt spot ka Ial
+                for i in range(n):
+                    _, _, _, d = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
+                    fa = min(fmax, one / (q0 + q1 * d + q2 * d * d)) * F[i] if d > zero else zero
+                    Dr[i] += fa * ia[0] * Qr[i]
+                    Dg[i] += fa * ia[1] * Qg[i]
+                    Db[i] += fa * ia[2] * Qb[i]
             if whole and not blinn:  # each its own loop, with whole and blinn constants in it
                 for i in range(n):
                     _light_pixel(i, True, False, G, V, M, acc, F, lp)
