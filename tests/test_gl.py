@@ -730,3 +730,25 @@ def test_a_context_shows_itself_in_jupyter_as_its_png():
     picture = iio.imread(io.BytesIO(ctx._repr_png_()))
     assert picture.shape == (4, 8, 3) and (picture == [0, 255, 0]).all()
     assert repr(ctx) == "shade.gl.Context(8x4, 2 triangles in 1 draws)"
+
+
+def test_depth_mask_off_also_keeps_the_depth_buffer_from_glclear():
+    ctx = scene()
+    g.glEnable(g.GL_DEPTH_TEST)
+    g.glClearDepth(0.5)
+    g.glClear(g.GL_DEPTH_BUFFER_BIT)
+    g.glDepthMask(g.GL_FALSE)
+    g.glClearDepth(1.0)
+    g.glClear(g.GL_DEPTH_BUFFER_BIT)
+    assert (ctx.depth == 0.5).all()
+    quad(z=-0.5, colours=[(1, 0, 0)] * 4)  # window depth 0.75: behind the kept 0.5
+    ctx.flush()
+    assert not ctx.color.any()
+
+
+def test_gl_get_error_between_begin_and_end_is_itself_an_error():
+    Context(4, 4)
+    g.glBegin(g.GL_TRIANGLES)
+    assert g.glGetError() == 0
+    g.glEnd()
+    assert g.glGetError() == g.GL_INVALID_OPERATION and g.glGetError() == g.GL_NO_ERROR

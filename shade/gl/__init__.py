@@ -523,8 +523,9 @@ def glFinish(ctx):
 def glGetError():
     """The first error since the last call (GL_NO_ERROR: none), and the flag cleared."""
     ctx = _ctx()
-    if ctx.inside:
-        return E["GL_INVALID_OPERATION"]
+    if ctx.inside:  # not allowed between glBegin and glEnd: that is an error of its own, and 0
+        ctx.record(E["GL_INVALID_OPERATION"])
+        return 0
     code, ctx.error = ctx.error, 0
     return code
 

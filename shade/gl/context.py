@@ -484,7 +484,7 @@ class Context:
         if mask & GL["GL_COLOR_BUFFER_BIT"]:
             self.color[:] = np.asarray(self.clear_colour[:3], np.float32)
             self._mask[:] = False  # (what is drawn since: alpha 1; elsewhere the clear alpha)
-        if mask & GL["GL_DEPTH_BUFFER_BIT"]:
+        if mask & GL["GL_DEPTH_BUFFER_BIT"] and self.depth_mask:  # (glDepthMask(GL_FALSE) keeps it from clears too)
             self.depth[:] = np.float32(self.clear_depth)
 
     # -- pixels ---------------------------------------------------------------------------------
