@@ -36,20 +36,21 @@ NO_LOG = TraceLog(np.empty((0, 0)), np.empty((0, 0)), np.empty((0, 0)), np.zeros
 
 
 def draw(mode: int, layout, workers: int, s, faces, face_rgb, lighting, background, color, depth, face, fragments,
-         mask, load: bool = False, zfunc: int = 1, zwrite: bool = True):
+         mask, load: bool = False, zfunc: int = 1, zwrite: bool = True, zclear: float = np.inf):
     """Scan-convert the set-up faces `s` (clip.Setup), whose attributes are laid out as `layout`
     says (vertex.Layout), into the buffers with the kernel of that mode and layout, shaded with
     `lighting` (lighting.Lighting); return the number of covered pixels and of fragments, and the
     milliseconds of 'binning', 'draw' (the kernel, lighting included) and, for Phong, 'lighting'
     (the deferred pass: the draw's time times the lighting's share of the workers' cycles; nan
     where kernels.cycles cannot count). OpenGL's way (shade.gl): load draws over the buffers'
-    colour and depth, zfunc is the depth test (kernels/raster.py Buffers), zwrite its depth writes."""
+    colour and depth, zfunc is the depth test (kernels/raster.py Buffers), zwrite its depth writes,
+    zclear the depth a draw that does not load clears to."""
     if s.sa.shape[1] != layout.width:
         raise ValueError(f"attributes of width {s.sa.shape[1]} for a layout of width {layout.width}")
     t0 = time.perf_counter()
     bins = Bins(*bin_faces(s.r0, s.r1, depth.shape[0], workers, s.bands))
     out = Buffers(np.asarray(background, np.float32), color, depth, face, fragments, mask,
-                  np.zeros((workers, 4), np.int64), bool(load), int(zfunc), bool(zwrite))
+                  np.zeros((workers, 4), np.int64), bool(load), int(zfunc), bool(zwrite), float(zclear))
     t1 = time.perf_counter()
     launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG,
            scratch=lambda: (scratch(layout.width, depth.shape[1], mode == PHONG),))

@@ -752,3 +752,30 @@ def test_gl_get_error_between_begin_and_end_is_itself_an_error():
     assert g.glGetError() == 0
     g.glEnd()
     assert g.glGetError() == g.GL_INVALID_OPERATION and g.glGetError() == g.GL_NO_ERROR
+
+
+@pytest.mark.parametrize("bits", ["both", "colour", "depth"])
+def test_a_clear_is_done_by_the_next_draw_or_before_any_read(bits):
+    """glClear is noted; the next draw over the whole window clears as it draws (both buffers) or
+    the clear is applied first (one of them): either way the pixels are a clear followed by the draw."""
+    ctx = scene(8, 8)
+    g.glEnable(g.GL_DEPTH_TEST)
+    g.glClearColor(0, 1, 0, 1)
+    g.glClear(g.GL_COLOR_BUFFER_BIT | g.GL_DEPTH_BUFFER_BIT)
+    quad(z=-0.5, colours=[(1, 0, 0)] * 4, extent=0.5)   # window depth 0.75 over the middle
+    ctx.flush()
+    g.glClearColor(0, 0, 1, 1)
+    g.glClearDepth(0.6)
+    g.glClearColor(0.5, 0.5, 0.5, 1)  # the values at glClear's call count
+    mask = {"both": g.GL_COLOR_BUFFER_BIT | g.GL_DEPTH_BUFFER_BIT, "colour": g.GL_COLOR_BUFFER_BIT,
+            "depth": g.GL_DEPTH_BUFFER_BIT}[bits]
+    g.glClear(mask)
+    g.glClearColor(1, 1, 1, 1)
+    quad(z=0.5, colours=[(1, 1, 0)] * 4, extent=0.25)  # depth 0.25: in front of everything
+    ctx.flush()
+    corner, middle = tuple(ctx.color[0, 0]), tuple(ctx.color[3, 3])
+    assert middle == (1, 1, 0)
+    assert corner == ((0, 1, 0) if bits == "depth" else (0.5, 0.5, 0.5))
+    assert ctx.depth[0, 0] == (1.0 if bits == "colour" else np.float32(0.6))
+    ring = ctx.depth[2, 2]  # inside the first quad, outside the second
+    assert ring == (np.float32(0.75) if bits == "colour" else np.float32(0.6))

@@ -1049,7 +1049,8 @@ def _getter(dtype, name):
         a = a.astype(dtype)
         return a[()] if a.ndim == 0 else a
     get.__name__ = name
-    get.__doc__ = f"{name}(pname): PyOpenGL's return (a number, or an array; a matrix as a 4 x 4 whose row i is column i)."
+    get.__doc__ = (f"{name}(pname): PyOpenGL's return (a number, or an array; a matrix as a 4 x 4 whose row i "
+                   "is column i).")
     return get
 
 

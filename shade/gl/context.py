@@ -161,6 +161,7 @@ class Context:
         self.depth_mask = True
         self.clear_colour = (0.0, 0.0, 0.0, 0.0)
         self.clear_depth = 1.0
+        self.clear_values = (self.clear_colour, self.clear_depth)  # of the noted glClear (pending)
         self.lights = [Light() for _ in range(MAX_LIGHTS)]
         self.lights[0].diffuse = self.lights[0].specular = (1.0, 1.0, 1.0, 1.0)
         self.model_ambient = (0.2, 0.2, 0.2, 1.0)
@@ -175,6 +176,7 @@ class Context:
         self.arrays = {GL["GL_VERTEX_ARRAY"]: ClientArray(), GL["GL_NORMAL_ARRAY"]: ClientArray(),
                        GL["GL_COLOR_ARRAY"]: ClientArray()}
         self.queue = Queue()
+        self.pending = 0  # glClear's buffer bits not yet applied: the next full-window draw clears as it draws
         self.stats = dict(triangles=0, draws=0)
         make_current(self)
 
@@ -387,7 +389,7 @@ class Context:
         key = key + (self.depth_key(), self.viewport)
         q = self.queue
         if q.key != key:
-            self.flush()
+            self.draw_queue()
             q = self.queue
             q.key = key
         q.clip.append(clip)
@@ -413,6 +415,12 @@ class Context:
         return (self.depth_func - GL["GL_NEVER"], self.depth_mask)
 
     def flush(self) -> None:
+        """Everything asked for done: the queue drawn, a noted glClear applied (glFinish, glFlush,
+        glReadPixels, glutSwapBuffers)."""
+        self.draw_queue()
+        self.apply_clear()
+
+    def draw_queue(self) -> None:
         """Draw the queued triangles into the framebuffer (one set-up and one draw of the kernels)."""
         q = self.queue
         self.queue = Queue()
@@ -460,6 +468,10 @@ class Context:
             clip = clip.copy()
             clip[:, 0] = clip[:, 0] * sx + clip[:, 3] * tx
             clip[:, 1] = clip[:, 1] * sy + clip[:, 3] * ty
+        both = GL["GL_COLOR_BUFFER_BIT"] | GL["GL_DEPTH_BUFFER_BIT"]
+        fresh = full and self.pending & both == both  # the kernel clears both as it draws: no pass of its own
+        if not fresh:
+            self.apply_clear()
         if full:
             bufs = (self.color, self.depth, self._face, self._frags, self._mask)
         else:  # the rectangle, drawn over what the window holds there
@@ -470,8 +482,10 @@ class Context:
         from ..kernels import cores
         threads = self.threads or cores()
         s = setup(clip, faces, attr, True, 0, bufs[1].shape[1], bufs[1].shape[0], threads)
-        draw(kernel, layout, threads, s, faces, face_rgb, lighting, (0.0, 0.0, 0.0), *bufs,
-             load=True, zfunc=zkey[0], zwrite=zkey[1])
+        background, zclear = (self.clear_values[0][:3], self.clear_values[1]) if fresh else ((0.0, 0.0, 0.0), 1.0)
+        draw(kernel, layout, threads, s, faces, face_rgb, lighting, background, *bufs, load=not fresh, zfunc=zkey[0],
+             zwrite=zkey[1], zclear=zclear)
+        self.pending = 0
         if not full:
             self.color[win] = bufs[0]
             self.depth[win] = bufs[1]
@@ -480,12 +494,23 @@ class Context:
         self.stats["draws"] += 1
 
     def clear(self, mask: int) -> None:
-        self.flush()
-        if mask & GL["GL_COLOR_BUFFER_BIT"]:
-            self.color[:] = np.asarray(self.clear_colour[:3], np.float32)
+        """glClear: noted, and done by the next draw over the whole window as it draws (or here,
+        before anything else reads or draws part of the buffers: apply_clear)."""
+        self.draw_queue()
+        if self.pending and self.clear_values != (self.clear_colour, self.clear_depth):
+            self.apply_clear()  # an earlier clear with other values
+        self.clear_values = (self.clear_colour, self.clear_depth)
+        self.pending |= mask & (GL["GL_COLOR_BUFFER_BIT"] | (GL["GL_DEPTH_BUFFER_BIT"] if self.depth_mask else 0))
+        # (glDepthMask(GL_FALSE) keeps the depth buffer from clears too)
+
+    def apply_clear(self) -> None:
+        """The noted glClear, done now."""
+        if self.pending & GL["GL_COLOR_BUFFER_BIT"]:
+            self.color[:] = np.asarray(self.clear_values[0][:3], np.float32)
             self._mask[:] = False  # (what is drawn since: alpha 1; elsewhere the clear alpha)
-        if mask & GL["GL_DEPTH_BUFFER_BIT"] and self.depth_mask:  # (glDepthMask(GL_FALSE) keeps it from clears too)
-            self.depth[:] = np.float32(self.clear_depth)
+        if self.pending & GL["GL_DEPTH_BUFFER_BIT"]:
+            self.depth[:] = np.float32(self.clear_values[1])
+        self.pending = 0
 
     # -- pixels ---------------------------------------------------------------------------------
     def image(self) -> np.ndarray:

@@ -55,7 +55,7 @@ class Buffers(NamedTuple):
     (shade.gl) besides: load draws over the colour, depth and coverage already in the buffers
     instead of clearing them; zfunc is the depth test as bits (1: pass where less, 2: equal,
     4: greater: GL_NEVER + zfunc is glDepthFunc's enum), zwrite whether a passing fragment writes
-    its depth."""
+    its depth, zclear the depth a draw that does not load clears to (glClearDepth's)."""
 
     background: np.ndarray
     color: np.ndarray
@@ -67,6 +67,7 @@ class Buffers(NamedTuple):
     load: bool = False
     zfunc: int = 1
     zwrite: bool = True
+    zclear: float = np.inf
 
 
 class TraceLog(NamedTuple):
@@ -245,7 +246,7 @@ def make_draw(mode, layout, trace=False):
         sx, sy, sz, sq, sa = s.sx, s.sy, s.sz, s.sq, s.sa
         background, color, depth, face_id, frags, mask = (out.background, out.color, out.depth, out.face,
                                                           out.frags, out.mask)
-        load, zwrite = out.load, out.zwrite
+        load, zwrite, zclear = out.load, out.zwrite, out.zclear
         less, equal, greater = (out.zfunc & 1) != 0, (out.zfunc & 2) != 0, (out.zfunc & 4) != 0
         log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
         iscratch, fscratch, ascratch, zbuf = tmp.i, tmp.f, tmp.a, tmp.zbuf
@@ -271,7 +272,7 @@ def make_draw(mode, layout, trace=False):
                 logged = nlog[2]
             for y in range(b0, b1):
                 for i in range(W):
-                    zbuf[y - b0, i] = depth[y, i] if load else np.inf
+                    zbuf[y - b0, i] = depth[y, i] if load else zclear
                     face_id[y, i] = -1
                     frags[y, i] = 0
             for item in range(band_off[band], band_off[band + 1]):
