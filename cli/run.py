@@ -32,9 +32,26 @@ def run(program, args, output, size, mode, threads):
     """
     from shade.gl.run import ProgramFailed, run as run_program
 
+    _compile_note(mode)
     try:
         path = run_program(program, args, output, size, mode, threads)
     except ProgramFailed as failed:
         click.echo(failed.text, err=True)
         raise SystemExit(1) from None
     click.echo(path)
+
+
+def _compile_note(mode) -> None:
+    """One line on a terminal's stderr when the kernels a GL program may draw with (the flat and
+    Gouraud kernels, Phong's with interpolated colours; --mode: that one) are not compiled yet."""
+    import sys
+
+    if not sys.stderr.isatty():
+        return
+    from shade.render import cold_kernels
+
+    cold = [m for m in ("flat", "gouraud", "phong") if mode in (None, m) and cold_kernels((m,), varying=m == "phong")]
+    if cold:
+        names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
+        click.echo(f"the first draw with the {names} kernels compiles them, once: about 10-20 s each "
+                   "('shade warmup' compiles them all)", err=True)
