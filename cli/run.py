@@ -9,7 +9,7 @@ from .params import Size
 @click.command(context_settings={"ignore_unknown_options": True})
 @click.argument("program", type=click.Path(dir_okay=False))
 @click.argument("args", nargs=-1, type=click.UNPROCESSED)
-@click.option("-o", "--output", help="The PNG to write.  [default: PROGRAM's stem + .png, here]")
+@click.option("-o", "--output", metavar="PNG", help="The PNG to write.  [default: PROGRAM's stem + .png, here]")
 @click.option("--size", type=Size(), help="The window, WxH, instead of glutInitWindowSize's.")
 @click.option("--mode", type=click.Choice(["flat", "gouraud", "phong"]),
               help="Every glShadeModel becomes GL_FLAT, GL_SMOOTH or per-pixel Phong (GL_PHONG_WIN).")
