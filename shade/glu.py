@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .gl import _call, _ctx, _refuse, ortho
+from .gl import _arrays, _call, _ctx, _refuse, ortho
 from .gl.names import GL as _GL, GLU as _GLU, GLU_FUNCTIONS as _FUNCTIONS
 
 globals().update(_GLU)
@@ -112,8 +112,8 @@ def gluQuadricTexture(quad, texture):
 def emit(batches):
     """Batches of primitives (shade/gl/quadrics.py's Batch: mode, vertices, normals or None) drawn
     as glBegin/glNormal3f/glVertex3f would draw them, on the current context (recorded instead into
-    a display list being compiled). The current normal is the last one given, after."""
-    from .gl.context import GLError as _Err
+    a display list being compiled), as shade.gl's vertex arrays are (_arrays): the current normal
+    where a batch gives none, and the last one given after."""
     ctx = _ctx()
     if ctx.inside:
         ctx.record(E["GL_INVALID_OPERATION"])
@@ -124,19 +124,13 @@ def emit(batches):
             continue
         P = np.ones((n, 4))
         P[:, :3] = b.vertices
+        N = None if b.normals is None else np.asarray(b.normals, np.float64)
         if ctx.compiling is not None:
-            ctx.compiling[2].append(("arrays", b.mode, P, None if b.normals is None else np.asarray(b.normals, float),
-                                     None, None))
-            if b.normals is not None:  # the list's own normal from here on
-                ctx.set_normal(tuple(float(x) for x in b.normals[-1]))
+            ctx.compiling[2].append(("arrays", b.mode, P, N, None, None))
+            if N is not None:  # the list's own normal from here on
+                ctx.set_normal(N[-1])
             continue
-        N = np.broadcast_to(ctx.normal, (n, 3)) if b.normals is None else np.asarray(b.normals, np.float64)
-        try:
-            ctx.draw(b.mode, P, N, np.broadcast_to(ctx.colour, (n, 4)))
-        except _Err as err:
-            ctx.record(err.code)
-        if b.normals is not None:
-            ctx.set_normal(tuple(float(x) for x in b.normals[-1]))
+        _arrays(ctx, b.mode, P, N, None)
 
 
 def _style(quad) -> bool:

@@ -18,10 +18,12 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import select
 import shutil
 import subprocess
 import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -577,6 +579,29 @@ def test_glut_bit_for_bit(tmp_path_factory, xdisplay, monkeypatch):
 
 # -- through Mesa: GL feedback ------------------------------------------------------------
 
+EGL_PBUFFER = r'''
+from OpenGL import EGL
+d = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
+if not EGL.eglInitialize(d, None, None):
+    raise RuntimeError("eglInitialize")
+attrs = (EGL.EGLint * 5)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT,
+                         EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT, EGL.EGL_NONE)
+cfg, n = EGL.EGLConfig(), EGL.EGLint()
+EGL.eglChooseConfig(d, attrs, ctypes.pointer(cfg), 1, ctypes.pointer(n))
+surf = EGL.eglCreatePbufferSurface(d, cfg, (EGL.EGLint * 5)(EGL.EGL_WIDTH, 8, EGL.EGL_HEIGHT, 8, EGL.EGL_NONE))
+EGL.eglBindAPI(EGL.EGL_OPENGL_API)
+ctx = EGL.eglCreateContext(d, cfg, EGL.EGL_NO_CONTEXT, None)
+if not EGL.eglMakeCurrent(d, surf, surf, ctx):
+    raise RuntimeError("eglMakeCurrent")
+'''
+"""A child script's headless Mesa context: an 8 x 8 EGL pbuffer, current (spliced in at #EGL#)."""
+
+
+def _with_egl(script: str) -> str:
+    """script with EGL_PBUFFER in place of each #EGL# line, at that line's indent."""
+    return re.sub(r"^( *)#EGL#\n", lambda m: textwrap.indent(EGL_PBUFFER.lstrip("\n"), m.group(1)), script, flags=re.M)
+
+
 FEEDBACK_PY = r'''
 import ctypes, json, os, sys
 import numpy as np
@@ -588,19 +613,7 @@ try:
         GLUT.glutInitDisplayMode(GLUT.GLUT_RGB)
         GLUT.glutCreateWindow(b"feedback")
     else:
-        from OpenGL import EGL
-        d = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
-        if not EGL.eglInitialize(d, None, None):
-            raise RuntimeError("eglInitialize")
-        attrs = (EGL.EGLint * 5)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT,
-                                 EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT, EGL.EGL_NONE)
-        cfg, n = EGL.EGLConfig(), EGL.EGLint()
-        EGL.eglChooseConfig(d, attrs, ctypes.pointer(cfg), 1, ctypes.pointer(n))
-        surf = EGL.eglCreatePbufferSurface(d, cfg, (EGL.EGLint * 5)(EGL.EGL_WIDTH, 8, EGL.EGL_HEIGHT, 8, EGL.EGL_NONE))
-        EGL.eglBindAPI(EGL.EGL_OPENGL_API)
-        ctx = EGL.eglCreateContext(d, cfg, EGL.EGL_NO_CONTEXT, None)
-        if not EGL.eglMakeCurrent(d, surf, surf, ctx):
-            raise RuntimeError("eglMakeCurrent")
+        #EGL#
     from OpenGL.GL import *
     from OpenGL.GL import shaders
     from OpenGL.GLU import *
@@ -649,7 +662,7 @@ np.savez(out, **result)
 def _feedback(tmp_path, cases, how, env):
     pytest.importorskip("OpenGL")
     out = tmp_path / "feedback.npz"
-    r = subprocess.run([sys.executable, "-c", FEEDBACK_PY, json.dumps(cases), str(out), how],
+    r = subprocess.run([sys.executable, "-c", _with_egl(FEEDBACK_PY), json.dumps(cases), str(out), how],
                        capture_output=True, text=True, env=env, timeout=300)
     if r.returncode == 77:
         pytest.skip(r.stdout.strip())
@@ -701,19 +714,7 @@ PROVOKING_PY = r'''
 import ctypes, json, sys
 import numpy as np
 try:
-    from OpenGL import EGL
-    d = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
-    if not EGL.eglInitialize(d, None, None):
-        raise RuntimeError("eglInitialize")
-    attrs = (EGL.EGLint * 5)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT,
-                             EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT, EGL.EGL_NONE)
-    cfg, n = EGL.EGLConfig(), EGL.EGLint()
-    EGL.eglChooseConfig(d, attrs, ctypes.pointer(cfg), 1, ctypes.pointer(n))
-    surf = EGL.eglCreatePbufferSurface(d, cfg, (EGL.EGLint * 5)(EGL.EGL_WIDTH, 8, EGL.EGL_HEIGHT, 8, EGL.EGL_NONE))
-    EGL.eglBindAPI(EGL.EGL_OPENGL_API)
-    ctx = EGL.eglCreateContext(d, cfg, EGL.EGL_NO_CONTEXT, None)
-    if not EGL.eglMakeCurrent(d, surf, surf, ctx):
-        raise RuntimeError("eglMakeCurrent")
+    #EGL#
     from OpenGL.GL import *
 except Exception as e:
     print("no GL context:", repr(e)[:300])
@@ -751,7 +752,7 @@ def test_flat_shading_uses_the_last_vertex_of_each_triangle(tmp_path):
              (STRIP, [(-0.9, -0.9), (-0.9, 0.9), (0.0, -0.9), (0.0, 0.9), (0.9, -0.9)]),
              (TRIANGLES, [(-0.9, -0.9), (0.0, -0.9), (-0.9, 0.9), (0.1, 0.9), (0.9, -0.9), (0.9, 0.9)])]
     env = dict(os.environ, PYOPENGL_PLATFORM="egl", EGL_PLATFORM="surfaceless")
-    r = subprocess.run([sys.executable, "-c", PROVOKING_PY, json.dumps(prims)],
+    r = subprocess.run([sys.executable, "-c", _with_egl(PROVOKING_PY), json.dumps(prims)],
                        capture_output=True, text=True, env=env, timeout=120)
     if r.returncode == 77:
         pytest.skip(r.stdout.strip())

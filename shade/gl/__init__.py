@@ -56,7 +56,6 @@ def _command(inside_ok=False, listed=True):
             return _call(fn, args, inside_ok, listed)
         command.__name__ = command.__qualname__ = fn.__name__
         command.__doc__ = fn.__doc__
-        command.body = fn
         return command
     return wrap
 
@@ -161,40 +160,30 @@ glColor3d = glColor3f
 glColor4d = glColor4f
 
 
-def glVertex2fv(v):
-    x, y = _floats(v, 2)
-    glVertex2f(x, y)
+def _vector_form(fn, n, name, conv=None):
+    """fn's ...v form (one sequence or array of n numbers), each number mapped by conv if given."""
+    def vector(v):
+        values = _floats(v, n)
+        fn(*(values if conv is None else map(conv, values)))
+    vector.__name__ = vector.__qualname__ = name
+    return vector
 
 
-def glVertex3fv(v):
-    x, y, z = _floats(v, 3)
-    glVertex3f(x, y, z)
+def _scalar_form(fn, conv, name):
+    """fn taking GL's integers, mapped by conv onto its range."""
+    def scalar(*values):
+        fn(*map(conv, values))
+    scalar.__name__ = scalar.__qualname__ = name
+    return scalar
 
 
-def glVertex4fv(v):
-    x, y, z, w = _floats(v, 4)
-    glVertex4f(x, y, z, w)
-
-
-def glNormal3fv(v):
-    x, y, z = _floats(v, 3)
-    glNormal3f(x, y, z)
-
-
-def glColor3fv(v):
-    r, g, b = _floats(v, 3)
-    glColor3f(r, g, b)
-
-
-def glColor4fv(v):
-    r, g, b, a = _floats(v, 4)
-    glColor4f(r, g, b, a)
-
-
-for _s in "dis":
-    globals()[f"glVertex2{_s}v"], globals()[f"glVertex3{_s}v"] = glVertex2fv, glVertex3fv
-    globals()[f"glVertex4{_s}v"] = glVertex4fv
-glNormal3dv, glColor3dv, glColor4dv = glNormal3fv, glColor3fv, glColor4fv
+for _n, _fn in ((2, glVertex2f), (3, glVertex3f), (4, glVertex4f)):
+    for _t in "fdis":
+        globals()[f"glVertex{_n}{_t}v"] = _vector_form(_fn, _n, f"glVertex{_n}{_t}v")
+for _t in "fd":
+    globals()[f"glNormal3{_t}v"] = _vector_form(glNormal3f, 3, f"glNormal3{_t}v")
+    globals()[f"glColor3{_t}v"] = _vector_form(glColor3f, 3, f"glColor3{_t}v")
+    globals()[f"glColor4{_t}v"] = _vector_form(glColor4f, 4, f"glColor4{_t}v")
 
 
 def _signed(bits):
@@ -209,40 +198,13 @@ def _unsigned(bits):
     return lambda c: c * s
 
 
-_INTEGERS = {"b": _signed(8), "s": _signed(16), "i": _signed(32), "ub": _unsigned(8), "us": _unsigned(16),
-             "ui": _unsigned(32)}
-
-
-def _integer_forms():
-    for t, conv in _INTEGERS.items():
-        def normal(x, y, z, conv=conv):
-            glNormal3f(conv(x), conv(y), conv(z))
-
-        def normalv(v, conv=conv):
-            x, y, z = _floats(v, 3)
-            glNormal3f(conv(x), conv(y), conv(z))
-
-        def colour3(r, g, b, conv=conv):
-            glColor3f(conv(r), conv(g), conv(b))
-
-        def colour3v(v, conv=conv):
-            r, g, b = _floats(v, 3)
-            glColor3f(conv(r), conv(g), conv(b))
-
-        def colour4(r, g, b, a, conv=conv):
-            glColor4f(conv(r), conv(g), conv(b), conv(a))
-
-        def colour4v(v, conv=conv):
-            r, g, b, a = _floats(v, 4)
-            glColor4f(conv(r), conv(g), conv(b), conv(a))
-
-        if t in ("b", "s", "i"):
-            globals()[f"glNormal3{t}"], globals()[f"glNormal3{t}v"] = normal, normalv
-        globals()[f"glColor3{t}"], globals()[f"glColor3{t}v"] = colour3, colour3v
-        globals()[f"glColor4{t}"], globals()[f"glColor4{t}v"] = colour4, colour4v
-
-
-_integer_forms()
+for _t, _conv in {"b": _signed(8), "s": _signed(16), "i": _signed(32), "ub": _unsigned(8), "us": _unsigned(16),
+                  "ui": _unsigned(32)}.items():
+    for _name, _fn, _n in (("glNormal3", glNormal3f, 3), ("glColor3", glColor3f, 3), ("glColor4", glColor4f, 4)):
+        if _name == "glNormal3" and _t.startswith("u"):
+            continue  # (no unsigned normals in GL)
+        globals()[_name + _t] = _scalar_form(_fn, _conv, _name + _t)
+        globals()[_name + _t + "v"] = _vector_form(_fn, _n, _name + _t + "v", _conv)
 
 
 def glVertex(*args):
@@ -252,7 +214,8 @@ def glVertex(*args):
 
 
 def glNormal(*args):
-    glNormal3fv(args[0] if len(args) == 1 else args)
+    """PyOpenGL's glNormal: three numbers, or one sequence of them."""
+    glNormal3f(*_floats(args[0] if len(args) == 1 else args, 3))
 
 
 def glColor(*args):

@@ -446,7 +446,7 @@ class Context:
                                                    scale if math.isfinite(scale) and scale > 0 else 1.0))
             kernel, layout, face_rgb = PHONG, Layout.of("phong", False, True), np.zeros((0, 3))
         else:
-            lighting = Lighting(material_bundle([Material().row(0)]), self.lights_now())
+            lighting = Lighting(material_bundle([Material().row(0)]), self.lights_now())  # (read by neither kernel)
             if method == "flat":
                 kernel, layout, face_rgb = FLAT, Layout.of("flat"), np.ascontiguousarray(np.concatenate(q.face_rgb))
             else:

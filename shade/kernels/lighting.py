@@ -272,8 +272,9 @@ def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
     lights; 0 where d = 0), F[i] the spot factor (1 for other lights), s = max(V.R, 0) (R = 2 (N.L)
     N - L) or max(N.H, 0) (blinn). whole: every ns a whole number (_powi), else pow; whole and blinn
     are constants where this is inlined. G: the rows N, P, kd; V: V; M: ks, ns; light: its float32
-    numbers (Pl, pw, a0 a1 a2, fmax, Il, Isl). (OpenGL's per-light ambient is _ambient_pixel's: one
-    more row per channel here would cost the loop its vector code.)"""
+    numbers (Pl, pw, a0 a1 a2, fmax, Il, Isl). (OpenGL's per-light ambient has a loop of its own in
+    light_row, run only for a light that has one: its ka rows here would cost this loop its vector
+    code.)"""
     zero, one, two = np.float32(0.0), np.float32(1.0), np.float32(2.0)
     Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb = G
     Vx, Vy, Vz = V
@@ -317,6 +318,9 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
     zero, one = np.float32(0.0), np.float32(1.0)
     ka, ks, ns, fmat, Ia, ke, kdm, track = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia, mat.ke, mat.kdm, mat.track
     table = lights.table
+    ambient = False  # some light has OpenGL's per-light ambient: the ka rows Q are needed
+    for l in range(table.shape[0]):
+        ambient = ambient or table[l].Ial[0] != 0.0 or table[l].Ial[1] != 0.0 or table[l].Ial[2] != 0.0
     whole = True  # every ns a whole number up to 1024: repeated squaring (_powi), else pow
     for m in range(ns.shape[0]):
         whole = whole and int(ns[m]) == ns[m] and ns[m] <= 1024
@@ -342,7 +346,9 @@ def light_row(g, lo, hi, face, mat, lights, textured, w):
             s0, s1, s2, e0 = np.float32(ks[0, 0]), np.float32(ks[0, 1]), np.float32(ks[0, 2]), np.float32(ns[0])
             for i in range(n):
                 Ar[i], Ag[i], Ab[i], Kr[i], Kg[i], Kb[i], E[i] = a0, a1, a2, s0, s1, s2, e0
-                Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
+            if ambient:
+                for i in range(n):
+                    Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
         else:  # scalar code: gathers; the colours the point's colour c replaces (track) come from it
             for i in range(n):
                 f = fc[i]
