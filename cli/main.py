@@ -34,6 +34,11 @@ def cli():
     Without --light, every command lights the mesh with one white directional light from the
     camera's upper left (toward the light: normalize(-1, 1, 1) in eye space).
 
+    A pixel is covered when its centre is inside a triangle. A centre exactly on an edge follows
+    OpenGL's fill rule as Mesa's llvmpipe applies it: positions snapped to 1/256 pixel, then a
+    centre on a bottom or left edge (GL window coordinates, y up) is inside, on a top or right edge
+    outside, so triangles sharing an edge cover each pixel along it once.
+
     Start with: shade render MESH --mode phong
     """
 

@@ -68,3 +68,20 @@ def test_shade_agrees_with_mesa(program, tmp_path):
     print(f"{program.stem}: PSNR {figures['psnr']:.2f} dB, max |diff| {figures['max_abs']}, "
           f"{100 * figures['share_differing']:.2f}% of pixels differ")
     assert figures["psnr"] >= MIN_PSNR, f"{program.stem}: {figures}"
+
+
+def test_coverage_equals_llvmpipe_s_on_ties_snapping_and_slivers():
+    # benchmarks/gl_coverage.py draws triangles one at a time on Mesa and through shade.gl, vertices on
+    # pixel centres (every edge ties), on the half-pixel grid, anywhere, tiny slivers, and GL_QUADS
+    # squares with corners on pixel centres: the covered pixels must be the same, triangle by triangle.
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "gl_coverage.py"), "--count", "40"],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert set(report) == {"centres", "halves", "anywhere", "slivers", "squares"}
+    for kind, r in report.items():
+        assert r["drawn"] == 40 and r["pixels"] > 0, (kind, r)
+        assert r["differ"] == 0, (kind, r["first"])

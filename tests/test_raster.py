@@ -1,4 +1,4 @@
-"""Scan conversion: the lecture's interpolation formulas, the top-left fill rule, the z-buffer."""
+"""Scan conversion: the lecture's interpolation formulas, OpenGL's fill rule (llvmpipe's), the z-buffer."""
 import math
 
 import numpy as np
@@ -21,7 +21,7 @@ def lecture_spans(xs, ys, I):
         cross = []
         for a, b in ((0, 1), (1, 2), (2, 0)):
             y1, y2 = ys[a], ys[b]
-            if min(y1, y2) <= yc < max(y1, y2):
+            if min(y1, y2) < yc <= max(y1, y2):  # the fill rule's rows (kernels/clip.first_row)
                 wa, wb = (yc - y2) / (y1 - y2), (y1 - yc) / (y1 - y2)
                 cross.append((wa * xs[a] + wb * xs[b], wa * I[a] + wb * I[b]))
         if len(cross) == 2:
@@ -75,13 +75,44 @@ def test_flat_is_one_constant_colour():
     np.testing.assert_array_equal(r["color"][m], np.tile(np.float32([0.25, 0.5, 0.75]), (m.sum(), 1)))
 
 
-def test_axis_aligned_square_top_left_rule():
+def test_axis_aligned_square_on_pixel_boundaries():
     # Edges on pixel boundaries: centres 2.5 .. 5.5 lie inside, 4 x 4 pixels.
     r = screen_draw([[2, 2], [6, 2], [6, 6], [2, 6]], [[0, 1, 2], [0, 2, 3]], (10, 10))
     assert (r["fragments"][2:6, 2:6] == 1).all() and r["fragments"].sum() == 16
-    # Edges through pixel centres: the left and top ones are in, the right and bottom ones out.
+
+
+def test_edges_through_pixel_centres_follow_opengl_s_rule():
+    # Image rows (y down). In GL's y-up window coordinates a centre on a bottom edge is inside and
+    # one on a top edge outside: in image rows the square's top edge y = 2.5 leaves row 2 out and
+    # its bottom edge y = 6.5 takes row 6 in. A centre on a left edge is inside, on a right edge
+    # outside: columns 2 .. 5. (Mesa llvmpipe fills exactly these; test_gl_mesa_coverage.py.)
     r = screen_draw([[2.5, 2.5], [6.5, 2.5], [6.5, 6.5], [2.5, 6.5]], [[0, 1, 2], [0, 2, 3]], (10, 10))
-    assert (r["fragments"][2:6, 2:6] == 1).all() and r["fragments"].sum() == 16
+    assert (r["fragments"][3:7, 2:6] == 1).all() and r["fragments"].sum() == 16
+    # A right triangle with its hypotenuse x + y = 9 through centres: rows 3 .. 6 (yc = r + 0.5),
+    # columns from 2 (left edge x = 2.5, inside) while xc < 9 - yc, i.e. i < 8 - r: 3, 2, 1, 0 pixels.
+    f = screen_draw([[2.5, 2.5], [6.5, 2.5], [2.5, 6.5]], [[0, 1, 2]], (10, 10))["fragments"]
+    expected = np.zeros((10, 10), np.int32)
+    for row in range(3, 7):
+        expected[row, 2:8 - row] = 1
+    np.testing.assert_array_equal(f, expected)
+    # The same triangle wound the other way covers the same pixels.
+    np.testing.assert_array_equal(screen_draw([[2.5, 2.5], [2.5, 6.5], [6.5, 2.5]], [[0, 1, 2]], (10, 10))["fragments"],
+                                  expected)
+
+
+def test_positions_snap_to_a_256th_of_a_pixel_before_the_rule_decides():
+    # 2.5 + 1/1024 lies within 1/512 of the centre 2.5, so it snaps onto it: the left edge takes
+    # column 2 in. 2.5 + 1/256 is a grid point of its own, right of the centre: column 2 stays out.
+    # Floating-point noise (100.5 computed as 100.50000000000001) decides nothing either.
+    def columns(x0, x1, W=10):
+        f = screen_draw([[x0, 1.0], [x1, 1.0], [x1, 9.0], [x0, 9.0]], [[0, 1, 2], [0, 2, 3]], (W, 10))["fragments"]
+        return np.flatnonzero(f[5])
+
+    np.testing.assert_array_equal(columns(2.5 + 1 / 1024, 6.5 + 1 / 1024), [2, 3, 4, 5])
+    np.testing.assert_array_equal(columns(2.5 + 1 / 256, 6.5 + 1 / 256), [3, 4, 5, 6])
+    np.testing.assert_array_equal(columns(2.5 - 1 / 256, 6.5 - 1 / 256), [2, 3, 4, 5])
+    x = np.nextafter(100.5, np.inf)  # 100.50000000000001, as a glOrtho transform can make it
+    np.testing.assert_array_equal(columns(x, x + 3, W=110), [100, 101, 102])
 
 
 def _covered_once(xy, faces, lo, hi, size):
@@ -171,3 +202,18 @@ def test_a_render_compiles_only_the_draw_kernels_of_its_modes_and_layouts(tmp_pa
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == repr([(GOURAUD, Layout.of("gouraud", textured=True), False),
                                      (PHONG, Layout.of("phong"), False)])
+
+
+def test_help_and_readme_state_the_fill_rule():
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from shade_cli.main import cli
+
+    text = " ".join(CliRunner().invoke(cli, ["--help"]).output.split())
+    assert ("positions snapped to 1/256 pixel, then a centre on a bottom or left edge (GL window coordinates, y up) "
+            "is inside, on a top or right edge outside") in text
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    assert "snapped to 1/256 of a pixel" in readme and "a centre on a **bottom** edge or a **left** edge is inside" in readme
+    assert "rows whose centre yc has y_top < yc <= y_bottom, columns whose centre xc has x_left <= xc < x_right" in readme

@@ -6,7 +6,8 @@ Inside the guard band no side clipping is needed (spans are clamped to the image
 clipping keeps coordinates finite and spans bounded. A triangle crossing a plane becomes the
 clipped convex polygon (Sutherland-Hodgman), never a dropped or wrapped-around shape.
 
-Viewport: xs = (x/w + 1) W/2,  ys = (1 - y/w) H/2 (NDC y = +1 is row 0),  zs = (z/w + 1)/2.
+Viewport: xs = (x/w + 1) W/2,  ys = (1 - y/w) H/2 (NDC y = +1 is row 0),  zs = (z/w + 1)/2;
+xs and ys snapped to 1/SUB of a pixel (snap), as llvmpipe snaps them.
 Perspective-correct interpolation carries attribute/w and q = 1/w; `screen` carries the
 attribute itself and q = 1, so the scan converter's a = a' / q is the same code for both.
 
@@ -23,6 +24,10 @@ import numpy as np
 from . import jit
 
 GUARD = 4.0
+SUB = 256
+"""Subpixel grid: every screen position is snapped to 1/SUB of a pixel (snap), llvmpipe's 8 bits of
+subpixel precision, so that whether a pixel centre lies inside, on or outside an edge is decided
+exactly (raster.first_row, raster._column), as llvmpipe decides it."""
 MAXV = 9  # a triangle clipped by 6 planes has at most 3 + 6 vertices
 NEAR = 0
 
@@ -44,6 +49,21 @@ def _distance(plane, x, y, z, w):
     return GUARD * w - y
 
 
+@jit(_nrt=False)
+def snap(v):
+    """v rounded to the nearest multiple of 1/SUB (ties to even; NaN stays NaN)."""
+    return np.rint(v * SUB) * (1.0 / SUB)
+
+
+@jit(_nrt=False)
+def first_row(y):
+    """The first scan-line whose centre lies strictly below y (image rows, y down): floor(y - 0.5) + 1.
+    OpenGL's rule as llvmpipe applies it in GL's y-up window coordinates: a centre exactly on a
+    polygon's bottom edge is inside, one on its top edge outside; rows [first_row(ymin),
+    first_row(ymax)) are those whose centre yc has ymin < yc <= ymax."""
+    return math.floor(y - 0.5) + 1
+
+
 @jit
 def _outcode(C, v):
     code = 0
@@ -57,8 +77,8 @@ def _outcode(C, v):
 def _project(c, a, perspective, W, H, j, sx, sy, sz, sq, sa):
     """Write clip-space vertex c (x, y, z, w) with attributes a as screen vertex j."""
     q = 1.0 / c[3]
-    sx[j] = (c[0] * q + 1.0) * 0.5 * W
-    sy[j] = (1.0 - c[1] * q) * 0.5 * H
+    sx[j] = snap((c[0] * q + 1.0) * 0.5 * W)
+    sy[j] = snap((1.0 - c[1] * q) * 0.5 * H)
     sz[j] = c[2] * q * 0.5 + 0.5
     if not perspective:
         q = 1.0
@@ -121,8 +141,8 @@ def _rows(area, ymin, ymax, xmin, xmax, cull, W, H):
     front = area < 0.0  # screen y points down: CCW in NDC, the front, has negative area here
     if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
         return CULLED, 0, 0
-    top = max(0, int(math.ceil(ymin - 0.5)))
-    bottom = min(H, int(math.ceil(ymax - 0.5)))
+    top = max(0, first_row(ymin))
+    bottom = min(H, first_row(ymax))
     if top >= bottom or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
         return EMPTY, 0, 0  # no pixel centre inside the image
     return DRAWN, top, bottom
@@ -195,8 +215,8 @@ def project_vertices(w, workers, X, M, attr, perspective, W, H, codes, sx, sy, s
                 sa[v, k] = np.nan
             continue
         q = 1.0 / cw
-        sx[v] = (x * q + 1.0) * 0.5 * W
-        sy[v] = (1.0 - y * q) * 0.5 * H
+        sx[v] = snap((x * q + 1.0) * 0.5 * W)
+        sy[v] = snap((1.0 - y * q) * 0.5 * H)
         sz[v] = z * q * 0.5 + 0.5
         if not perspective:
             q = 1.0

@@ -5,8 +5,12 @@ Per polygon, the edge table holds for every non-horizontal edge the scan-lines i
 attributes a' with their per-line steps. On each scan-line the active edges are sorted by x and
 taken in pairs; along the edges the lecture's I4, I5 are interpolated, across the span
     Ip = ((x5 - xp)/(x5 - x4)) I4 + ((xp - x4)/(x5 - x4)) I5
-and finally a = a' / q (q = 1 in screen-space mode). Fill rule top-left: a pixel centre
-(x + 0.5, y + 0.5) belongs to a span when y0 <= yc < y1 and x4 <= xc < x5.
+and finally a = a' / q (q = 1 in screen-space mode). Fill rule: OpenGL's, as llvmpipe decides it.
+The screen positions are snapped to 1/SUB pixel (clip.snap); a pixel centre (xc, yc) = (x + 0.5,
+y + 0.5) belongs to the polygon when y_top < yc <= y_bottom (image rows: in GL's y-up window
+coordinates a centre on a bottom edge is inside, on a top edge outside; first_row) and
+x4 <= xc < x5 (on a left edge inside, on a right edge outside; column), decided exactly in integer
+arithmetic, so two polygons sharing an edge cover each pixel along it once.
 
 Rows are split into fixed bands of BAND rows, each written by one thread that visits the
 polygons in index order, so the pixels do not depend on the number of threads. A band's pixels
@@ -33,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import cycles, jit
-from .clip import MAXV
+from .clip import MAXV, SUB, first_row
 from .lighting import GBUF, WORK, _clamp01, _light, illuminate, light_row, texel
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
@@ -100,8 +104,8 @@ def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
     scan-lines [r0, r1), x at the first scan-line centre and dx/dy. Returns False when no
     scan-line centre lies on the edge."""
-    first = math.ceil(sy[top] - 0.5)
-    last = math.ceil(sy[bot] - 0.5)
+    first = first_row(sy[top])
+    last = first_row(sy[bot])
     if first >= last:
         return False
     r0[e], r1[e] = first, last
@@ -109,6 +113,22 @@ def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     dx[e] = (sx[bot] - sx[top]) * (1.0 / (sy[bot] - sy[top]))  # the same bits as _edge_values' inv
     x[e] = sx[top] + (first + 0.5 - sy[top]) * dx[e]
     return True
+
+
+@jit(_nrt=False)
+def column(e, y, sx, sy, ends):
+    """The first pixel column whose centre lies on or right of edge e on scan-line y: ceil(x - 0.5)
+    for the edge's x at the line's centre, computed exactly on the snapped positions (integers in
+    1/SUB pixel units): with the top end (X, Y), the step (DX, DY > 0) and the centre Yc,
+    ceil(N / (SUB DY)) for N = (Yc - Y) DX + (X - SUB/2) DY. A span covers [column(left),
+    column(right)): a centre on its left edge is inside, one on its right edge outside, as OpenGL
+    (llvmpipe) decides in window coordinates. The products stay below 2^63 for any image of at most
+    2^42 pixels (the guard band keeps |x| < 2.5 W, |y| < 2.5 H: |N| < 1664 SUB W H)."""
+    top, bot = ends[0, e], ends[1, e]
+    X, Y = np.int64(sx[top] * SUB), np.int64(sy[top] * SUB)
+    DX, DY = np.int64(sx[bot] * SUB) - X, np.int64(sy[bot] * SUB) - Y
+    n = (y * SUB + SUB // 2 - Y) * DX + (X - SUB // 2) * DY
+    return -((-n) // (DY * SUB))
 
 
 @jit(_nrt=False)
@@ -349,8 +369,8 @@ def make_draw(mode, layout, trace=False):
                         # the span between active edges e4 (left, at x4) and e5 (right, at x5)
                         e4, e5 = ael[j], ael[j + 1]
                         x4, x5 = ael_x[j], ael_x[j + 1]
-                        i0 = max(0, math.ceil(x4 - 0.5))
-                        i1 = min(W, math.ceil(x5 - 0.5))
+                        i0 = max(0, column(e4, y, sx, sy, ends))
+                        i1 = min(W, column(e5, y, sx, sy, ends))
                         if i0 >= i1 and not trace:
                             continue  # (a trace also writes down spans that cover no pixel centre)
                         if not ready:

@@ -13,8 +13,8 @@ import numpy as np
 from numba import prange
 
 from . import jit
-from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project
-from .raster import BAND, edge_table, fragment
+from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project, first_row
+from .raster import BAND, column, edge_table, fragment
 
 
 @jit
@@ -93,8 +93,8 @@ def assemble(C, faces, attr, perspective, cull, W, H):
         if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
             counts[2] += 1
             continue
-        r0 = max(0, int(math.ceil(ymin - 0.5)))
-        r1 = min(H, int(math.ceil(ymax - 0.5)))
+        r0 = max(0, first_row(ymin))
+        r1 = min(H, first_row(ymax))
         if r0 >= r1 or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
             counts[4] += 1  # no pixel centre inside the image
             continue
@@ -164,8 +164,8 @@ def make_draw(mode, layout):
                     for j in range(0, nact - 1, 2):
                         e4, e5 = ael[j], ael[j + 1]
                         x4, x5 = ael_x[j], ael_x[j + 1]
-                        i0 = max(0, math.ceil(x4 - 0.5))
-                        i1 = min(W, math.ceil(x5 - 0.5))
+                        i0 = max(0, column(e4, y, sx, sy, ends))
+                        i1 = min(W, column(e5, y, sx, sy, ends))
                         if i0 >= i1:
                             continue
                         k4, k5 = y - r0[e4], y - r0[e5]
