@@ -14,8 +14,6 @@ from shade.views.trace import trace, trace_triangle
 from shade_cli.main import cli
 
 XY = ((1.2, 0.7), (7.6, 3.1), (2.9, 6.4))
-SXY = ((307 / 256, 179 / 256), (1946 / 256, 794 / 256), (742 / 256, 1638 / 256))
-"""XY on the 1/256-pixel grid, rounded by hand (1.2 * 256 = 307.2 -> 307 ...): the triangle the kernels draw."""
 I = (0.2, 0.9, 0.5)
 
 
@@ -36,15 +34,14 @@ def inside(xy, x, y):
 def test_gouraud_trace_of_a_screen_triangle_matches_the_lecture_formulas():
     t = trace_triangle(XY, intensities=I)
     assert t.size == (9, 8)
-    assert np.array_equal(t.screen[:, :2], SXY)  # snapped to the subpixel grid; what follows is computed on SXY
     # coverage: exactly the pixel centres inside the triangle, each once
-    want = {(x, y) for x in range(9) for y in range(8) if inside(SXY, x + 0.5, y + 0.5)}
+    want = {(x, y) for x in range(9) for y in range(8) if inside(XY, x + 0.5, y + 0.5)}
     got = [tuple(p) for p in t.xy()]
     assert len(got) == len(set(got)) == len(want) == 16 and set(got) == want
     # edge table: y range, x at the first scan-line centre, dx/dy, I and dI/dy, by hand
     assert [(int(e[3]), int(e[4]), int(e[1]), int(e[2])) for e in t.edges] == [(0, 2, 1, 6), (0, 1, 1, 3), (1, 2, 3, 6)]
     for e in t.edges:
-        (xt, yt), (xb, yb) = SXY[int(e[3])], SXY[int(e[4])]
+        (xt, yt), (xb, yb) = XY[int(e[3])], XY[int(e[4])]
         dxdy = (xb - xt) / (yb - yt)
         assert e[6] == pytest.approx(dxdy, rel=1e-14)
         assert e[5] == pytest.approx(xt + (e[1] + 0.5 - yt) * dxdy, rel=1e-14)
@@ -52,7 +49,7 @@ def test_gouraud_trace_of_a_screen_triangle_matches_the_lecture_formulas():
         assert e[11 + 3] == pytest.approx(dIdy, rel=1e-13)
         assert e[11] == pytest.approx(I[int(e[3])] + (e[1] + 0.5 - yt) * dIdy, rel=1e-13)
     # spans: I4 and I5 are the plane's values on the edges; every Ip the plane's value at the centre
-    a, b, c = plane(SXY, I)
+    a, b, c = plane(XY, I)
     for s in t.spans:
         yc = s[0] + 0.5
         assert s[11] == pytest.approx(a * s[3] + b * yc + c, abs=1e-12)
@@ -75,7 +72,7 @@ def test_phong_trace_renormalises_the_interpolated_normal():
     assert t.mode == "phong" and len(t.pixels) == 16
     Np, unit = t.pixels[:, 5:8], t.pixels[:, 11:14]
     for c in range(3):  # each interpolated component is the plane through the vertex components
-        a, b, d = plane(SXY, [n[c] for n in N])
+        a, b, d = plane(XY, [n[c] for n in N])
         want = a * (t.pixels[:, 1] + 0.5) + b * (t.pixels[:, 0] + 0.5) + d
         assert np.allclose(Np[:, c], want, atol=1e-12, rtol=0)
     assert np.allclose(np.linalg.norm(unit, axis=1), 1.0, atol=1e-15)
@@ -163,9 +160,9 @@ def test_perspective_trace_shows_what_is_interpolated_and_it_checks_out_by_hand(
                 assert abs(p["a"]["r"] - lecture) > 1e-5
     text = t.table()
     assert "1/wp = 1/w4 + t (1/w5 - 1/w4)/(x5 - x4), Ip/wp likewise, and Ip = (Ip/wp) / (1/wp)" in text
-    assert "  y 22 (yc 22.5): edges e4=1 e5=0  x4 36.1417  x5 39.2788  pixels 36..38  1/w4 0.183877  1/w5 0.18092  " \
-           "I4/w4 0.0896138  I5/w5 0.0614473  (I4 0.487358  I5 0.339638)" in text
-    assert "      x 36 (xp 36.5): t 0.358262  z 0.449256  1/wp 0.183539  Ip 0.470729" in text
+    assert "  y 22 (yc 22.5): edges e4=1 e5=0  x4 36.1417  x5 39.2797  pixels 36..38  1/w4 0.183877  1/w5 0.18092  " \
+           "I4/w4 0.0896174  I5/w5 0.0614485  (I4 0.487377  I5 0.339645)" in text
+    assert "      x 36 (xp 36.5): t 0.358296  z 0.449252  1/wp 0.183539  Ip 0.470749" in text
 
 
 def test_a_sliver_between_pixel_centres_shows_its_empty_spans():
@@ -173,8 +170,7 @@ def test_a_sliver_between_pixel_centres_shows_its_empty_spans():
     assert len(t.pixels) == 0 and len(t.spans) == 6  # scan-lines 0..5 crossed, no pixel centre in any span
     assert all(s[3] < s[4] and s[5] >= s[6] for s in t.spans)
     text = t.table()
-    # (2.6, 0.2) and (2.7, 5.9) snap to (666, 51) and (691, 1510) / 256: x4 = (666 + (128 - 51) 25 / 1459) / 256
-    assert "  y 0 (yc 0.5): edges e4=0 e5=2  x4 2.60672  x5 2.89135  no pixel centre in [x4, x5)" in text
+    assert "  y 0 (yc 0.5): edges e4=0 e5=2  x4 2.60526  x5 2.89286  no pixel centre in [x4, x5)" in text
     assert text.endswith("0 pixels on 0 scan-lines")
 
 
@@ -232,9 +228,8 @@ def run(*args):
 def test_cli_prints_the_table_and_writes_the_picture(tmp_path):
     r = run("trace", "--xy", "1.2,0.7,7.6,3.1,2.9,6.4", "--I", "0.2,0.9,0.5", "--png", str(tmp_path / "t.png"))
     assert r.exit_code == 0
-    # (on the snapped vertices SXY)
-    assert "y 2 (yc 2.5): edges e4=0 e5=1  x4 1.73612  x5 5.99837  pixels 2..5  I4 0.294791  I5 0.724715" in r.stdout
-    assert "      x 3 (xp 3.5): t 1.76388  z 0.5  Ip 0.47271" in r.stdout
+    assert "y 2 (yc 2.5): edges e4=0 e5=1  x4 1.73684  x5 6  pixels 2..5  I4 0.294737  I5 0.725" in r.stdout
+    assert "      x 3 (xp 3.5): t 1.76316  z 0.5  Ip 0.472685" in r.stdout
     assert r.stdout.rstrip().endswith("16 pixels on 5 scan-lines")
     assert (tmp_path / "t.png").stat().st_size > 0
     r = run("trace", "sphere:1", "--face", "22", "--mode", "phong", "--size", "64x48", "--json")

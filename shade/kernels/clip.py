@@ -6,8 +6,9 @@ Inside the guard band no side clipping is needed (spans are clamped to the image
 clipping keeps coordinates finite and spans bounded. A triangle crossing a plane becomes the
 clipped convex polygon (Sutherland-Hodgman), never a dropped or wrapped-around shape.
 
-Viewport: xs = (x/w + 1) W/2,  ys = (1 - y/w) H/2 (NDC y = +1 is row 0),  zs = (z/w + 1)/2;
-xs and ys snapped to 1/SUB of a pixel (snap), as llvmpipe snaps them.
+Viewport: xs = (x/w + 1) W/2,  ys = (1 - y/w) H/2 (NDC y = +1 is row 0),  zs = (z/w + 1)/2.
+Coverage is decided on xs and ys snapped to 1/SUB of a pixel (snap), as llvmpipe snaps them;
+attributes are interpolated from the positions themselves, as llvmpipe interpolates them.
 Perspective-correct interpolation carries attribute/w and q = 1/w; `screen` carries the
 attribute itself and q = 1, so the scan converter's a = a' / q is the same code for both.
 
@@ -25,9 +26,9 @@ from . import jit
 
 GUARD = 4.0
 SUB = 256
-"""Subpixel grid: every screen position is snapped to 1/SUB of a pixel (snap), llvmpipe's 8 bits of
-subpixel precision, so that whether a pixel centre lies inside, on or outside an edge is decided
-exactly (raster.first_row, raster._column), as llvmpipe decides it."""
+"""Subpixel grid: coverage is decided on the screen positions snapped to 1/SUB of a pixel (snap),
+llvmpipe's 8 bits of subpixel precision, so that whether a pixel centre lies inside, on or outside an
+edge is decided exactly (first_row, raster.column), as llvmpipe decides it."""
 MAXV = 9  # a triangle clipped by 6 planes has at most 3 + 6 vertices
 NEAR = 0
 
@@ -57,11 +58,12 @@ def snap(v):
 
 @jit(_nrt=False)
 def first_row(y):
-    """The first scan-line whose centre lies strictly below y (image rows, y down): floor(y - 0.5) + 1.
+    """The first scan-line whose centre lies strictly below y snapped (image rows, y down):
+    floor(snap(y) - 0.5) + 1.
     OpenGL's rule as llvmpipe applies it in GL's y-up window coordinates: a centre exactly on a
     polygon's bottom edge is inside, one on its top edge outside; rows [first_row(ymin),
     first_row(ymax)) are those whose centre yc has ymin < yc <= ymax."""
-    return math.floor(y - 0.5) + 1
+    return math.floor(snap(y) - 0.5) + 1
 
 
 @jit
@@ -77,8 +79,8 @@ def _outcode(C, v):
 def _project(c, a, perspective, W, H, j, sx, sy, sz, sq, sa):
     """Write clip-space vertex c (x, y, z, w) with attributes a as screen vertex j."""
     q = 1.0 / c[3]
-    sx[j] = snap((c[0] * q + 1.0) * 0.5 * W)
-    sy[j] = snap((1.0 - c[1] * q) * 0.5 * H)
+    sx[j] = (c[0] * q + 1.0) * 0.5 * W
+    sy[j] = (1.0 - c[1] * q) * 0.5 * H
     sz[j] = c[2] * q * 0.5 + 0.5
     if not perspective:
         q = 1.0
@@ -143,7 +145,7 @@ def _rows(area, ymin, ymax, xmin, xmax, cull, W, H):
         return CULLED, 0, 0
     top = max(0, first_row(ymin))
     bottom = min(H, first_row(ymax))
-    if top >= bottom or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
+    if top >= bottom or math.ceil(snap(xmin) - 0.5) >= W or math.ceil(snap(xmax) - 0.5) <= 0:
         return EMPTY, 0, 0  # no pixel centre inside the image
     return DRAWN, top, bottom
 
@@ -215,8 +217,8 @@ def project_vertices(w, workers, X, M, attr, perspective, W, H, codes, sx, sy, s
                 sa[v, k] = np.nan
             continue
         q = 1.0 / cw
-        sx[v] = snap((x * q + 1.0) * 0.5 * W)
-        sy[v] = snap((1.0 - y * q) * 0.5 * H)
+        sx[v] = (x * q + 1.0) * 0.5 * W
+        sy[v] = (1.0 - y * q) * 0.5 * H
         sz[v] = z * q * 0.5 + 0.5
         if not perspective:
             q = 1.0

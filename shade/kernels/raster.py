@@ -6,7 +6,8 @@ attributes a' with their per-line steps. On each scan-line the active edges are 
 taken in pairs; along the edges the lecture's I4, I5 are interpolated, across the span
     Ip = ((x5 - xp)/(x5 - x4)) I4 + ((xp - x4)/(x5 - x4)) I5
 and finally a = a' / q (q = 1 in screen-space mode). Fill rule: OpenGL's, as llvmpipe decides it.
-The screen positions are snapped to 1/SUB pixel (clip.snap); a pixel centre (xc, yc) = (x + 0.5,
+Coverage is decided on the screen positions snapped to 1/SUB pixel (clip.snap; the attributes are
+interpolated from the positions themselves, as llvmpipe does); a pixel centre (xc, yc) = (x + 0.5,
 y + 0.5) belongs to the polygon when y_top < yc <= y_bottom (image rows: in GL's y-up window
 coordinates a centre on a bottom edge is inside, on a top edge outside; first_row) and
 x4 <= xc < x5 (on a left edge inside, on a right edge outside; column), decided exactly in integer
@@ -100,10 +101,19 @@ class Scratch(NamedTuple):
 
 
 @jit(_nrt=False)
+def _offset(first, ytop, ybot):
+    """From the top vertex down to the centre of the edge's first scan-line, first + 0.5 - ytop, kept
+    within the edge: the rows are decided on the snapped positions, so that centre can lie up to
+    1/512 pixel above ytop (or, on an edge within one row, below ybot), where an edge of a tiny
+    height would extrapolate x and the attributes far."""
+    return min(max(first + 0.5 - ytop, 0.0), ybot - ytop)
+
+
+@jit(_nrt=False)
 def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
     scan-lines [r0, r1), x at the first scan-line centre and dx/dy. Returns False when no
-    scan-line centre lies on the edge."""
+    scan-line centre lies on the edge (snapped: first_row)."""
     first = first_row(sy[top])
     last = first_row(sy[bot])
     if first >= last:
@@ -111,22 +121,22 @@ def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     r0[e], r1[e] = first, last
     ends[0, e], ends[1, e] = top, bot
     dx[e] = (sx[bot] - sx[top]) * (1.0 / (sy[bot] - sy[top]))  # the same bits as _edge_values' inv
-    x[e] = sx[top] + (first + 0.5 - sy[top]) * dx[e]
+    x[e] = sx[top] + _offset(first, sy[top], sy[bot]) * dx[e]
     return True
 
 
 @jit(_nrt=False)
 def column(e, y, sx, sy, ends):
     """The first pixel column whose centre lies on or right of edge e on scan-line y: ceil(x - 0.5)
-    for the edge's x at the line's centre, computed exactly on the snapped positions (integers in
-    1/SUB pixel units): with the top end (X, Y), the step (DX, DY > 0) and the centre Yc,
+    for the edge's x at the line's centre, computed exactly on the snapped positions (clip.snap: integers
+    in 1/SUB pixel units): with the top end (X, Y), the step (DX, DY > 0) and the centre Yc,
     ceil(N / (SUB DY)) for N = (Yc - Y) DX + (X - SUB/2) DY. A span covers [column(left),
     column(right)): a centre on its left edge is inside, one on its right edge outside, as OpenGL
     (llvmpipe) decides in window coordinates. The products stay below 2^63 for any image of at most
     2^42 pixels (the guard band keeps |x| < 2.5 W, |y| < 2.5 H: |N| < 1664 SUB W H)."""
     top, bot = ends[0, e], ends[1, e]
-    X, Y = np.int64(sx[top] * SUB), np.int64(sy[top] * SUB)
-    DX, DY = np.int64(sx[bot] * SUB) - X, np.int64(sy[bot] * SUB) - Y
+    X, Y = np.int64(np.rint(sx[top] * SUB)), np.int64(np.rint(sy[top] * SUB))
+    DX, DY = np.int64(np.rint(sx[bot] * SUB)) - X, np.int64(np.rint(sy[bot] * SUB)) - Y
     n = (y * SUB + SUB // 2 - Y) * DX + (X - SUB // 2) * DY
     return -((-n) // (DY * SUB))
 
@@ -138,7 +148,7 @@ def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
     a fine mesh cover none."""
     top, bot = ends[0, e], ends[1, e]
     inv = 1.0 / (sy[bot] - sy[top])
-    off = r0[e] + 0.5 - sy[top]  # from the top vertex to the first scan-line centre
+    off = _offset(r0[e], sy[top], sy[bot])  # from the top vertex to the first scan-line centre
     dz[e] = (sz[bot] - sz[top]) * inv
     z[e] = sz[top] + off * dz[e]
     dq[e] = (sq[bot] - sq[top]) * inv
@@ -381,7 +391,8 @@ def make_draw(mode, layout, trace=False):
                                 _edge_values(2, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
                             ready = True
                         k4, k5 = y - r0[e4], y - r0[e5]
-                        inv = 1.0 / (x5 - x4)  # per span, not per pixel
+                        inv = 1.0 / (x5 - x4) if x5 > x4 else 0.0  # per span, not per pixel (snapped
+                        # coverage can give a sliver a pixel where its own edges meet or cross)
                         z4 = z[e4] + k4 * dz[e4]
                         dzx = (z[e5] + k5 * dz[e5] - z4) * inv
                         q4 = q[e4] + k4 * dq[e4]

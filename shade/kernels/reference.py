@@ -13,7 +13,7 @@ import numpy as np
 from numba import prange
 
 from . import jit
-from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project, first_row
+from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project, first_row, snap
 from .raster import BAND, column, edge_table, fragment
 
 
@@ -95,7 +95,7 @@ def assemble(C, faces, attr, perspective, cull, W, H):
             continue
         r0 = max(0, first_row(ymin))
         r1 = min(H, first_row(ymax))
-        if r0 >= r1 or math.ceil(xmin - 0.5) >= W or math.ceil(xmax - 0.5) <= 0:
+        if r0 >= r1 or math.ceil(snap(xmin) - 0.5) >= W or math.ceil(snap(xmax) - 0.5) <= 0:
             counts[4] += 1  # no pixel centre inside the image
             continue
         poly_face[npoly], poly_r0[npoly], poly_r1[npoly] = f, r0, r1
@@ -169,7 +169,7 @@ def make_draw(mode, layout):
                         if i0 >= i1:
                             continue
                         k4, k5 = y - r0[e4], y - r0[e5]
-                        inv = 1.0 / (x5 - x4)  # per span, not per pixel
+                        inv = 1.0 / (x5 - x4) if x5 > x4 else 0.0  # per span, not per pixel
                         z4 = z[e4] + k4 * dz[e4]
                         dzx = (z[e5] + k5 * dz[e5] - z4) * inv
                         q4 = q[e4] + k4 * dq[e4]

@@ -355,7 +355,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     gouraud with intensities, phong with normals."""
     from ..clip import Setup
     from ..kernels import launch
-    from ..kernels.clip import SUB, setup_triangles
+    from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
     from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, pack_lights, plain_materials, rgb
     from ..options import AMBIENT as Ia_DEFAULT, FLAT_AT, MODES, SPECULAR, _choice
@@ -416,7 +416,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
         face_rgb = np.empty((0, 3))
     faces = np.array([[0, 1, 2]], np.int64)
     status, r0, r1 = np.empty(1, np.int8), np.empty(1, np.int64), np.empty(1, np.int64)
-    sx, sy = (np.rint(np.ascontiguousarray(P2[:, k]) * SUB) / SUB for k in (0, 1))  # on the subpixel grid (clip.snap)
+    sx, sy = np.ascontiguousarray(P2[:, 0]), np.ascontiguousarray(P2[:, 1])
     launch(setup_triangles, 1, faces, np.zeros(3, np.int64), sx, sy, 0, W, H, status, r0, r1)
     s = Setup(sx, sy, sz, np.ones(3), np.ascontiguousarray(attr, dtype=np.float64), status, r0, r1,
               np.full(1, -1, np.int64), np.zeros(1, np.int64), np.empty(0, np.int64))
