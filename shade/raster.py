@@ -9,6 +9,7 @@ import numpy as np
 from .kernels import launch
 from .clip import SHIFT
 from .kernels.clip import fill_bands
+from .kernels.lighting import GBUF, WORK, light_row_entry
 from .kernels.raster import BAND, PHONG, Bins, Buffers, TraceLog, draw_kernel, scratch
 
 
@@ -32,6 +33,16 @@ def bin_faces(r0, r1, H: int, workers: int = 1, bands=None):
     return off, items
 
 
+def shader_of(mode: int, lighting, face) -> int:
+    """The draw kernel's deferred lighting for mode: for Phong the address of the light_row variant
+    for the lighting's materials and lights (kernels/lighting.light_row_entry), compiled for the
+    rows the kernel passes it (face: the face-id buffer); 0 for the other modes."""
+    if mode != PHONG:
+        return 0
+    g = np.zeros((1, GBUF, 1), np.float32)  # the types of a Scratch's G-buffer and work rows
+    return light_row_entry(*lighting, g, face, np.zeros((WORK, 1), np.float32))
+
+
 NO_LOG = TraceLog(np.empty((0, 0)), np.empty((0, 0)), np.empty((0, 0)), np.zeros(3, np.int64))  # for trace kernels
 
 
@@ -52,8 +63,8 @@ def draw(mode: int, layout, workers: int, s, faces, face_rgb, lighting, backgrou
     out = Buffers(np.asarray(background, np.float32), color, depth, face, fragments, mask,
                   np.zeros((workers, 4), np.int64), bool(load), int(zfunc), bool(zwrite), float(zclear))
     t1 = time.perf_counter()
-    launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG,
-           scratch=lambda: (scratch(layout.width, depth.shape[1], mode == PHONG),))
+    launch(draw_kernel(mode, layout), workers, faces, s, bins, face_rgb, *lighting, out, NO_LOG, layout,
+           shader_of(mode, lighting, face), scratch=lambda: (scratch(layout.width, depth.shape[1], mode == PHONG),))
     t2 = time.perf_counter()
     pixels, fragment_count, lit, total = (int(t) for t in out.totals.sum(axis=0))
     ms = dict(binning=1e3 * (t1 - t0), draw=1e3 * (t2 - t1))

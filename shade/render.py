@@ -322,25 +322,32 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1, renderer: Renderer 
 
 
 def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> tuple[str, ...]:
-    """The modes whose scan-conversion kernel for the layout (vertex.Layout.of: textured, kd
-    varying within faces) Numba's cache does not hold yet (each costs about 10 s to compile on
-    first use). Reads only the kernel's cache index (.nbi): nothing is compiled. A mode already
-    compiled in this process is warm; when the index cannot be read the way this Numba version
-    keeps it, every mode counts as warm (say nothing rather than something false)."""
+    """The modes whose kernels Numba's cache does not hold yet: the mode's scan-conversion kernel
+    (one for every attribute layout: textured and varying no longer matter) and, for Phong, the
+    lean variant of its deferred lighting that a default scene uses (kernels/lighting.LIGHT_ROWS).
+    Reads only the kernels' cache indexes (.nbi): nothing is compiled. A kernel already compiled in
+    this process is warm; when an index cannot be read the way this Numba version keeps it, the
+    kernel counts as warm (say nothing rather than something false)."""
+    from .kernels.lighting import LIGHT_ROWS
     from .kernels.raster import draw_kernel
 
-    out = []
-    for m in modes:
-        kernel = draw_kernel(_choice(m, MODES, "mode"), Layout.of(m, textured, varying))
+    def cold(kernel):
         if kernel.overloads:
-            continue
+            return False
         try:
             index = kernel._cache._cache_file._load_index()  # {} when missing or stale
             want = kernel._cache._index_key(None, kernel.targetctx.codegen())[1:]  # machine, code and closure
-            if not any(tuple(key[1:]) == want for key in index):
-                out.append(m)
+            return not any(tuple(key[1:]) == want for key in index)
         except Exception:  # another Numba's internals
-            continue
+            return False
+
+    out = []
+    for m in modes:
+        mode = _choice(m, MODES, "mode")
+        kernels = [draw_kernel(mode, Layout.of(m, textured, varying))] + ([LIGHT_ROWS[(True, False)]] if m == "phong"
+                                                                         else [])
+        if any(cold(k) for k in kernels):
+            out.append(m)
     return tuple(out)
 
 
@@ -375,7 +382,8 @@ def warmup() -> dict:
     step took, and the cache folder under 'cache'.
 
     Steps: each mode renders every attribute layout (warmup_meshes) alone, with the normal map
-    (aux normals) and supersampled (ssaa 2, its box filter); 'resolve' quantises to 8 bits from
+    (aux normals) and supersampled (ssaa 2, its box filter); 'lighting' compiles Phong's other
+    variants of its deferred lighting (blinn, and the general one: spot lights ...); 'resolve' quantises to 8 bits from
     the linear and the sRGB-encoded image; 'trace' traces a face in each mode and two screen
     triangles (shade trace); 'error' lights the exact sphere (shade error). What the other
     commands draw (compare, turntable, batch, overlays) runs these same kernels.
@@ -404,6 +412,14 @@ def warmup() -> dict:
                 render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA, aux=("normals",))
                 render(mesh, mode=mode, size=(8, 6), camera=WARMUP_CAMERA, ssaa=2, aux=("normals",))
         step(mode, draw)
+    def lighting():  # Phong's other variants of light_row (kernels/lighting.LIGHT_ROWS): blinn, and the general one
+        from .lighting import SpotLight
+
+        for mesh in meshes.values():
+            render(mesh, mode="phong", size=(16, 12), camera=WARMUP_CAMERA, specular="blinn")
+            render(mesh, mode="phong", size=(16, 12), camera=WARMUP_CAMERA,
+                   lights=[SpotLight((0.3, 0.3, 2.0), direction=(0, 0, -1), cutoff=40, exponent=2)])
+    step("lighting", lighting)
     step("resolve", lambda: (image.to_uint8(), image.to_uint8(gamma="srgb"), image.to_uint8(transparent=True),
                              reference_uint8(image, "srgb")))  # (the rows to_uint8 leaves to numpy)
 

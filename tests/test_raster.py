@@ -185,23 +185,25 @@ def test_zero_area_and_between_centre_triangles_draw_nothing():
     assert degenerate == 1 and empty == 1 and drawn == 0
 
 
-def test_a_render_compiles_only_the_draw_kernels_of_its_modes_and_layouts(tmp_path):
+def test_a_render_compiles_only_the_draw_kernels_of_its_modes(tmp_path):
+    # one draw kernel per mode, whatever the layout (an argument); Phong's lighting only in the lean
+    # variant of light_row that the default scene needs (no spot, no per-light ambient, phong specular)
     import os
     import subprocess
     import sys
 
     from conftest import MESHES
-    from shade.vertex import Layout
 
-    code = ("import shade; from shade.kernels.raster import DRAW; "
+    code = ("import shade; from shade.kernels.raster import DRAW; from shade.kernels.lighting import LIGHT_ROWS; "
             "shade.render('sphere:2', mode='phong', size=(32, 24), threads=1); "
             f"shade.render({str(MESHES / 'checker_cube.obj')!r}, mode='gouraud', size=(32, 24), threads=1); "
-            "print(sorted((m, l, t) for (m, l, t), k in DRAW.items() if k.overloads))")
+            f"shade.render({str(MESHES / 'checker_cube.obj')!r}, mode='phong', size=(32, 24), threads=1); "
+            "print(sorted(key for key, k in DRAW.items() if k.overloads)); "
+            "print(sorted(key for key, k in LIGHT_ROWS.items() if k.overloads))")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path,
                        env=dict(os.environ))
     assert p.returncode == 0, p.stderr
-    assert p.stdout.strip() == repr([(GOURAUD, Layout.of("gouraud", textured=True), False),
-                                     (PHONG, Layout.of("phong"), False)])
+    assert p.stdout.splitlines() == [repr([(GOURAUD, False), (PHONG, False)]), repr([(True, False)])]
 
 
 def test_help_and_readme_state_the_fill_rule():

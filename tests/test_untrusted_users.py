@@ -333,13 +333,16 @@ def test_readme_error_table_shows_what_the_cli_prints(tmp_path):
     assert not line.endswith("ahead.")  # the sentence goes on: ahead of time, and how long
 
 
-def test_a_textured_mesh_is_announced_when_only_the_plain_kernels_are_warm(tmp_path):
-    # the note asks the cache for the kernel of the mesh's own layout (textured here), not the usual one
+def test_a_textured_mesh_needs_no_kernel_of_its_own(tmp_path):
+    # one scan-conversion kernel per mode serves every attribute layout (the layout is an argument):
+    # once a plain mesh has been drawn, a textured one compiles nothing more, and no note says it will
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
     exe = os.path.join(os.path.dirname(sys.executable), "shade")
     p = subprocess.run([exe, "render", "sphere:1", "--mode", "gouraud", "--size", "8x6", "-o", tmp_path / "a.png"],
                        capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    assert first_line_on_a_terminal(tmp_path, "render", MESHES / "checker_cube.obj", "--mode", "gouraud", "--size",
-                                    "8x6", "-o", tmp_path / "b.png") == (
-        "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)")
+    code = ("from shade.render import cold_kernels as c; print(c(('gouraud',), textured=True), "
+            "c(('gouraud',)), c(('phong',), textured=True))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "() () ('phong',)"

@@ -121,7 +121,8 @@ def test_nothing_compiles_after_warmup(tmp_path):
                           text=True, env=env, cwd=tmp_path, timeout=900)
     assert warm.returncode == 0 and warm.stdout == "", warm.stderr[-3000:]
     steps, cache = re.fullmatch(r"kernels ready in [0-9.]+ s \((.*)\); cache: (.*)\n", warm.stderr).groups()
-    assert [s.rsplit(" ", 2)[0] for s in steps.split(", ")] == ["flat", "gouraud", "phong", "resolve", "trace", "error"]
+    assert [s.rsplit(" ", 2)[0] for s in steps.split(", ")] == ["flat", "gouraud", "phong", "lighting", "resolve", "trace",
+                                                                  "error"]
     assert cache.startswith(str(tmp_path / "cache")) and os.path.isdir(cache)
     p = subprocess.run([sys.executable, "script.py", str(MESHES), str(tmp_path / "out")], capture_output=True,
                        text=True, env=env, cwd=tmp_path, timeout=900)

@@ -62,11 +62,18 @@ jit = functools.partial(numba.njit, cache=True, error_model="numpy")
 """The kernels' decorator. Kernels that run per element and allocate nothing also pass
 _nrt=False: with reference counting on, every array argument of a helper costs an atomic
 increment and decrement per call (measured: 5x slower scan conversion, 2-4x slower lighting).
-Helpers are plain @jit(_nrt=False) functions too, compiled once per signature and inlined by LLVM
+Helpers are plain @part(_nrt=False) functions too, compiled once per signature and inlined by LLVM
 where they are called: Numba's own inlining (inline="always") copies and retypes the helper's IR
 at every call site, which cost about two thirds of a draw kernel's compile time (a flat kernel:
 17.7 CPU seconds with it, 6.5 without, the same speed). Only light_row's helpers keep it: the loop
 vectoriser must see their code inside the pixel loops, and light_row is compiled once."""
+
+
+part = functools.partial(jit, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+"""The decorator of a kernel's parts (helpers called only from other kernels, never from Python):
+@part or @part(_nrt=False). Without the wrappers that let Python call a function, a part compiles
+in half the time (measured: a trivial function 111 -> 54 ms; the draw kernel with its parts
+7.6 -> 5.4 s). Calling one from Python crashes the process: anything launch() runs is a @jit."""
 
 
 COUNTS_CYCLES = platform.machine().lower() in ("x86_64", "amd64", "i686", "x86")
@@ -86,6 +93,38 @@ def cycles(typingctx):
                                             "llvm.readcyclecounter")
         return builder.call(fn, [])
     return types.int64(), codegen
+
+
+def _call_at(signature):
+    """The code of an intrinsic that calls the compiled part at its first argument, an address
+    entry() gave, with the rest, as Numba calls one of its own functions, and returns nothing."""
+    def codegen(context, builder, sig, llargs):
+        argtys = sig.args[1:]
+        fnty = context.call_conv.get_function_type(types.none, argtys)
+        callee = builder.inttoptr(llargs[0], fnty.as_pointer())
+        context.call_conv.call_function(builder, callee, types.none, argtys, llargs[1:])
+        return context.get_dummy_value()
+    return signature, codegen
+
+
+@intrinsic
+def call_at8(typingctx, address, a0, a1, a2, a3, a4, a5, a6, a7):
+    """Call the kernel part of eight arguments at `address` (entry()) with them. The caller's code
+    does not contain the callee, so a kernel that calls a large part (light_row) compiles without
+    it, and the variant it calls is chosen at run time. The part must have been compiled for
+    exactly these argument types: entry() compiles it for the values the caller passes."""
+    return _call_at(types.none(address, a0, a1, a2, a3, a4, a5, a6, a7))
+
+
+def entry(dispatcher, *values) -> int:
+    """The address of dispatcher's native entry point compiled (or loaded from the cache) for the
+    Numba types of values, for call_at in a kernel that passes these values' types."""
+    sig = tuple(numba.typeof(v) for v in values)
+    cres = dispatcher.overloads.get(sig)
+    if cres is None:
+        dispatcher.compile(sig)
+        cres = dispatcher.overloads[sig]
+    return cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
 
 
 def cores() -> int:

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from . import jit
+from . import jit, part
 
 GUARD = 4.0
 SUB = 256
@@ -35,7 +35,7 @@ NEAR = 0
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _distance(plane, x, y, z, w):
     if plane == 0:
         return z + w
@@ -50,13 +50,13 @@ def _distance(plane, x, y, z, w):
     return GUARD * w - y
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def snap(v):
     """v rounded to the nearest multiple of 1/SUB (ties to even; NaN stays NaN)."""
     return np.rint(v * SUB) * (1.0 / SUB)
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def first_row(y):
     """The first scan-line whose centre lies strictly below y snapped (image rows, y down):
     floor(snap(y) - 0.5) + 1.
@@ -66,7 +66,7 @@ def first_row(y):
     return math.floor(snap(y) - 0.5) + 1
 
 
-@jit
+@part
 def _outcode(C, v):
     code = 0
     for plane in range(6):
@@ -75,7 +75,7 @@ def _outcode(C, v):
     return code
 
 
-@jit
+@part
 def _project(c, a, perspective, W, H, j, sx, sy, sz, sq, sa):
     """Write clip-space vertex c (x, y, z, w) with attributes a as screen vertex j."""
     q = 1.0 / c[3]
@@ -89,7 +89,7 @@ def _project(c, a, perspective, W, H, j, sx, sy, sz, sq, sa):
         sa[j, k] = a[k] * q
 
 
-@jit
+@part
 def _clip(poly, n, tmp, planes, perspective):
     """Sutherland-Hodgman over the planes in the bit set; poly rows are x, y, z, w, attributes.
 
@@ -134,7 +134,7 @@ def _clip(poly, n, tmp, planes, perspective):
 DRAWN, OUTSIDE, CLIPPED, CULLED, DEGENERATE, EMPTY = 0, 1, 2, 3, 4, 5
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _rows(area, ymin, ymax, xmin, xmax, cull, W, H):
     """Facing, culling and the scan-line rows of a projected polygon of signed area `area`:
     (DRAWN, r0, r1) with r0 < r1, or (DEGENERATE, CULLED or EMPTY, 0, 0)."""
@@ -150,7 +150,7 @@ def _rows(area, ymin, ymax, xmin, xmax, cull, W, H):
     return DRAWN, top, bottom
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1):
     """_rows into face f's rows [r0, r1); its status only when it covers no row (a drawn face keeps
     the status its caller gave it, DRAWN or CLIPPED)."""
@@ -160,7 +160,7 @@ def _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1):
     r0[f], r1[f] = top, bottom
 
 
-@jit
+@part
 def _finish(f, n, idx, sx, sy, cull, W, H, status, r0, r1):
     """_classify a polygon with vertex ids idx[:n] (shoelace area, summed in vertex order)."""
     area = 0.0
@@ -173,7 +173,7 @@ def _finish(f, n, idx, sx, sy, cull, W, H, status, r0, r1):
     _classify(f, area, ymin, ymax, xmin, xmax, cull, W, H, status, r0, r1)
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _finish_triangle(f, a, b, c, sx, sy, cull, W, H, status, r0, r1):
     """_finish for a triangle, unrolled; the same sums in the same order, so the same bits."""
     area = 0.0
@@ -184,7 +184,7 @@ def _finish_triangle(f, a, b, c, sx, sy, cull, W, H, status, r0, r1):
               min(sx[a], sx[b], sx[c]), max(sx[a], sx[b], sx[c]), cull, W, H, status, r0, r1)
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _clip_xyzw(X, M, v):
     """Vertex v in clip space: row v of X itself when M is empty (X holds clip coordinates), else
     M @ (X[v], 1) for world positions X and M = clip_from_world, the same sums as vertex.to_clip."""

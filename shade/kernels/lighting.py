@@ -19,15 +19,15 @@ import math
 import numpy as np
 
 from ..lighting import DIRECTIONAL, SPOT
-from . import jit
+from . import entry, jit, part
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _clamp01(x):
     return min(max(x, 0.0), 1.0)
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def power(x, ns):
     """x^ns for x >= 0, with x^0 = 1: by repeated squaring when ns is a whole number up to 1024
     (a handful of multiplies instead of pow's exp/log), else pow."""
@@ -43,7 +43,7 @@ def power(x, ns):
     return r
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _colours(m, cr, cg, cb, mat):
     """Material m's ka, kd, ks, ke (mat: Materials) at a point whose own colour is c: each from the
     material's table, or c where its track bit says the point's colour replaces it (shade's
@@ -56,7 +56,7 @@ def _colours(m, cr, cg, cb, mat):
     return ka, kd, ks, ke
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _light(px, py, pz, nx, ny, nz, cr, cg, cb, m, mat, lights, split):
     """The model at P with normal N, the point's colour c (its kd, for shade's materials) and
     material m of the tables mat (Materials), lit by lights (Lights), unclamped: (r, g, b) and,
@@ -144,7 +144,7 @@ def _light(px, py, pz, nx, ny, nz, cr, cg, cb, m, mat, lights, split):
     return r, g, b, sr, sg, sb
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights):
     """RGB intensity at world point P with normal N (normalised here) and diffuse reflectance kd,
     material m of the tables mat (Materials), lit by lights (Lights). Returns a clamped (r, g, b)."""
@@ -152,7 +152,7 @@ def illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights):
     return _clamp01(r), _clamp01(g), _clamp01(b)
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def texel(tex, tinfo, m, u, v):
     """Material m's texture at (u, v), bilinear between the four nearest texel centres, repeating
     (u right, v up from the image's bottom row, as OBJ and trimesh's glTF give them). tex holds
@@ -304,149 +304,186 @@ def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
     Sb[i] += fb * Kb[i] * s
 
 
-@jit(nogil=True, _nrt=False, fastmath=FAST)
-def light_row(g, lo, hi, face, mat, lights, textured, w):
-    """Phong's lighting, deferred: the pixels [lo, hi) of one band row whose G-buffer g holds, per
-    pixel, the fragment that passed the depth test (GBUF rows: N, P, kd, T); the colour replaces N
-    in g's rows 0-2. The formula of _light,
+def make_light_row(lean, blinn=False):
+    """light_row, the deferred Phong lighting of a band row, as one of its variants: lean (no spot
+    light, no per-light ambient, every ns a whole number up to 1024: what shade's default scene and
+    most others have) with the specular model a constant (BLINN), or the general one (lean=False),
+    which tests all of that per light at run time. Each variant is a kernel of its own, called by
+    address (call_at8, light_row_entry): the lean one has one pixel loop of the light terms where the
+    general one has three and the spot and ambient loops, and compiles in about half the time."""
+    BLINN = bool(blinn)
 
-        I = clamp(ke + ka Ia + sum_l fatt_l spot_l (ka Ial + kd Il max(N.L, 0) + [N.L > 0] ks Isl max(V.R, 0)^ns))
+    @jit(nogil=True, _nrt=False, fastmath=FAST)
+    def light_row(g, lo, hi, face, mat, lights, textured, w):
+        """Phong's lighting, deferred: the pixels [lo, hi) of one band row whose G-buffer g holds, per
+        pixel, the fragment that passed the depth test (GBUF rows: N, P, kd, T); the colour replaces N
+        in g's rows 0-2. The formula of _light,
 
-    (textured: min(1, T clamp(ke + ambient + diffuse) + clamp(specular))), evaluated in float32 with the
-    lights' loop outside the pixels' and every pixel loop branch-free (_light_pixel), so that it is
-    vector code. w: WORK float32 rows of scratch, as wide as the row."""
-    zero, one = np.float32(0.0), np.float32(1.0)
-    ka, ks, ns, fmat, Ia, ke, kdm, track = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia, mat.ke, mat.kdm, mat.track
-    table = lights.table
-    ambient = False  # some light has OpenGL's per-light ambient: the ka rows Q are needed
-    for l in range(table.shape[0]):
-        ambient = ambient or table[l].Ial[0] != 0.0 or table[l].Ial[1] != 0.0 or table[l].Ial[2] != 0.0
-    whole = True  # every ns a whole number up to 1024: repeated squaring (_powi), else pow
-    for m in range(ns.shape[0]):
-        whole = whole and int(ns[m]) == ns[m] and ns[m] <= 1024
-    ia0, ia1, ia2 = np.float32(Ia[0]), np.float32(Ia[1]), np.float32(Ia[2])
-    vdx, vdy, vdz = np.float32(lights.Vd[0]), np.float32(lights.Vd[1]), np.float32(lights.Vd[2])
-    eye, sc = lights.eye, lights.scale  # positions in g are (P - eye) / scale: the eye is at 0
-    local, two_sided, blinn = not lights.infinite, lights.two_sided, lights.blinn
-    for c0 in range(lo, hi, CHUNK):
-        c1 = min(hi, c0 + CHUNK)
-        # every loop below runs i from 0 over views that start at c0: indices known to be >= 0
-        # carry no wraparound check, which would keep the loops scalar
-        n = c1 - c0
-        Nx, Ny, Nz, Px, Py, Pz = g[0, c0:c1], g[1, c0:c1], g[2, c0:c1], g[3, c0:c1], g[4, c0:c1], g[5, c0:c1]
-        kr, kg, kb, Tr, Tg, Tb = g[6, c0:c1], g[7, c0:c1], g[8, c0:c1], g[9, c0:c1], g[10, c0:c1], g[11, c0:c1]
-        fc = face[c0:c1]
-        Vx, Vy, Vz, Dr, Dg, Db, Sr, Sg = w[0, :n], w[1, :n], w[2, :n], w[3, :n], w[4, :n], w[5, :n], w[6, :n], w[7, :n]
-        Sb, Ar, Ag, Ab, Kr, Kg, Kb, E = w[8, :n], w[9, :n], w[10, :n], w[11, :n], w[12, :n], w[13, :n], w[14, :n], w[15, :n]
-        F, Qr, Qg, Qb = w[16, :n], w[17, :n], w[18, :n], w[19, :n]
-        # each pixel's material: ke + ka Ia, ks, ns, ka (kd is in g: the point's colour)
-        if ka.shape[0] == 1 and track[0] == 2:  # one material of shade's: the same for every pixel (vector stores)
-            ka0, ka1, ka2 = np.float32(ka[0, 0]), np.float32(ka[0, 1]), np.float32(ka[0, 2])
-            a0, a1, a2 = np.float32(ke[0, 0]) + ka0 * ia0, np.float32(ke[0, 1]) + ka1 * ia1, np.float32(ke[0, 2]) + ka2 * ia2
-            s0, s1, s2, e0 = np.float32(ks[0, 0]), np.float32(ks[0, 1]), np.float32(ks[0, 2]), np.float32(ns[0])
-            for i in range(n):
-                Ar[i], Ag[i], Ab[i], Kr[i], Kg[i], Kb[i], E[i] = a0, a1, a2, s0, s1, s2, e0
-            if ambient:
+            I = clamp(ke + ka Ia + sum_l fatt_l spot_l (ka Ial + kd Il max(N.L, 0) + [N.L > 0] ks Isl max(V.R, 0)^ns))
+
+        (textured: min(1, T clamp(ke + ambient + diffuse) + clamp(specular))), evaluated in float32 with the
+        lights' loop outside the pixels' and every pixel loop branch-free (_light_pixel), so that it is
+        vector code. w: WORK float32 rows of scratch, as wide as the row."""
+        zero, one = np.float32(0.0), np.float32(1.0)
+        ka, ks, ns, fmat, Ia, ke, kdm, track = mat.ka, mat.ks, mat.ns, mat.fmat, lights.Ia, mat.ke, mat.kdm, mat.track
+        table = lights.table
+        ambient = False  # some light has OpenGL's per-light ambient: the ka rows Q are needed
+        whole = True  # every ns a whole number up to 1024: repeated squaring (_powi), else pow
+        if not lean:
+            for l in range(table.shape[0]):
+                ambient = ambient or table[l].Ial[0] != 0.0 or table[l].Ial[1] != 0.0 or table[l].Ial[2] != 0.0
+            for m in range(ns.shape[0]):
+                whole = whole and int(ns[m]) == ns[m] and ns[m] <= 1024
+        ia0, ia1, ia2 = np.float32(Ia[0]), np.float32(Ia[1]), np.float32(Ia[2])
+        vdx, vdy, vdz = np.float32(lights.Vd[0]), np.float32(lights.Vd[1]), np.float32(lights.Vd[2])
+        eye, sc = lights.eye, lights.scale  # positions in g are (P - eye) / scale: the eye is at 0
+        local, two_sided, blinn = not lights.infinite, lights.two_sided, lights.blinn
+        if lean:
+            blinn = BLINN
+        for c0 in range(lo, hi, CHUNK):
+            c1 = min(hi, c0 + CHUNK)
+            # every loop below runs i from 0 over views that start at c0: indices known to be >= 0
+            # carry no wraparound check, which would keep the loops scalar
+            n = c1 - c0
+            Nx, Ny, Nz, Px, Py, Pz = g[0, c0:c1], g[1, c0:c1], g[2, c0:c1], g[3, c0:c1], g[4, c0:c1], g[5, c0:c1]
+            kr, kg, kb, Tr, Tg, Tb = g[6, c0:c1], g[7, c0:c1], g[8, c0:c1], g[9, c0:c1], g[10, c0:c1], g[11, c0:c1]
+            fc = face[c0:c1]
+            Vx, Vy, Vz, Dr, Dg, Db, Sr, Sg = w[0, :n], w[1, :n], w[2, :n], w[3, :n], w[4, :n], w[5, :n], w[6, :n], w[7, :n]
+            Sb, Ar, Ag, Ab, Kr, Kg, Kb, E = w[8, :n], w[9, :n], w[10, :n], w[11, :n], w[12, :n], w[13, :n], w[14, :n], w[15, :n]
+            F, Qr, Qg, Qb = w[16, :n], w[17, :n], w[18, :n], w[19, :n]
+            # each pixel's material: ke + ka Ia, ks, ns, ka (kd is in g: the point's colour)
+            if ka.shape[0] == 1 and track[0] == 2:  # one material of shade's: the same for every pixel (vector stores)
+                ka0, ka1, ka2 = np.float32(ka[0, 0]), np.float32(ka[0, 1]), np.float32(ka[0, 2])
+                a0, a1, a2 = np.float32(ke[0, 0]) + ka0 * ia0, np.float32(ke[0, 1]) + ka1 * ia1, np.float32(ke[0, 2]) + ka2 * ia2
+                s0, s1, s2, e0 = np.float32(ks[0, 0]), np.float32(ks[0, 1]), np.float32(ks[0, 2]), np.float32(ns[0])
                 for i in range(n):
-                    Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
-        else:  # scalar code: gathers; the colours the point's colour c replaces (track) come from it
-            for i in range(n):
-                f = fc[i]
-                m = fmat[f if f >= 0 else 0]
-                t = track[m]
-                cr, cg, cb = kr[i], kg[i], kb[i]
-                ka0 = cr if t & 1 else np.float32(ka[m, 0])
-                ka1 = cg if t & 1 else np.float32(ka[m, 1])
-                ka2 = cb if t & 1 else np.float32(ka[m, 2])
-                Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
-                Ar[i] = (cr if t & 8 else np.float32(ke[m, 0])) + ka0 * ia0
-                Ag[i] = (cg if t & 8 else np.float32(ke[m, 1])) + ka1 * ia1
-                Ab[i] = (cb if t & 8 else np.float32(ke[m, 2])) + ka2 * ia2
-                Kr[i] = cr if t & 4 else np.float32(ks[m, 0])
-                Kg[i] = cg if t & 4 else np.float32(ks[m, 1])
-                Kb[i] = cb if t & 4 else np.float32(ks[m, 2])
-                kr[i] = cr if t & 2 else np.float32(kdm[m, 0])
-                kg[i] = cg if t & 2 else np.float32(kdm[m, 1])
-                kb[i] = cb if t & 2 else np.float32(kdm[m, 2])
-                E[i] = np.float32(ns[m])
-        # N / |N| (zero stays zero: then N.L = 0, ambient only); V = normalize(eye - P) for the
-        # local viewer (Vd where P is the eye), else Vd; two-sided: N toward the viewer where N.V < 0
-        for i in range(n):
-            x, y, z = Nx[i], Ny[i], Nz[i]
-            nn = math.sqrt(x * x + y * y + z * z)
-            inv = one / nn if nn > zero else zero
-            x, y, z = x * inv, y * inv, z * inv
-            qx, qy, qz = -Px[i], -Py[i], -Pz[i]
-            el = math.sqrt(qx * qx + qy * qy + qz * qz)
-            ie = one / el if el > zero else zero
-            vx = qx * ie if local and el > zero else vdx
-            vy = qy * ie if local and el > zero else vdy
-            vz = qz * ie if local and el > zero else vdz
-            flip = -one if two_sided and x * vx + y * vy + z * vz < zero else one
-            Nx[i], Ny[i], Nz[i] = x * flip, y * flip, z * flip
-            Vx[i], Vy[i], Vz[i] = vx, vy, vz
-            Dr[i] = Dg[i] = Db[i] = Sr[i] = Sg[i] = Sb[i] = zero
-        for l in range(table.shape[0]):
-            light = table[l]
-            if light.kind == DIRECTIONAL:  # L = -direction: the point light at -direction, P weighted 0
-                plx, ply, plz = (-np.float32(light.direction[0]), -np.float32(light.direction[1]),
-                                 -np.float32(light.direction[2]))
-                pw, q0, q1, q2 = zero, one, zero, zero
-            else:
-                plx, ply, plz = (np.float32((light.position[0] - eye[0]) / sc),
-                                 np.float32((light.position[1] - eye[1]) / sc),
-                                 np.float32((light.position[2] - eye[2]) / sc))
-                # d is measured in units of scale: fatt's coefficients are scaled to match (a scaled
-                # a2 too big for float32 is inf, so fatt = 0, as it is to float32 precision)
-                pw, q0 = one, np.float32(light.atten[0])
-                q1, q2 = np.float32(light.atten[1] * sc), np.float32((light.atten[2] * sc) * sc)
-            if light.kind == SPOT:  # F = spot = max(-L.D, 0)^exponent inside the cone, else 0
-                dx, dy, dz = np.float32(light.direction[0]), np.float32(light.direction[1]), np.float32(light.direction[2])
-                cut, e = np.float32(light.cos_cutoff), light.exponent
-                k, ef = np.int32(e), np.float32(e)
-                if int(e) == e and e <= 1024:
+                    Ar[i], Ag[i], Ab[i], Kr[i], Kg[i], Kb[i], E[i] = a0, a1, a2, s0, s1, s2, e0
+                if ambient:
                     for i in range(n):
-                        lx, ly, lz, _ = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
-                        c = -(lx * dx + ly * dy + lz * dz)
-                        F[i] = _powi(max(c, zero), k) if c >= cut else zero
+                        Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
+            else:  # scalar code: gathers; the colours the point's colour c replaces (track) come from it
+                for i in range(n):
+                    f = fc[i]
+                    m = fmat[f if f >= 0 else 0]
+                    t = track[m]
+                    cr, cg, cb = kr[i], kg[i], kb[i]
+                    ka0 = cr if t & 1 else np.float32(ka[m, 0])
+                    ka1 = cg if t & 1 else np.float32(ka[m, 1])
+                    ka2 = cb if t & 1 else np.float32(ka[m, 2])
+                    Qr[i], Qg[i], Qb[i] = ka0, ka1, ka2
+                    Ar[i] = (cr if t & 8 else np.float32(ke[m, 0])) + ka0 * ia0
+                    Ag[i] = (cg if t & 8 else np.float32(ke[m, 1])) + ka1 * ia1
+                    Ab[i] = (cb if t & 8 else np.float32(ke[m, 2])) + ka2 * ia2
+                    Kr[i] = cr if t & 4 else np.float32(ks[m, 0])
+                    Kg[i] = cg if t & 4 else np.float32(ks[m, 1])
+                    Kb[i] = cb if t & 4 else np.float32(ks[m, 2])
+                    kr[i] = cr if t & 2 else np.float32(kdm[m, 0])
+                    kg[i] = cg if t & 2 else np.float32(kdm[m, 1])
+                    kb[i] = cb if t & 2 else np.float32(kdm[m, 2])
+                    E[i] = np.float32(ns[m])
+            # N / |N| (zero stays zero: then N.L = 0, ambient only); V = normalize(eye - P) for the
+            # local viewer (Vd where P is the eye), else Vd; two-sided: N toward the viewer where N.V < 0
+            for i in range(n):
+                x, y, z = Nx[i], Ny[i], Nz[i]
+                nn = math.sqrt(x * x + y * y + z * z)
+                inv = one / nn if nn > zero else zero
+                x, y, z = x * inv, y * inv, z * inv
+                qx, qy, qz = -Px[i], -Py[i], -Pz[i]
+                el = math.sqrt(qx * qx + qy * qy + qz * qz)
+                ie = one / el if el > zero else zero
+                vx = qx * ie if local and el > zero else vdx
+                vy = qy * ie if local and el > zero else vdy
+                vz = qz * ie if local and el > zero else vdz
+                flip = -one if two_sided and x * vx + y * vy + z * vz < zero else one
+                Nx[i], Ny[i], Nz[i] = x * flip, y * flip, z * flip
+                Vx[i], Vy[i], Vz[i] = vx, vy, vz
+                Dr[i] = Dg[i] = Db[i] = Sr[i] = Sg[i] = Sb[i] = zero
+            for l in range(table.shape[0]):
+                light = table[l]
+                if light.kind == DIRECTIONAL:  # L = -direction: the point light at -direction, P weighted 0
+                    plx, ply, plz = (-np.float32(light.direction[0]), -np.float32(light.direction[1]),
+                                     -np.float32(light.direction[2]))
+                    pw, q0, q1, q2 = zero, one, zero, zero
+                else:
+                    plx, ply, plz = (np.float32((light.position[0] - eye[0]) / sc),
+                                     np.float32((light.position[1] - eye[1]) / sc),
+                                     np.float32((light.position[2] - eye[2]) / sc))
+                    # d is measured in units of scale: fatt's coefficients are scaled to match (a scaled
+                    # a2 too big for float32 is inf, so fatt = 0, as it is to float32 precision)
+                    pw, q0 = one, np.float32(light.atten[0])
+                    q1, q2 = np.float32(light.atten[1] * sc), np.float32((light.atten[2] * sc) * sc)
+                if not lean and light.kind == SPOT:  # F = spot = max(-L.D, 0)^exponent inside the cone, else 0
+                    dx, dy, dz = np.float32(light.direction[0]), np.float32(light.direction[1]), np.float32(light.direction[2])
+                    cut, e = np.float32(light.cos_cutoff), light.exponent
+                    k, ef = np.int32(e), np.float32(e)
+                    if int(e) == e and e <= 1024:
+                        for i in range(n):
+                            lx, ly, lz, _ = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
+                            c = -(lx * dx + ly * dy + lz * dz)
+                            F[i] = _powi(max(c, zero), k) if c >= cut else zero
+                    else:
+                        for i in range(n):
+                            lx, ly, lz, _ = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
+                            c = -(lx * dx + ly * dy + lz * dz)
+                            F[i] = max(c, zero) ** ef if c >= cut else zero
                 else:
                     for i in range(n):
-                        lx, ly, lz, _ = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
-                        c = -(lx * dx + ly * dy + lz * dz)
-                        F[i] = max(c, zero) ** ef if c >= cut else zero
+                        F[i] = one
+                fmax = np.float32(np.inf) if light.unclamped else one
+                lp = (plx, ply, plz, pw, q0, q1, q2, fmax, np.float32(light.Il[0]), np.float32(light.Il[1]),
+                      np.float32(light.Il[2]), np.float32(light.Isl[0]), np.float32(light.Isl[1]), np.float32(light.Isl[2]))
+                G, V, M = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E)
+                acc = (Dr, Dg, Db, Sr, Sg, Sb)
+                ia = (np.float32(light.Ial[0]), np.float32(light.Ial[1]), np.float32(light.Ial[2]))
+                if not lean and (ia[0] != zero or ia[1] != zero or ia[2] != zero):  # OpenGL's per-light ambient
+                    for i in range(n):
+                        _, _, _, d = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
+                        fa = min(fmax, one / (q0 + q1 * d + q2 * d * d)) * F[i] if d > zero else zero
+                        Dr[i] += fa * ia[0] * Qr[i]
+                        Dg[i] += fa * ia[1] * Qg[i]
+                        Db[i] += fa * ia[2] * Qb[i]
+                if lean:  # one loop, BLINN a constant of this variant's
+                    for i in range(n):
+                        _light_pixel(i, True, BLINN, G, V, M, acc, F, lp)
+                elif whole and not blinn:  # each its own loop, with whole and blinn constants in it
+                    for i in range(n):
+                        _light_pixel(i, True, False, G, V, M, acc, F, lp)
+                elif whole:
+                    for i in range(n):
+                        _light_pixel(i, True, True, G, V, M, acc, F, lp)
+                else:  # an ns that is not a whole number up to 1024: pow, scalar code
+                    for i in range(n):
+                        _light_pixel(i, False, blinn, G, V, M, acc, F, lp)
+            # the colour, into the rows of N (no longer needed)
+            if textured:
+                for i in range(n):
+                    Nx[i] = min(one, Tr[i] * min(max(Ar[i] + Dr[i], zero), one) + min(max(Sr[i], zero), one))
+                    Ny[i] = min(one, Tg[i] * min(max(Ag[i] + Dg[i], zero), one) + min(max(Sg[i], zero), one))
+                    Nz[i] = min(one, Tb[i] * min(max(Ab[i] + Db[i], zero), one) + min(max(Sb[i], zero), one))
             else:
                 for i in range(n):
-                    F[i] = one
-            fmax = np.float32(np.inf) if light.unclamped else one
-            lp = (plx, ply, plz, pw, q0, q1, q2, fmax, np.float32(light.Il[0]), np.float32(light.Il[1]),
-                  np.float32(light.Il[2]), np.float32(light.Isl[0]), np.float32(light.Isl[1]), np.float32(light.Isl[2]))
-            G, V, M = (Nx, Ny, Nz, Px, Py, Pz, kr, kg, kb), (Vx, Vy, Vz), (Kr, Kg, Kb, E)
-            acc = (Dr, Dg, Db, Sr, Sg, Sb)
-            ia = (np.float32(light.Ial[0]), np.float32(light.Ial[1]), np.float32(light.Ial[2]))
-            if ia[0] != zero or ia[1] != zero or ia[2] != zero:  # OpenGL's per-light ambient: fatt spot ka Ial
-                for i in range(n):
-                    _, _, _, d = _to_light(i, Px, Py, Pz, plx, ply, plz, pw)
-                    fa = min(fmax, one / (q0 + q1 * d + q2 * d * d)) * F[i] if d > zero else zero
-                    Dr[i] += fa * ia[0] * Qr[i]
-                    Dg[i] += fa * ia[1] * Qg[i]
-                    Db[i] += fa * ia[2] * Qb[i]
-            if whole and not blinn:  # each its own loop, with whole and blinn constants in it
-                for i in range(n):
-                    _light_pixel(i, True, False, G, V, M, acc, F, lp)
-            elif whole:
-                for i in range(n):
-                    _light_pixel(i, True, True, G, V, M, acc, F, lp)
-            else:  # an ns that is not a whole number up to 1024: pow, scalar code
-                for i in range(n):
-                    _light_pixel(i, False, blinn, G, V, M, acc, F, lp)
-        # the colour, into the rows of N (no longer needed)
-        if textured:
-            for i in range(n):
-                Nx[i] = min(one, Tr[i] * min(max(Ar[i] + Dr[i], zero), one) + min(max(Sr[i], zero), one))
-                Ny[i] = min(one, Tg[i] * min(max(Ag[i] + Dg[i], zero), one) + min(max(Sg[i], zero), one))
-                Nz[i] = min(one, Tb[i] * min(max(Ab[i] + Db[i], zero), one) + min(max(Sb[i], zero), one))
-        else:
-            for i in range(n):
-                Nx[i] = min(max(Ar[i] + Dr[i] + Sr[i], zero), one)
-                Ny[i] = min(max(Ag[i] + Dg[i] + Sg[i], zero), one)
-                Nz[i] = min(max(Ab[i] + Db[i] + Sb[i], zero), one)
+                    Nx[i] = min(max(Ar[i] + Dr[i] + Sr[i], zero), one)
+                    Ny[i] = min(max(Ag[i] + Dg[i] + Sg[i], zero), one)
+                    Nz[i] = min(max(Ab[i] + Db[i] + Sb[i], zero), one)
+
+    return light_row
+
+
+LIGHT_ROWS = {(True, False): make_light_row(True, False), (True, True): make_light_row(True, True),
+              (False, False): make_light_row(False)}
+"""The variants of light_row by (lean, blinn) (the general one: (False, False), blinn at run time)."""
+
+
+def light_row_variant(mat, lights):
+    """The variant of light_row for these materials and lights (lighting.Materials, Lights)."""
+    t = lights.table
+    lean = (not (t["kind"] == SPOT).any() and not t["Ial"].any()
+            and bool(np.all((np.floor(mat.ns) == mat.ns) & (mat.ns <= 1024))))
+    return LIGHT_ROWS[(True, bool(lights.blinn))] if lean else LIGHT_ROWS[(False, False)]
+
+
+def light_row_entry(mat, lights, g, face, work) -> int:
+    """The address of the light_row variant for mat and lights, compiled for the rows of the band
+    G-buffer g (BAND x GBUF x W), of the face-id buffer face and the work rows work, as the draw
+    kernel passes them (call_at8)."""
+    return entry(light_row_variant(mat, lights), g[0], np.int64(0), np.int64(0), face[0], mat, lights, True, work)

@@ -22,9 +22,10 @@ kd and the texture's colour (_store), and light_row lights the visible pixels ro
 band's faces are drawn: the lighting runs once per pixel, not once per fragment, in float32 vector
 code). Then the band's colour, depth and coverage go to the frame's buffers.
 
-`draw_kernel(mode, layout)` builds one kernel per mode and attribute layout (shade.vertex.Layout:
-the columns of N, P, kd, uv ... in the attributes), both compile-time constants: the choice is
-made once per draw, never per pixel, and a render compiles only the kernels it uses. The kernels
+`draw_kernel(mode, layout)` builds one kernel per mode, a compile-time constant; the attribute
+layout (shade.vertex.Layout: the columns of N, P, kd, uv ... in the attributes) is an argument, whose
+choices are loop-invariant: made once per span, never per pixel, and a render compiles only the
+kernels of its mode. The kernels
 here release the GIL and take their worker number w: shade/raster.py runs them on threads.
 
 The draw kernel takes its inputs in named bundles (NamedTuples): the set-up (shade.clip.Setup),
@@ -37,9 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import cycles, jit
+from . import call_at8, cycles, jit, part
 from .clip import MAXV, SUB, first_row
-from .lighting import GBUF, WORK, _clamp01, _light, illuminate, light_row, texel
+from .lighting import GBUF, WORK, _clamp01, _light, illuminate, texel
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
@@ -100,7 +101,7 @@ class Scratch(NamedTuple):
     work: np.ndarray
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _offset(first, ytop, ybot):
     """From the top vertex down to the centre of the edge's first scan-line, first + 0.5 - ytop, kept
     within the edge: the rows are decided on the snapped positions, so that centre can lie up to
@@ -109,7 +110,7 @@ def _offset(first, ytop, ybot):
     return min(max(first + 0.5 - ytop, 0.0), ybot - ytop)
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
     scan-lines [r0, r1), x at the first scan-line centre and dx/dy. Returns False when no
@@ -125,7 +126,7 @@ def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     return True
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def column(e, y, sx, sy, ends):
     """The first pixel column whose centre lies on or right of edge e on scan-line y: ceil(x - 0.5)
     for the edge's x at the line's centre, computed exactly on the snapped positions (clip.snap: integers
@@ -141,7 +142,7 @@ def column(e, y, sx, sy, ends):
     return -((-n) // (DY * SUB))
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
     """The rest of edge e's entry: z, q and the attributes a' at its first scan-line centre, and
     their per-line steps. Done only once a span of the polygon covers a pixel: most triangles of
@@ -158,12 +159,12 @@ def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
         a[e, c] = sa[top, c] + off * da[e, c]
 
 
-@jit
+@part
 def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order, ends):
     """Fill the edge table of the polygon with vertex ids idx; return its edge count.
     `order` lists the edges by their first scan-line r0."""
     n = idx.shape[0]
-    ne = 0
+    ne = np.int64(0)  # not a literal 0: _edge and _edge_values compile once
     for k in range(n):
         i, j = idx[k], idx[(k + 1) % n]
         if sy[i] == sy[j]:
@@ -182,51 +183,62 @@ def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, orde
     return ne
 
 
-@jit(_nrt=False)
-def fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lights):
-    """The colour (r, g, b) of face f's fragment at t along the span: the attributes there are
-    a = (I4 + t dI) / q (q = 1/w interpolated; 1 in screen space), in the columns of the layout
-    (cI ... cuv, -1 where absent; constants of the calling kernel, like mode, so each kernel keeps
-    only its own path). The one place a mode's per-pixel shading is written, for the renderer,
-    the trace and the reference path (Phong: the reference path's, lit per fragment in float64;
-    the renderer and the trace light Phong deferred, by light_row, the same formula in float32):
-      FLAT     the face's colour (lit once, at its centroid or provoking vertex)
-      GOURAUD  Ip, the interpolated intensity; textured: min(1, texture(uv) I + S)
-      NORMAL   N / |N| (the normal map)
-      PHONG    illuminate(P, N / |N|, kd) (kd per face, or interpolated when it varies); textured:
-               min(1, texture(uv) clamp(ambient + diffuse) + clamp(specular))"""
-    if mode == FLAT:
-        return face_rgb[f, 0], face_rgb[f, 1], face_rgb[f, 2]
-    w = 1.0 / q
-    if mode == GOURAUD:
-        if cuv >= 0:  # textured: I = texture(uv) (ambient + diffuse) + specular
-            tr, tg, tb = texel(mat.tex, mat.tinfo, mat.fmat[f], (I4[cuv] + t * dI[cuv]) * w,
-                               (I4[cuv + 1] + t * dI[cuv + 1]) * w)
-            return (min(1.0, tr * (I4[cI] + t * dI[cI]) * w + (I4[cS] + t * dI[cS]) * w),
-                    min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w + (I4[cS + 1] + t * dI[cS + 1]) * w),
-                    min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w + (I4[cS + 2] + t * dI[cS + 2]) * w))
-        return (I4[cI] + t * dI[cI]) * w, (I4[cI + 1] + t * dI[cI + 1]) * w, (I4[cI + 2] + t * dI[cI + 2]) * w
-    nx, ny, nz = (I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w, (I4[cN + 2] + t * dI[cN + 2]) * w
-    if mode == NORMAL:
-        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn > 0.0:
-            nx, ny, nz = nx / nn, ny / nn, nz / nn
-        return nx, ny, nz
-    if ckd >= 0:  # kd varies over the face (vertex colours): interpolated too
-        kdr, kdg, kdb = (I4[ckd] + t * dI[ckd]) * w, (I4[ckd + 1] + t * dI[ckd + 1]) * w, (I4[ckd + 2] + t * dI[ckd + 2]) * w
-    else:
-        kdr, kdg, kdb = mat.fkd[f, 0], mat.fkd[f, 1], mat.fkd[f, 2]
-    px, py, pz = (I4[cP] + t * dI[cP]) * w, (I4[cP + 1] + t * dI[cP + 1]) * w, (I4[cP + 2] + t * dI[cP + 2]) * w
-    m = mat.fmat[f]
-    if cuv >= 0:  # textured: texture(uv) (ambient + diffuse) + specular
-        tr, tg, tb = texel(mat.tex, mat.tinfo, m, (I4[cuv] + t * dI[cuv]) * w, (I4[cuv + 1] + t * dI[cuv + 1]) * w)
-        dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, True)
-        return (min(1.0, tr * _clamp01(dr) + _clamp01(sr)), min(1.0, tg * _clamp01(dg) + _clamp01(sg)),
-                min(1.0, tb * _clamp01(db) + _clamp01(sb)))
-    return illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights)
+def make_fragment(mode):
+    """fragment() for one mode, a constant of its code: Numba prunes the other modes' branches
+    before typing them (a mode passed as an argument is typed whole: the flat kernel compiled
+    _light and texel too)."""
+    @part(_nrt=False)
+    def fragment(cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lights):
+        """The colour (r, g, b) of face f's fragment at t along the span: the attributes there are
+        a = (I4 + t dI) / q (q = 1/w interpolated; 1 in screen space), in the columns of the layout
+        (cI ... cuv, -1 where absent: the calling kernel's layout). The one place a mode's per-pixel shading is written, for the renderer,
+        the trace and the reference path (Phong: the reference path's, lit per fragment in float64;
+        the renderer and the trace light Phong deferred, by light_row, the same formula in float32):
+          FLAT     the face's colour (lit once, at its centroid or provoking vertex)
+          GOURAUD  Ip, the interpolated intensity; textured: min(1, texture(uv) I + S)
+          NORMAL   N / |N| (the normal map)
+          PHONG    illuminate(P, N / |N|, kd) (kd per face, or interpolated when it varies); textured:
+                   min(1, texture(uv) clamp(ambient + diffuse) + clamp(specular))"""
+        if mode == FLAT:
+            return face_rgb[f, 0], face_rgb[f, 1], face_rgb[f, 2]
+        w = 1.0 / q
+        if mode == GOURAUD:
+            if cuv >= 0:  # textured: I = texture(uv) (ambient + diffuse) + specular
+                tr, tg, tb = texel(mat.tex, mat.tinfo, mat.fmat[f], (I4[cuv] + t * dI[cuv]) * w,
+                                   (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+                return (min(1.0, tr * (I4[cI] + t * dI[cI]) * w + (I4[cS] + t * dI[cS]) * w),
+                        min(1.0, tg * (I4[cI + 1] + t * dI[cI + 1]) * w + (I4[cS + 1] + t * dI[cS + 1]) * w),
+                        min(1.0, tb * (I4[cI + 2] + t * dI[cI + 2]) * w + (I4[cS + 2] + t * dI[cS + 2]) * w))
+            return (I4[cI] + t * dI[cI]) * w, (I4[cI + 1] + t * dI[cI + 1]) * w, (I4[cI + 2] + t * dI[cI + 2]) * w
+        nx, ny, nz = (I4[cN] + t * dI[cN]) * w, (I4[cN + 1] + t * dI[cN + 1]) * w, (I4[cN + 2] + t * dI[cN + 2]) * w
+        if mode == NORMAL:
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+            if nn > 0.0:
+                nx, ny, nz = nx / nn, ny / nn, nz / nn
+            return nx, ny, nz
+        if ckd >= 0:  # kd varies over the face (vertex colours): interpolated too
+            kdr, kdg, kdb = (I4[ckd] + t * dI[ckd]) * w, (I4[ckd + 1] + t * dI[ckd + 1]) * w, (I4[ckd + 2] + t * dI[ckd + 2]) * w
+        else:
+            kdr, kdg, kdb = mat.fkd[f, 0], mat.fkd[f, 1], mat.fkd[f, 2]
+        px, py, pz = (I4[cP] + t * dI[cP]) * w, (I4[cP + 1] + t * dI[cP + 1]) * w, (I4[cP + 2] + t * dI[cP + 2]) * w
+        m = mat.fmat[f]
+        if cuv >= 0:  # textured: texture(uv) (ambient + diffuse) + specular
+            tr, tg, tb = texel(mat.tex, mat.tinfo, m, (I4[cuv] + t * dI[cuv]) * w, (I4[cuv + 1] + t * dI[cuv + 1]) * w)
+            dr, dg, db, sr, sg, sb = _light(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights, True)
+            return (min(1.0, tr * _clamp01(dr) + _clamp01(sr)), min(1.0, tg * _clamp01(dg) + _clamp01(sg)),
+                    min(1.0, tb * _clamp01(db) + _clamp01(sb)))
+        return illuminate(px, py, pz, nx, ny, nz, kdr, kdg, kdb, m, mat, lights)
+    return fragment
 
 
-@jit(_nrt=False)
+fragment_flat, fragment_gouraud, fragment_phong, fragment_normal = (make_fragment(m) for m in (FLAT, GOURAUD, PHONG,
+                                                                                                NORMAL))
+"""fragment() per mode. Kernels call them as globals, in a branch on their own constant mode (which
+Numba prunes before typing): a dispatcher held in a closure would give the kernel a different cache
+key in every process (Numba hashes the closure's pickled contents), so it would never be cached."""
+
+
+@part(_nrt=False)
 def _store(g, i, keep, cN, cP, ckd, cuv, f, t, q, I4, dI, mat, eye, inv):
     """Phong's fragment at t along the span into pixel i of the G-buffer row g (GBUF channels) where
     keep (it passed the depth test): N and (P - eye) inv as a = (I4 + t dI) / q (inv = 1 / the
@@ -256,22 +268,26 @@ def make_draw(mode, layout, trace=False):
     layout (shade.vertex.Layout). With trace=True, the same kernel also writes down its edge
     table, spans and pixels (TraceLog): what `shade trace` shows are the renderer's own numbers,
     not a second implementation's."""
-    # the columns of the attributes, constants in the kernel's code (-1: not in this layout)
-    cI, cS, cN, cP, ckd, cuv = layout.I, layout.S, layout.N, layout.P, layout.kd, layout.uv
     deferred = mode == PHONG  # Phong lights the visible fragments after the band's faces (light_row)
 
     @jit(_nrt=False, nogil=True)
-    def draw(worker, workers, faces, s, bins, face_rgb, mat, lights, out, log, tmp):
+    def draw(worker, workers, faces, s, bins, face_rgb, mat, lights, out, log, layout, shader, tmp):
         """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
         by band, for the bands worker, worker + workers, ... out.totals[worker] = its covered
         pixels and fragments. faces and the set-up s (clip.Setup) give the polygons, bins (Bins)
         the faces of each band, face_rgb flat's colours, mat and lights (lighting.Materials,
         Lights) the shading; out (Buffers) is written, log (TraceLog) only by the trace kernels,
-        tmp (Scratch) is the worker's own.
+        layout (vertex.Layout) says where each attribute is in s.sa's rows, shader is Phong's deferred
+        lighting (the address of the light_row variant for mat and lights, lighting.light_row_entry;
+        0 for the other modes), tmp (Scratch) is the worker's own. The layout is chosen at run time: the span loops it selects (textured or not)
+        and the branches it decides inside them (kd interpolated or per face) are loop-invariant,
+        which LLVM hoists out of the loops (measured: the same vector code and speed as a kernel
+        compiled per layout, one compilation per mode instead of four).
 
         Compiled without reference counting (scratch space comes from the caller): with it, every
         array an inlined helper takes would pay an atomic increment and decrement per triangle."""
         band_off, band_items = bins.off, bins.items
+        cI, cS, cN, cP, ckd, cuv = layout.I, layout.S, layout.N, layout.P, layout.kd, layout.uv
         r0f, r1f, clip_of, poly_off, poly_idx = s.r0, s.r1, s.clip_of, s.poly_off, s.poly_idx
         sx, sy, sz, sq, sa = s.sx, s.sy, s.sz, s.sq, s.sa
         background, color, depth, face_id, frags, mask = (out.background, out.color, out.depth, out.face,
@@ -291,6 +307,7 @@ def make_draw(mode, layout, trace=False):
         I4, dI = fscratch[7, :K], fscratch[8, :K]
         eye, inv_scale = lights.eye, 1.0 / lights.scale  # Phong's G-buffer holds (P - eye) / scale
         pixels = fragments = lit = 0
+        E0, E1, E2 = np.int64(0), np.int64(1), np.int64(2)  # not literals: one compilation of _edge, _edge_values
         start = cycles()
         # bands are dealt out in turn, so both threads get work wherever the mesh is
         for band in range(worker, nbands, workers):
@@ -318,9 +335,9 @@ def make_draw(mode, layout, trace=False):
                         v1, v2 = v2, v1
                         if sy[v1] < sy[v0]:
                             v0, v1 = v1, v0
-                    _edge(0, v0, v2, sx, sy, r0, r1, x, dx, ends)
-                    upper = sy[v0] != sy[v1] and _edge(1, v0, v1, sx, sy, r0, r1, x, dx, ends)
-                    lower = sy[v1] != sy[v2] and _edge(2, v1, v2, sx, sy, r0, r1, x, dx, ends)
+                    _edge(E0, v0, v2, sx, sy, r0, r1, x, dx, ends)
+                    upper = sy[v0] != sy[v1] and _edge(E1, v0, v1, sx, sy, r0, r1, x, dx, ends)
+                    lower = sy[v1] != sy[v2] and _edge(E2, v1, v2, sx, sy, r0, r1, x, dx, ends)
                     ready = False  # the edges' z, q and attributes are set up at the first pixel
                     if trace:
                         ne = 0
@@ -384,11 +401,11 @@ def make_draw(mode, layout, trace=False):
                         if i0 >= i1 and not trace:
                             continue  # (a trace also writes down spans that cover no pixel centre)
                         if not ready:
-                            _edge_values(0, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                            _edge_values(E0, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
                             if upper:
-                                _edge_values(1, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                                _edge_values(E1, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
                             if lower:
-                                _edge_values(2, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
+                                _edge_values(E2, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
                             ready = True
                         k4, k5 = y - r0[e4], y - r0[e5]
                         inv = 1.0 / (x5 - x4) if x5 > x4 else 0.0  # per span, not per pixel (snapped
@@ -425,8 +442,15 @@ def make_draw(mode, layout, trace=False):
                                 if deferred:
                                     _store(g, i, keep, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
                                 else:
-                                    r, gg, b = fragment(mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI,
-                                                        face_rgb, mat, lights)
+                                    if mode == FLAT:
+                                        r, gg, b = fragment_flat(cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI,
+                                                                 face_rgb, mat, lights)
+                                    elif mode == GOURAUD:
+                                        r, gg, b = fragment_gouraud(cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4,
+                                                                    dI, face_rgb, mat, lights)
+                                    else:
+                                        r, gg, b = fragment_normal(cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4,
+                                                                   dI, face_rgb, mat, lights)
                                     g[0, i] = r if keep else g[0, i]
                                     g[1, i] = gg if keep else g[1, i]
                                     g[2, i] = b if keep else g[2, i]
@@ -442,9 +466,15 @@ def make_draw(mode, layout, trace=False):
                             face_id[y, i] = f
                             if deferred:
                                 _store(g, i, True, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
+                            elif mode == FLAT:
+                                g[0, i], g[1, i], g[2, i] = fragment_flat(
+                                    cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
+                            elif mode == GOURAUD:
+                                g[0, i], g[1, i], g[2, i] = fragment_gouraud(
+                                    cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
                             else:
-                                g[0, i], g[1, i], g[2, i] = fragment(
-                                    mode, cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
+                                g[0, i], g[1, i], g[2, i] = fragment_normal(
+                                    cI, cS, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
                             if trace:
                                 _log_pixel(log_p, nlog[2], mode, cN, y, i, t, zp, q4 + t * dqx, I4, dI, g)
                                 nlog[2] += 1
@@ -452,8 +482,8 @@ def make_draw(mode, layout, trace=False):
                 c = cycles()
                 for y in range(b0, b1):
                     if extent[0, y - b0] < extent[1, y - b0]:
-                        light_row(gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat, lights,
-                                  cuv >= 0, work)
+                        call_at8(shader, gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat,
+                                 lights, cuv >= 0, work)
                 lit += cycles() - c
             # the band to the frame: colour (the background where nothing is), then depth, coverage
             # and counts in a loop of their own, which is vector code (fused with the colour's
@@ -486,7 +516,7 @@ def make_draw(mode, layout, trace=False):
     return draw
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _log_edge(log, row, e, r0, r1, ends, x, dx, z, dz, q, dq, a, da):
     """Trace: edge e as [e, r0, r1, top, bottom, x, dx, z, dz, q, dq, a'(K), da'(K)]."""
     K = a.shape[1]
@@ -497,7 +527,7 @@ def _log_edge(log, row, e, r0, r1, ends, x, dx, z, dz, q, dq, a, da):
         log[row, 11 + K + c] = da[e, c]
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, k5):
     """Trace: a span as [y, e4, e5, x4, x5, i0, i1, z4, dz/dx, q4, dq/dx, I4'(K), I5'(K)]."""
     K = a.shape[1]
@@ -509,7 +539,7 @@ def _log_span(log, row, y, e4, e5, x4, x5, i0, i1, z4, dzx, q4, dqx, I4, a, da, 
         log[row, 11 + K + c] = a[e5, c] + k5 * da[e5, c]
 
 
-@jit(_nrt=False)
+@part(_nrt=False)
 def _log_pixel(log, row, mode, cN, y, i, t, zp, qp, I4, dI, g):
     """Trace: a fragment as [y, i, t, z, q, a(K) = a'/q, N/|N| (3, Phong only: N from column cN),
     rgb(3)]: the interpolated values exactly as the kernel computes them (the same expressions,
@@ -538,7 +568,7 @@ def draw_kernel(mode, layout, trace=False):
     """The scan-conversion kernel for mode and layout (built on first use, compiled on its first
     call or loaded from Numba's cache). The trace kernels (trace=True) also keep a record of the
     edge table, the spans and every fragment; they are run on one face, by one worker."""
-    key = (mode, layout, trace)
+    key = (mode, trace)  # (the layout is an argument: vertex.Layout)
     kernel = DRAW.get(key)
     if kernel is None:
         with _BUILDING:  # two threads rendering at once build (and so compile) a kernel once

@@ -14,7 +14,8 @@ from numba import prange
 
 from . import jit
 from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project, first_row, snap
-from .raster import BAND, column, edge_table, fragment
+from .raster import (BAND, FLAT, GOURAUD, PHONG, column, edge_table, fragment_flat, fragment_gouraud,
+                     fragment_normal, fragment_phong)
 
 
 @jit
@@ -185,8 +186,19 @@ def make_draw(mode, layout):
                                 continue  # depth test before any shading
                             depth[y, i] = zp
                             face_id[y, i] = f
-                            color[y, i, 0], color[y, i, 1], color[y, i, 2] = fragment(
-                                mode, cI, cS, cN, cP, kd, uv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat, lights)
+                            if mode == FLAT:
+                                rgb = fragment_flat(cI, cS, cN, cP, kd, uv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat,
+                                                    lights)
+                            elif mode == GOURAUD:
+                                rgb = fragment_gouraud(cI, cS, cN, cP, kd, uv, f, t, q4 + t * dqx, I4, dI, face_rgb,
+                                                       mat, lights)
+                            elif mode == PHONG:
+                                rgb = fragment_phong(cI, cS, cN, cP, kd, uv, f, t, q4 + t * dqx, I4, dI, face_rgb, mat,
+                                                     lights)
+                            else:
+                                rgb = fragment_normal(cI, cS, cN, cP, kd, uv, f, t, q4 + t * dqx, I4, dI, face_rgb,
+                                                      mat, lights)
+                            color[y, i, 0], color[y, i, 1], color[y, i, 2] = rgb
 
     return draw
 
