@@ -3,8 +3,9 @@
 figure is what that command adds to the ones before it. Per kernel: the seconds Numba spent
 compiling it alone (its own `numba:compile` event minus those of the helpers it compiled inside
 it), and over all kernels where the time went: type inference, lowering to LLVM IR, and LLVM's
-optimisation and code generation (numba's passes, by name; 'llvm' is the native lowering's
-remainder: the module's optimisation and machine code).
+optimisation and code generation (numba's passes, by name: native_lowering includes LLVM).
+'compiling' counts the command's own process: what a child it starts compiles meanwhile on the
+other core (kernels.compile_ahead) shows only in the whole process's time.
 
     python benchmarks/bench_compile.py            # the commands below, then `shade warmup`
     python benchmarks/bench_compile.py --no-warmup
@@ -116,7 +117,7 @@ def main():
             after = run(COMMANDS[0][1] + ["-o", os.path.join(tmp, "out.png")], env, tmp)
             rows.append(("render knot phong after warmup", after["wall"], sum(after["kernels"].values()),
                          after["kernels"]))
-    lines = ["| command (empty cache, in order) | whole process s | compiling s | kernels compiled |",
+    lines = ["| command (empty cache, in order) | whole process s | compiling s (this process) | kernels compiled |",
              "|---|---:|---:|---:|"]
     for name, wall, comp, ks in rows:
         lines.append(f"| {name} | {wall:.2f} | {comp:.2f} | {len(ks)} |")

@@ -188,9 +188,11 @@ def compile_note(modes, mesh=None, options=None) -> None:
     that --kd does not replace), else the usual one."""
     import sys
 
+    from shade.render import cold_kernels, compile_ahead
+
+    compile_ahead(modes, options)  # on both cores: Phong's lighting in a child process
     if not sys.stderr.isatty():
         return
-    from shade.render import cold_kernels
 
     textured = mesh is not None and mesh.uv is not None
     varying = mesh is not None and mesh.vertex_kd is not None and (options is None or options.material.kd is None)

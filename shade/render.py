@@ -45,13 +45,9 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
         o.two_sided
     mode_id = MODES.index(mode)
     perspective = INTERP.index(o.interp) == 0
-    blinn = SPECULAR.index(o.specular) == 1
-    infinite = VIEWER.index(o.viewer) == 1
     cull_id = CULL.index(cull)
     W, H = o.size[0] * o.ssaa, o.size[1] * o.ssaa
     bg = o.background
-    Ia = np.array(o.ambient)
-    mat = o.material
     threads = cores() if o.threads is None else o.threads
 
     if not isinstance(mesh, Mesh):
@@ -61,9 +57,7 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     if crease is not None:
         mesh = mesh.with_crease(crease)
     view = resolve(camera, mesh.bounds, W, H, mesh.vertices)
-    lighting = Lighting(material_tables(mesh, mat), Lights(
-        table=pack_lights(default_lights(view) if lights is None else attach(lights, view)), Ia=Ia, eye=view.eye,
-        Vd=-view.forward, blinn=blinn, infinite=infinite, two_sided=bool(two_sided), scale=_scale(mesh, view)))
+    lighting = lighting_of(mesh, o, view)
 
     t0 = time.perf_counter()
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads, o.flat_at)
@@ -71,6 +65,35 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     s = setup(mesh.vertices, mesh.faces, attr, perspective, cull_id, W, H, threads, view.clip_from_world)
     ms = dict(vertex=1e3 * (t1 - t0), setup=1e3 * (time.perf_counter() - t1))
     return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout, ms)
+
+
+def lighting_of(mesh, o: Options, view) -> Lighting:
+    """The kernels' material tables and lights (lighting.Lighting) for mesh under the options o, seen
+    by view (camera.View: the default light and a headlight follow it)."""
+    lights = default_lights(view) if o.lights is None else attach(o.lights, view)
+    return Lighting(material_tables(mesh, o.material), Lights(
+        table=pack_lights(lights), Ia=np.array(o.ambient), eye=view.eye, Vd=-view.forward,
+        blinn=SPECULAR.index(o.specular) == 1, infinite=VIEWER.index(o.viewer) == 1, two_sided=bool(o.two_sided),
+        scale=_scale(mesh, view)))
+
+
+def precompile(what: str) -> None:
+    """What a compile_ahead child compiles (kernels.compile_ahead): 'phong' the lean light_row of
+    the default specular model, 'blinn' the lean one of Blinn's, 'general' the general one (spot
+    lights ...), 'lighting' every variant, each for the types a render passes it; then, always, the
+    8-bit resolve (Image.to_uint8's)."""
+    from .lighting import SpotLight
+    from .raster import shader_of
+
+    mesh = load_mesh("cube")
+    general = dict(lights=[SpotLight(exponent=2)])
+    kinds = {"phong": [{}], "blinn": [dict(specular="blinn")], "general": [general],
+             "lighting": [{}, dict(specular="blinn"), general]}[what]
+    for kw in kinds:
+        o = Options(mode="phong", size=(4, 3), **kw)
+        shader_of(MODES.index("phong"), lighting_of(mesh, o, resolve(o.camera, mesh.bounds, 4, 3, mesh.vertices)),
+                  np.zeros((3, 4), np.int32))
+    Image(np.zeros((3, 4, 3), np.float32), None, np.zeros((3, 4), np.bool_), None, None).to_uint8(threads=1)
 
 
 def _scale(mesh, view) -> float:
@@ -321,6 +344,45 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1, renderer: Renderer 
                  coverage=coverage, background=big.background, normal=normal, opacity=opacity)
 
 
+def compile_ahead(modes, options: Options | None = None) -> bool:
+    """Before a first render of modes with options: when it will draw Phong and the variant of
+    light_row it needs is not in the cache yet, have a child process compile it (and the 8-bit
+    resolve) while this one compiles the rest (kernels.compile_ahead). Returns whether it did.
+    The variant is guessed from the options alone (a file's own materials can still change it:
+    then this process compiles the right one itself)."""
+    from .kernels import compile_ahead as start
+    from .kernels.lighting import LIGHT_ROWS
+    from .lighting import SpotLight
+
+    if "phong" not in modes:
+        return False
+    o = options or Options()
+    spot = any(isinstance(light, SpotLight) for light in o.lights or ())
+    blinn = o.specular == "blinn"
+    ns = None if o.material is None else o.material.ns
+    odd = ns is not None and (ns > 1024 or ns != int(ns))  # pow, not repeated squaring: the general variant
+    what, key = ("general", (False, False)) if spot or odd else ("blinn", (True, True)) if blinn \
+        else ("phong", (True, False))
+    if not _cold(LIGHT_ROWS[key]):
+        return False
+    start(what)
+    return True
+
+
+def _cold(kernel) -> bool:
+    """Whether Numba's cache lacks every compilation of kernel (a dispatcher), from its cache index
+    (.nbi) alone: nothing is compiled. Warm when compiled in this process already, or when the index
+    cannot be read the way this Numba version keeps it (say nothing rather than something false)."""
+    if kernel.overloads:
+        return False
+    try:
+        index = kernel._cache._cache_file._load_index()  # {} when missing or stale
+        want = kernel._cache._index_key(None, kernel.targetctx.codegen())[1:]  # machine, code and closure
+        return not any(tuple(key[1:]) == want for key in index)
+    except Exception:  # another Numba's internals
+        return False
+
+
 def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> tuple[str, ...]:
     """The modes whose kernels Numba's cache does not hold yet: the mode's scan-conversion kernel
     (one for every attribute layout: textured and varying no longer matter) and, for Phong, the
@@ -331,22 +393,12 @@ def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> 
     from .kernels.lighting import LIGHT_ROWS
     from .kernels.raster import draw_kernel
 
-    def cold(kernel):
-        if kernel.overloads:
-            return False
-        try:
-            index = kernel._cache._cache_file._load_index()  # {} when missing or stale
-            want = kernel._cache._index_key(None, kernel.targetctx.codegen())[1:]  # machine, code and closure
-            return not any(tuple(key[1:]) == want for key in index)
-        except Exception:  # another Numba's internals
-            return False
-
     out = []
     for m in modes:
         mode = _choice(m, MODES, "mode")
         kernels = [draw_kernel(mode, Layout.of(m, textured, varying))] + ([LIGHT_ROWS[(True, False)]] if m == "phong"
                                                                          else [])
-        if any(cold(k) for k in kernels):
+        if any(_cold(k) for k in kernels):
             out.append(m)
     return tuple(out)
 
@@ -381,11 +433,13 @@ def warmup() -> dict:
     """Compile (or load from Numba's cache) every kernel a command can run; return the seconds each
     step took, and the cache folder under 'cache'.
 
-    Steps: each mode renders every attribute layout (warmup_meshes) alone, with the normal map
-    (aux normals) and supersampled (ssaa 2, its box filter); 'lighting' compiles Phong's other
-    variants of its deferred lighting (blinn, and the general one: spot lights ...); 'resolve' quantises to 8 bits from
-    the linear and the sRGB-encoded image; 'trace' traces a face in each mode and two screen
-    triangles (shade trace); 'error' lights the exact sphere (shade error). What the other
+    A child process compiles Phong's lighting variants and the 8-bit resolve meanwhile, on the
+    other core (precompile('lighting')). Steps: each mode renders every attribute layout
+    (warmup_meshes) alone, with the normal map (aux normals) and supersampled (ssaa 2, its box
+    filter); 'lighting' renders Phong with the other variants of its deferred lighting (blinn, and
+    the general one: spot lights ...); 'resolve' quantises to 8 bits from the linear and the
+    sRGB-encoded image; 'trace' traces a face in each mode and two screen triangles (shade trace);
+    'error' lights the exact sphere (shade error). What the other
     commands draw (compare, turntable, batch, overlays) runs these same kernels.
     """
     import time
@@ -402,6 +456,11 @@ def warmup() -> dict:
         work()
         times[name] = times.get(name, 0.0) + time.perf_counter() - t
 
+    from .kernels import compile_ahead as start, wait_for_background
+    from .kernels.lighting import LIGHT_ROWS
+
+    if any(_cold(k) for k in LIGHT_ROWS.values()):
+        start("lighting")  # on the other core: Phong's lighting variants and the 8-bit resolve
     meshes = warmup_meshes()
     image = None
     for mode in MODES:
@@ -420,6 +479,7 @@ def warmup() -> dict:
             render(mesh, mode="phong", size=(16, 12), camera=WARMUP_CAMERA,
                    lights=[SpotLight((0.3, 0.3, 2.0), direction=(0, 0, -1), cutoff=40, exponent=2)])
     step("lighting", lighting)
+    wait_for_background()  # before this process compiles the resolve kernel the child compiles too
     step("resolve", lambda: (image.to_uint8(), image.to_uint8(gamma="srgb"), image.to_uint8(transparent=True),
                              reference_uint8(image, "srgb")))  # (the rows to_uint8 leaves to numpy)
 

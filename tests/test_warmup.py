@@ -129,3 +129,36 @@ def test_nothing_compiles_after_warmup(tmp_path):
     assert p.returncode == 0, p.stderr[-3000:]
     last = json.loads(p.stdout.splitlines()[-1])
     assert last["kernels"] > 20 and last["compiled"] == []  # every kernel loaded from the cache warmup filled
+
+
+def test_a_first_phong_render_has_its_lighting_compiled_by_a_child_process(tmp_path):
+    # compile_ahead starts one child that compiles the light_row variant the options need (and the
+    # 8-bit resolve) into the shared cache; the render then loads it from there instead of compiling it
+    code = r'''
+import json
+from numba.core import event
+from shade.kernels import BACKGROUND, wait_for_background
+from shade.kernels.lighting import LIGHT_ROWS
+from shade.render import _cold, compile_ahead
+import shade
+
+out = [compile_ahead(("flat", "gouraud")), _cold(LIGHT_ROWS[(True, False)])]
+out += [compile_ahead(("phong",)), len(BACKGROUND)]
+with event.install_recorder("numba:compile") as recorder:
+    image = shade.render("sphere:1", mode="phong", size=(16, 12))
+    image.to_uint8()
+out += [len(BACKGROUND), _cold(LIGHT_ROWS[(True, False)]), _cold(LIGHT_ROWS[(True, True)])]
+names = {e.data["dispatcher"].py_func.__qualname__ for _, e in recorder.buffer if e.is_start}
+out += [sorted(n for n in names if "light_row" in n or "encode8" in n), "make_draw.<locals>.draw" in names]
+out += [compile_ahead(("phong",))]
+print(json.dumps(out))
+'''
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    import json
+
+    # no child for flat and Gouraud; one for Phong; gone once the render needed its work; the lean
+    # phong variant in the cache, not the blinn one; neither it nor the resolve compiled by this
+    # process (which compiled its draw kernel itself); warm the second time: no child
+    assert json.loads(p.stdout.splitlines()[-1]) == [False, True, True, 1, 0, False, True, [], True, False]

@@ -66,7 +66,8 @@ Helpers are plain @part(_nrt=False) functions too, compiled once per signature a
 where they are called: Numba's own inlining (inline="always") copies and retypes the helper's IR
 at every call site, which cost about two thirds of a draw kernel's compile time (a flat kernel:
 17.7 CPU seconds with it, 6.5 without, the same speed). Only light_row's helpers keep it: the loop
-vectoriser must see their code inside the pixel loops, and light_row is compiled once."""
+vectoriser must see their code inside the pixel loops, and each variant of light_row (three) is
+compiled once, apart from the draw kernels, which call it by address (call_at8)."""
 
 
 part = functools.partial(jit, no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -122,9 +123,36 @@ def entry(dispatcher, *values) -> int:
     sig = tuple(numba.typeof(v) for v in values)
     cres = dispatcher.overloads.get(sig)
     if cres is None:
+        wait_for_background()  # a child may be compiling it into the cache right now
         dispatcher.compile(sig)
         cres = dispatcher.overloads[sig]
     return cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
+
+
+BACKGROUND = []
+"""Child processes compiling kernels into the shared cache while this one works (compile_ahead)."""
+
+
+def compile_ahead(what: str) -> None:
+    """Start a child process that compiles kernels this process will need later into the shared
+    cache (shade.render.precompile(what)), so that both cores compile at once: a first render
+    waits for the slower of the two, not for their sum. Kernels sharing a cache index file (the
+    variants of one closure) are never split between processes, so their index entries cannot
+    overwrite each other; a kernel whose compilation starts here while the child may still be
+    writing it waits for the child first (entry(), wait_for_background())."""
+    import subprocess
+    import sys
+
+    code = f"from shade.render import precompile; precompile({what!r})"
+    BACKGROUND.append(subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                       stderr=subprocess.DEVNULL))
+
+
+def wait_for_background() -> None:
+    """Wait for the children compile_ahead started (whatever became of them: this process compiles
+    what they did not leave in the cache)."""
+    while BACKGROUND:
+        BACKGROUND.pop().wait()
 
 
 def cores() -> int:

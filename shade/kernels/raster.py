@@ -88,7 +88,8 @@ class TraceLog(NamedTuple):
 
 class Scratch(NamedTuple):
     """One worker's scratch space (scratch()): edge rows, order, active edges and ends (int),
-    edge values and the span's I4, dI (float), edge attributes a', da' and the band's z rows;
+    edge values, the span's I4, dI and the snapped edges' x, dx/dy (float), edge attributes a', da'
+    and the band's z rows;
     Phong's deferred lighting: the band's G-buffer (BAND x GBUF x W float32), each band row's
     extent of drawn spans [lo, hi) and the lighting pass's work rows (WORK x W float32)."""
 
@@ -111,10 +112,11 @@ def _offset(first, ytop, ybot):
 
 
 @part(_nrt=False)
-def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
+def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends, cs):
     """Edge-table entry e for the edge from vertex top down to vertex bot (sy[top] < sy[bot]):
-    scan-lines [r0, r1), x at the first scan-line centre and dx/dy. Returns False when no
-    scan-line centre lies on the edge (snapped: first_row)."""
+    scan-lines [r0, r1), x at the first scan-line centre and dx/dy; and for the coverage, the same
+    two on the snapped positions (cs[0, e], cs[1, e]: _column). Returns False when no scan-line
+    centre lies on the edge (snapped: first_row)."""
     first = first_row(sy[top])
     last = first_row(sy[bot])
     if first >= last:
@@ -123,6 +125,10 @@ def _edge(e, top, bot, sx, sy, r0, r1, x, dx, ends):
     ends[0, e], ends[1, e] = top, bot
     dx[e] = (sx[bot] - sx[top]) * (1.0 / (sy[bot] - sy[top]))  # the same bits as _edge_values' inv
     x[e] = sx[top] + _offset(first, sy[top], sy[bot]) * dx[e]
+    X, Y = np.rint(sx[top] * SUB), np.rint(sy[top] * SUB)  # whole numbers of 1/SUB pixel
+    step = (np.rint(sx[bot] * SUB) - X) / (np.rint(sy[bot] * SUB) - Y)
+    cs[0, e] = (X + ((first * SUB + SUB // 2) - Y) * step) * (1.0 / SUB)
+    cs[1, e] = step
     return True
 
 
@@ -143,6 +149,21 @@ def column(e, y, sx, sy, ends):
 
 
 @part(_nrt=False)
+def _column(e, y, r0, cs, sx, sy, ends, tol):
+    """column(e, y), faster: ceil(xs - 0.5) for the snapped edge's x at the centre of line y in
+    floating point (cs: _edge), which is exact unless xs - 0.5 lies within tol of a whole number:
+    then, and only then, the exact integer arithmetic of column decides. tol (1e-6 pixel and more
+    for wide images: the draw kernel's) is far above the rounding error of xs and far below the
+    distance to a centre of any x that does not lie on it."""
+    v = cs[0, e] + (y - r0[e]) * cs[1, e] - 0.5
+    c = math.ceil(v)
+    d = c - v
+    if d < tol or d > 1.0 - tol:
+        return column(e, y, sx, sy, ends)
+    return c
+
+
+@part(_nrt=False)
 def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
     """The rest of edge e's entry: z, q and the attributes a' at its first scan-line centre, and
     their per-line steps. Done only once a span of the polygon covers a pixel: most triangles of
@@ -160,7 +181,7 @@ def _edge_values(e, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da):
 
 
 @part
-def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order, ends):
+def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order, ends, cs):
     """Fill the edge table of the polygon with vertex ids idx; return its edge count.
     `order` lists the edges by their first scan-line r0."""
     n = idx.shape[0]
@@ -170,7 +191,7 @@ def edge_table(idx, sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, orde
         if sy[i] == sy[j]:
             continue  # horizontal: crosses no scan-line centre on its own
         top, bot = (i, j) if sy[i] < sy[j] else (j, i)
-        if not _edge(ne, top, bot, sx, sy, r0, r1, x, dx, ends):
+        if not _edge(ne, top, bot, sx, sy, r0, r1, x, dx, ends, cs):
             continue  # lies between two scan-line centres
         _edge_values(ne, sy, sz, sq, sa, r0, ends, z, dz, q, dq, a, da)
         # insertion into the y-sorted edge table
@@ -305,6 +326,8 @@ def make_draw(mode, layout, trace=False):
                                       fscratch[5], fscratch[6])
         a, da = ascratch[0], ascratch[1]
         I4, dI = fscratch[7, :K], fscratch[8, :K]
+        cs = fscratch[9:11]  # the snapped edges' x and dx/dy (_edge, _column)
+        tol = 1e-6 + 1e-12 * W  # _column's
         eye, inv_scale = lights.eye, 1.0 / lights.scale  # Phong's G-buffer holds (P - eye) / scale
         pixels = fragments = lit = 0
         E0, E1, E2 = np.int64(0), np.int64(1), np.int64(2)  # not literals: one compilation of _edge, _edge_values
@@ -335,9 +358,9 @@ def make_draw(mode, layout, trace=False):
                         v1, v2 = v2, v1
                         if sy[v1] < sy[v0]:
                             v0, v1 = v1, v0
-                    _edge(E0, v0, v2, sx, sy, r0, r1, x, dx, ends)
-                    upper = sy[v0] != sy[v1] and _edge(E1, v0, v1, sx, sy, r0, r1, x, dx, ends)
-                    lower = sy[v1] != sy[v2] and _edge(E2, v1, v2, sx, sy, r0, r1, x, dx, ends)
+                    _edge(E0, v0, v2, sx, sy, r0, r1, x, dx, ends, cs)
+                    upper = sy[v0] != sy[v1] and _edge(E1, v0, v1, sx, sy, r0, r1, x, dx, ends, cs)
+                    lower = sy[v1] != sy[v2] and _edge(E2, v1, v2, sx, sy, r0, r1, x, dx, ends, cs)
                     ready = False  # the edges' z, q and attributes are set up at the first pixel
                     if trace:
                         ne = 0
@@ -350,7 +373,7 @@ def make_draw(mode, layout, trace=False):
                 else:
                     # The polygon clipping made of a triangle: the general edge table.
                     ne = edge_table(poly_idx[poly_off[cp]:poly_off[cp + 1]], sx, sy, sz, sq, sa,
-                                    r0, r1, x, dx, z, dz, q, dq, a, da, order, ends)
+                                    r0, r1, x, dx, z, dz, q, dq, a, da, order, ends, cs)
                     ready = True
                     nact = 0
                     nxt = 0
@@ -396,8 +419,8 @@ def make_draw(mode, layout, trace=False):
                         # the span between active edges e4 (left, at x4) and e5 (right, at x5)
                         e4, e5 = ael[j], ael[j + 1]
                         x4, x5 = ael_x[j], ael_x[j + 1]
-                        i0 = max(0, column(e4, y, sx, sy, ends))
-                        i1 = min(W, column(e5, y, sx, sy, ends))
+                        i0 = max(0, _column(e4, y, r0, cs, sx, sy, ends, tol))
+                        i1 = min(W, _column(e5, y, r0, cs, sx, sy, ends, tol))
                         if i0 >= i1 and not trace:
                             continue  # (a trace also writes down spans that cover no pixel centre)
                         if not ready:
@@ -582,6 +605,6 @@ def scratch(K, W, deferred=False):
     """One worker's scratch space for the draw kernel (Scratch): edge rows and order, edge values,
     attributes, z rows; deferred (Phong): the G-buffer, extents and work rows (zeros: pixels a span
     leaves out of the G-buffer hold finite values, lit and then dropped)."""
-    return Scratch(np.empty((6, MAXV), np.int64), np.empty((9, max(MAXV, K))), np.empty((2, MAXV, K)),
+    return Scratch(np.empty((6, MAXV), np.int64), np.empty((11, max(MAXV, K))), np.empty((2, MAXV, K)),
                    np.empty((BAND, W)), np.zeros((BAND, GBUF if deferred else 3, W), np.float32),
                    np.empty((2, BAND), np.int64), np.zeros((WORK, W if deferred else 1), np.float32))

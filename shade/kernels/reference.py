@@ -133,11 +133,13 @@ def make_draw(mode, layout):
             a, da = np.empty((MAXV, K)), np.empty((MAXV, K))
             ael = np.empty(MAXV, np.int64)
             ael_x = np.empty(MAXV)
+            cs = np.empty((2, MAXV))  # (edge_table's; the columns here come from column(), exact)
             I4, dI = np.empty(K), np.empty(K)
             for p in range(npoly):
                 if poly_r1[p] <= b0 or poly_r0[p] >= b1:
                     continue
-                ne = edge_table(poly_idx[poly_off[p]:poly_off[p + 1]], sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da, order, ends)
+                ne = edge_table(poly_idx[poly_off[p]:poly_off[p + 1]], sx, sy, sz, sq, sa, r0, r1, x, dx, z, dz, q, dq, a, da,
+                                order, ends, cs)
                 f = poly_face[p]
                 nact = 0
                 nxt = 0
