@@ -183,7 +183,8 @@ def check_picture(path, hint: str) -> None:
 
 def compile_note(modes, mesh=None, options=None) -> None:
     """One line on a terminal's stderr before a first render waits for the compiler: the kernels
-    of `modes` that Numba's cache lacks (about 10 s each, plus 10 s of shared kernels), for the
+    of `modes` that Numba's cache lacks (about 9 s each, plus 5 s of shared kernels: a first
+    Phong render took 13.9 s, whole process, benchmarks/results/bench_compile_after.md), for the
     attribute layout of `mesh` drawn with `options` when they are known (a texture, vertex colours
     that --kd does not replace), else the usual one."""
     import sys
@@ -200,7 +201,7 @@ def compile_note(modes, mesh=None, options=None) -> None:
     if cold:
         names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
         click.echo(f"compiling the {names} kernels, once: about "
-                   f"{10 + 10 * len(cold)} s ('shade warmup' compiles them all)", err=True)
+                   f"{5 + 9 * len(cold)} s ('shade warmup' compiles them all)", err=True)
 
 
 def build_options(opts: dict, **fields):

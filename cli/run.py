@@ -53,5 +53,5 @@ def _compile_note(mode) -> None:
     cold = [m for m in ("flat", "gouraud", "phong") if mode in (None, m) and cold_kernels((m,), varying=m == "phong")]
     if cold:
         names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
-        click.echo(f"the first draw with the {names} kernels compiles them, once: about 10-20 s each "
+        click.echo(f"the first draw with the {names} kernels compiles them, once: about 10 s each "
                    "('shade warmup' compiles them all)", err=True)

@@ -6,12 +6,13 @@ import click
 
 @click.command()
 def warmup():
-    """Compile every kernel now (about 1.5 minutes, once), so that no command waits for the compiler.
+    """Compile every kernel now (about 80 s, once), so that no command waits for the compiler.
 
     Renders tiny meshes in every mode and attribute layout (plain, textured, vertex colours),
-    with the normal map and supersampling, resolves them to 8 bits, traces a face in each mode
-    and lights the exact sphere of 'shade error'; compare, turntable and batch run the same
-    kernels. The compiled kernels are kept in a per-user cache folder named by a hash of the
+    with the normal map and supersampling, Phong with each variant of its lighting (a child
+    process compiles those on the other core meanwhile), resolves them to 8 bits, traces a face
+    in each mode and lights the exact sphere of 'shade error'; compare, turntable and batch run
+    the same kernels. The compiled kernels are kept in a per-user cache folder named by a hash of the
     kernel sources (~/.cache/shade, or NUMBA_CACHE_DIR when set). Reports the time of each step
     on stderr.
     """

@@ -175,13 +175,13 @@ def first_line_on_a_terminal(tmp_path, *args):
                                      ["batch", MESHES / "cube.obj", "-o", "out", "--workers", "1"]])
 def test_turntable_and_batch_announce_a_cold_cache_too(tmp_path, command):
     assert first_line_on_a_terminal(tmp_path, *command, "--size", "8x6", "--modes", "gouraud") == (
-        "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)")
+        "compiling the gouraud kernels, once: about 14 s ('shade warmup' compiles them all)")
 
 
 def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, capsys):
     line = first_line_on_a_terminal(tmp_path, "render", "sphere:1", "--size", "8x6", "--mode", "gouraud", "-o",
                                     tmp_path / "o.png")
-    assert line == "compiling the gouraud kernels, once: about 20 s ('shade warmup' compiles them all)"
+    assert line == "compiling the gouraud kernels, once: about 14 s ('shade warmup' compiles them all)"
     # not a terminal (CliRunner), or a warm cache: nothing
     r = sys.modules["shade.render"]
     monkeypatch.setattr(r, "cold_kernels", lambda modes, **layout: tuple(modes))
@@ -191,7 +191,7 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
 
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     compile_note(("flat", "phong"))
-    assert capsys.readouterr().err == ("compiling the flat and phong kernels, once: about 30 s ('shade warmup' "
+    assert capsys.readouterr().err == ("compiling the flat and phong kernels, once: about 23 s ('shade warmup' "
                                        "compiles them all)\n")
     monkeypatch.setattr(r, "cold_kernels", lambda modes, **layout: ())
     compile_note(("flat", "phong"))

@@ -149,7 +149,7 @@ with event.install_recorder("numba:compile") as recorder:
     image.to_uint8()
 out += [len(BACKGROUND), _cold(LIGHT_ROWS[(True, False)]), _cold(LIGHT_ROWS[(True, True)])]
 names = {e.data["dispatcher"].py_func.__qualname__ for _, e in recorder.buffer if e.is_start}
-out += [sorted(n for n in names if "light_row" in n or "encode8" in n), "make_draw.<locals>.draw" in names]
+out += [sorted(n for n in names if "light_row" in n or "encode8" in n), "make_draw.<locals>.draw_phong" in names]
 out += [compile_ahead(("phong",))]
 print(json.dumps(out))
 '''
@@ -162,3 +162,23 @@ print(json.dumps(out))
     # phong variant in the cache, not the blinn one; neither it nor the resolve compiled by this
     # process (which compiled its draw kernel itself); warm the second time: no child
     assert json.loads(p.stdout.splitlines()[-1]) == [False, True, True, 1, 0, False, True, [], True, False]
+
+
+def test_every_variant_of_a_kernel_factory_has_a_name_of_its_own():
+    # Numba names compiled code by qualified name, argument types and a count of the process that
+    # compiled it; two variants of one closure compiled by two processes to the same count shared a
+    # symbol once both were loaded in a third (the test suite saw a Blinn render come out with Phong's
+    # highlights after a warmup's child had filled the cache). kernels.variant gives each its own name.
+    from shade.kernels.lighting import LIGHT_ROWS
+    from shade.kernels.raster import (FLAT, GOURAUD, NORMAL, PHONG, draw_kernel, fragment_flat, fragment_gouraud,
+                                      fragment_normal, fragment_phong)
+    from shade.kernels.reference import reference_draw
+    from shade.vertex import Layout
+
+    kernels = [draw_kernel(m, None, trace=t) for m in (FLAT, GOURAUD, PHONG, NORMAL) for t in (False, True)]
+    kernels += [fragment_flat, fragment_gouraud, fragment_phong, fragment_normal, *LIGHT_ROWS.values()]
+    kernels += [reference_draw(m, Layout.of(name, textured)) for m, name in ((FLAT, "flat"), (PHONG, "phong"))
+                for textured in (False, True)]
+    names = [k.py_func.__qualname__ for k in {id(k): k for k in kernels}.values()]  # (flat: one layout)
+    assert len(set(names)) == len(names) == 18, names
+    assert "make_light_row.<locals>.light_row_lean_blinn" in names and "make_draw.<locals>.draw_gouraud_trace" in names

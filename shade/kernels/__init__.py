@@ -77,6 +77,22 @@ in half the time (measured: a trivial function 111 -> 54 ms; the draw kernel wit
 7.6 -> 5.4 s). Calling one from Python crashes the process: anything launch() runs is a @jit."""
 
 
+def variant(decorator, name: str):
+    """decorator (jit(...) or part(...)) applied to a closure made by a kernel factory, renamed
+    first: its __qualname__ gets `name`, the variant's own. Numba names a function's compiled code
+    by its qualified name, its argument types and a number counted up in the process that compiled
+    it, and keeps its cache index in a file named by the qualified name. Two variants of one
+    closure with the same argument types, compiled by two processes (a render and a compile_ahead
+    child, two batch workers) to the same count, got one symbol: loaded into a third process, both
+    ran the code of whichever was loaded first (a Blinn render drew Phong's highlights). With a
+    name of its own, each variant has its own symbol and its own index file."""
+    def apply(fn):
+        fn.__qualname__ = f"{fn.__qualname__}_{name}"
+        fn.__name__ = f"{fn.__name__}_{name}"
+        return decorator(fn)
+    return apply
+
+
 COUNTS_CYCLES = platform.machine().lower() in ("x86_64", "amd64", "i686", "x86")
 """Whether cycles() reads the processor's time-stamp counter (x86); elsewhere it gives 0 (reading
 ARM's cycle counter from user space may trap)."""

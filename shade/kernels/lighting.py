@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..lighting import DIRECTIONAL, SPOT
-from . import entry, jit, part
+from . import entry, jit, part, variant
 
 
 @part(_nrt=False)
@@ -313,7 +313,7 @@ def make_light_row(lean, blinn=False):
     general one has three and the spot and ambient loops, and compiles in about half the time."""
     BLINN = bool(blinn)
 
-    @jit(nogil=True, _nrt=False, fastmath=FAST)
+    @variant(jit(nogil=True, _nrt=False, fastmath=FAST), ("lean_blinn" if blinn else "lean") if lean else "general")
     def light_row(g, lo, hi, face, mat, lights, textured, w):
         """Phong's lighting, deferred: the pixels [lo, hi) of one band row whose G-buffer g holds, per
         pixel, the fragment that passed the depth test (GBUF rows: N, P, kd, T); the colour replaces N

@@ -38,12 +38,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import call_at8, cycles, jit, part
+from . import call_at8, cycles, jit, part, variant
 from .clip import MAXV, SUB, first_row
 from .lighting import GBUF, WORK, _clamp01, _light, illuminate, texel
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
+MODE_NAMES = ("flat", "gouraud", "phong", "normal")  # the kernels' variant names (kernels.variant)
 BAND = 16
 
 
@@ -208,7 +209,7 @@ def make_fragment(mode):
     """fragment() for one mode, a constant of its code: Numba prunes the other modes' branches
     before typing them (a mode passed as an argument is typed whole: the flat kernel compiled
     _light and texel too)."""
-    @part(_nrt=False)
+    @variant(part(_nrt=False), MODE_NAMES[mode])
     def fragment(cI, cS, cN, cP, ckd, cuv, f, t, q, I4, dI, face_rgb, mat, lights):
         """The colour (r, g, b) of face f's fragment at t along the span: the attributes there are
         a = (I4 + t dI) / q (q = 1/w interpolated; 1 in screen space), in the columns of the layout
@@ -291,7 +292,7 @@ def make_draw(mode, layout, trace=False):
     not a second implementation's."""
     deferred = mode == PHONG  # Phong lights the visible fragments after the band's faces (light_row)
 
-    @jit(_nrt=False, nogil=True)
+    @variant(jit(_nrt=False, nogil=True), MODE_NAMES[mode] + ("_trace" if trace else ""))
     def draw(worker, workers, faces, s, bins, face_rgb, mat, lights, out, log, layout, shader, tmp):
         """Clear, scan-convert the band's faces in index order, resolve depth and coverage; band
         by band, for the bands worker, worker + workers, ... out.totals[worker] = its covered

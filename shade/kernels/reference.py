@@ -12,9 +12,9 @@ import math
 import numpy as np
 from numba import prange
 
-from . import jit
+from . import jit, variant
 from .clip import CULL_BACK, CULL_FRONT, MAXV, _clip, _outcode, _project, first_row, snap
-from .raster import (BAND, FLAT, GOURAUD, PHONG, column, edge_table, fragment_flat, fragment_gouraud,
+from .raster import (BAND, FLAT, GOURAUD, MODE_NAMES, PHONG, column, edge_table, fragment_flat, fragment_gouraud,
                      fragment_normal, fragment_phong)
 
 
@@ -113,7 +113,7 @@ def make_draw(mode, layout):
     layout (shade.vertex.Layout: the columns of the attributes, -1 where the layout has none)."""
     cI, cS, cN, cP, kd, uv = layout.I, layout.S, layout.N, layout.P, layout.kd, layout.uv
 
-    @jit(parallel=True)
+    @variant(jit(parallel=True), f"{MODE_NAMES[mode]}_{'_'.join(str(c).replace('-', 'm') for c in layout)}")
     def draw(poly_off, poly_idx, poly_face, poly_r0, poly_r1, sx, sy, sz, sq, sa, face_rgb, mat, lights,
              color, depth, face_id, frags):
         """Scan-convert every polygon, in index order, into the buffers, shaded with the material
