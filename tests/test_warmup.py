@@ -182,3 +182,16 @@ def test_every_variant_of_a_kernel_factory_has_a_name_of_its_own():
     names = [k.py_func.__qualname__ for k in {id(k): k for k in kernels}.values()]  # (flat: one layout)
     assert len(set(names)) == len(names) == 18, names
     assert "make_light_row.<locals>.light_row_lean_blinn" in names and "make_draw.<locals>.draw_gouraud_trace" in names
+
+
+def test_a_compile_child_is_stopped_when_the_render_never_needs_it(tmp_path):
+    # a process that ends before it needs its child's work (a render that fails, Ctrl-C) leaves no
+    # process behind: the child, still compiling, is stopped at exit
+    code = ("import sys; from shade.kernels import BACKGROUND; from shade.render import compile_ahead; "
+            "print(compile_ahead(('phong',))); print(BACKGROUND[0].pid); sys.stdout.flush()")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    assert p.returncode == 0, p.stderr[-3000:]
+    started, pid = p.stdout.split()
+    assert started == "True"
+    assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"

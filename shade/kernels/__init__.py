@@ -160,8 +160,26 @@ def compile_ahead(what: str) -> None:
     import sys
 
     code = f"from shade.render import precompile; precompile({what!r})"
-    BACKGROUND.append(subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                       stderr=subprocess.DEVNULL))
+    try:
+        child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
+    except (OSError, ValueError):  # no interpreter to start (embedded Python ...): this process compiles it all
+        return
+    if not BACKGROUND:
+        import atexit
+
+        atexit.register(_stop_background)
+    BACKGROUND.append(child)
+
+
+def _stop_background() -> None:
+    """At exit: a child whose work this process never needed (it failed or was interrupted before
+    drawing) is stopped rather than left compiling on its own."""
+    while BACKGROUND:
+        child = BACKGROUND.pop()
+        if child.poll() is None:
+            child.terminate()
+        child.wait()
 
 
 def wait_for_background() -> None:
