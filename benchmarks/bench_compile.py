@@ -5,7 +5,7 @@ compiling it alone (its own `numba:compile` event minus those of the helpers it 
 it), and over all kernels where the time went: type inference, lowering to LLVM IR, and LLVM's
 optimisation and code generation (numba's passes, by name: native_lowering includes LLVM).
 'compiling' counts the command's own process: what a child it starts compiles meanwhile on the
-other core (kernels.compile_ahead) shows only in the whole process's time.
+other core (kernels.compile_in_child) shows only in the whole process's time.
 
     python benchmarks/bench_compile.py            # the commands below, then `shade warmup`
     python benchmarks/bench_compile.py --no-warmup

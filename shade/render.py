@@ -41,8 +41,7 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     from .kernels import cores
 
     o = Options.of(options, **kwargs)
-    mode, normals, crease, cull, camera, lights, two_sided = o.mode, o.normals, o.crease, o.cull, o.camera, o.lights, \
-        o.two_sided
+    mode, normals, crease, cull, camera = o.mode, o.normals, o.crease, o.cull, o.camera
     mode_id = MODES.index(mode)
     perspective = INTERP.index(o.interp) == 0
     cull_id = CULL.index(cull)
@@ -78,18 +77,16 @@ def lighting_of(mesh, o: Options, view) -> Lighting:
 
 
 def precompile(what: str) -> None:
-    """What a compile_ahead child compiles (kernels.compile_ahead): 'phong' the lean light_row of
-    the default specular model, 'blinn' the lean one of Blinn's, 'general' the general one (spot
-    lights ...), 'lighting' every variant, each for the types a render passes it; then, always, the
-    8-bit resolve (Image.to_uint8's)."""
+    """What a kernels.compile_in_child child compiles: the light_row variant of that name
+    (kernels/lighting.LIGHT_ROW_NAMES: 'lean', 'lean_blinn', 'general'), or 'lighting' all three,
+    each for the types a render passes it, drawn by a scene that light_row_key gives it to; then,
+    always, the 8-bit resolve (Image.to_uint8's)."""
     from .lighting import SpotLight
     from .raster import shader_of
 
     mesh = load_mesh("cube")
-    general = dict(lights=[SpotLight(exponent=2)])
-    kinds = {"phong": [{}], "blinn": [dict(specular="blinn")], "general": [general],
-             "lighting": [{}, dict(specular="blinn"), general]}[what]
-    for kw in kinds:
+    scenes = {"lean": {}, "lean_blinn": dict(specular="blinn"), "general": dict(lights=[SpotLight(exponent=2)])}
+    for kw in scenes.values() if what == "lighting" else [scenes[what]]:
         o = Options(mode="phong", size=(4, 3), **kw)
         shader_of(MODES.index("phong"), lighting_of(mesh, o, resolve(o.camera, mesh.bounds, 4, 3, mesh.vertices)),
                   np.zeros((3, 4), np.int32))
@@ -344,32 +341,28 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1, renderer: Renderer 
                  coverage=coverage, background=big.background, normal=normal, opacity=opacity)
 
 
-def compile_ahead(modes, options: Options | None = None) -> bool:
-    """Before a first render of modes with options: when it will draw Phong and the variant of
-    light_row it needs is not in the cache yet, have a child process compile it (and the 8-bit
-    resolve) while this one compiles the rest (kernels.compile_ahead). Returns whether it did.
-    The variant is guessed from the options alone (a file's own materials can still change it:
-    then this process compiles the right one itself)."""
-    from .kernels import compile_ahead as start
-    from .kernels.lighting import LIGHT_ROWS
-    from .lighting import SpotLight
+def compile_ahead(modes, options: Options | None = None, mesh=None) -> bool:
+    """Before a first render of modes with options (of mesh, when known: its own materials can
+    change the variant): when it will draw Phong and the variant of light_row it needs
+    (kernels/lighting.light_row_key, the one rule) is not in the cache yet, have a child process
+    compile it and the 8-bit resolve while this one compiles the rest (kernels.compile_in_child).
+    Returns whether it did. Nothing is looked at when every variant is warm; the material tables
+    it makes are the mesh's cached ones, which the render then uses."""
+    from .kernels import compile_in_child
+    from .kernels.lighting import LIGHT_ROW_NAMES, LIGHT_ROWS, light_row_key
 
-    if "phong" not in modes:
+    if "phong" not in modes or not any(is_cold(k) for k in LIGHT_ROWS.values()):
         return False
-    o = options or Options()
-    spot = any(isinstance(light, SpotLight) for light in o.lights or ())
-    blinn = o.specular == "blinn"
-    ns = None if o.material is None else o.material.ns
-    odd = ns is not None and (ns > 1024 or ns != int(ns))  # pow, not repeated squaring: the general variant
-    what, key = ("general", (False, False)) if spot or odd else ("blinn", (True, True)) if blinn \
-        else ("phong", (True, False))
-    if not _cold(LIGHT_ROWS[key]):
+    o = Options.of(options)
+    mesh = load_mesh("cube") if mesh is None else mesh
+    key = light_row_key(*lighting_of(mesh, o, resolve(o.camera, mesh.bounds, *o.size, mesh.vertices)))
+    if not is_cold(LIGHT_ROWS[key]):
         return False
-    start(what)
+    compile_in_child(LIGHT_ROW_NAMES[key])
     return True
 
 
-def _cold(kernel) -> bool:
+def is_cold(kernel) -> bool:
     """Whether Numba's cache lacks every compilation of kernel (a dispatcher), from its cache index
     (.nbi) alone: nothing is compiled. Warm when compiled in this process already, or when the index
     cannot be read the way this Numba version keeps it (say nothing rather than something false)."""
@@ -398,7 +391,7 @@ def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> 
         mode = _choice(m, MODES, "mode")
         kernels = [draw_kernel(mode, Layout.of(m, textured, varying))] + ([LIGHT_ROWS[(True, False)]] if m == "phong"
                                                                          else [])
-        if any(_cold(k) for k in kernels):
+        if any(is_cold(k) for k in kernels):
             out.append(m)
     return tuple(out)
 
@@ -456,11 +449,11 @@ def warmup() -> dict:
         work()
         times[name] = times.get(name, 0.0) + time.perf_counter() - t
 
-    from .kernels import compile_ahead as start, wait_for_background
+    from .kernels import compile_in_child, wait_for_background
     from .kernels.lighting import LIGHT_ROWS
 
-    if any(_cold(k) for k in LIGHT_ROWS.values()):
-        start("lighting")  # on the other core: Phong's lighting variants and the 8-bit resolve
+    if any(is_cold(k) for k in LIGHT_ROWS.values()):
+        compile_in_child("lighting")  # on the other core: Phong's lighting variants and the 8-bit resolve
     meshes = warmup_meshes()
     image = None
     for mode in MODES:
@@ -471,6 +464,7 @@ def warmup() -> dict:
                 render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA, aux=("normals",))
                 render(mesh, mode=mode, size=(8, 6), camera=WARMUP_CAMERA, ssaa=2, aux=("normals",))
         step(mode, draw)
+
     def lighting():  # Phong's other variants of light_row (kernels/lighting.LIGHT_ROWS): blinn, and the general one
         from .lighting import SpotLight
 

@@ -139,7 +139,7 @@ import json
 from numba.core import event
 from shade.kernels import BACKGROUND, wait_for_background
 from shade.kernels.lighting import LIGHT_ROWS
-from shade.render import _cold, compile_ahead
+from shade.render import compile_ahead, is_cold as _cold
 import shade
 
 out = [compile_ahead(("flat", "gouraud")), _cold(LIGHT_ROWS[(True, False)])]
@@ -195,3 +195,17 @@ def test_a_compile_child_is_stopped_when_the_render_never_needs_it(tmp_path):
     started, pid = p.stdout.split()
     assert started == "True"
     assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
+
+
+def test_the_child_compiles_the_variant_the_mesh_s_own_materials_need(tmp_path):
+    # an MTL exponent that is not a whole number needs pow: the general light_row, not the lean one
+    (tmp_path / "m.mtl").write_text("newmtl a\nKd 0.8 0.2 0.2\nNs 12.5\n")
+    (tmp_path / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")
+    code = ("import shade; from shade.kernels import wait_for_background; from shade.kernels.lighting import LIGHT_ROWS; "
+            "from shade.render import compile_ahead, is_cold; "
+            "print(compile_ahead(('phong',), None, shade.load_mesh('m.obj'))); wait_for_background(); "
+            "print([is_cold(LIGHT_ROWS[k]) for k in ((True, False), (True, True), (False, False))])")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert p.stdout.splitlines()[-2:] == ["True", "[True, True, False]"]

@@ -82,8 +82,8 @@ def variant(decorator, name: str):
     first: its __qualname__ gets `name`, the variant's own. Numba names a function's compiled code
     by its qualified name, its argument types and a number counted up in the process that compiled
     it, and keeps its cache index in a file named by the qualified name. Two variants of one
-    closure with the same argument types, compiled by two processes (a render and a compile_ahead
-    child, two batch workers) to the same count, got one symbol: loaded into a third process, both
+    closure with the same argument types, compiled by two processes (a render and its
+    compile_in_child child, two batch workers) to the same count, got one symbol: loaded into a third process, both
     ran the code of whichever was loaded first (a Blinn render drew Phong's highlights). With a
     name of its own, each variant has its own symbol and its own index file."""
     def apply(fn):
@@ -146,10 +146,10 @@ def entry(dispatcher, *values) -> int:
 
 
 BACKGROUND = []
-"""Child processes compiling kernels into the shared cache while this one works (compile_ahead)."""
+"""Child processes compiling kernels into the shared cache while this one works (compile_in_child)."""
 
 
-def compile_ahead(what: str) -> None:
+def compile_in_child(what: str) -> None:
     """Start a child process that compiles kernels this process will need later into the shared
     cache (shade.render.precompile(what)), so that both cores compile at once: a first render
     waits for the slower of the two, not for their sum. Kernels sharing a cache index file (the
@@ -183,7 +183,7 @@ def _stop_background() -> None:
 
 
 def wait_for_background() -> None:
-    """Wait for the children compile_ahead started (whatever became of them: this process compiles
+    """Wait for the children compile_in_child started (whatever became of them: this process compiles
     what they did not leave in the cache)."""
     while BACKGROUND:
         BACKGROUND.pop().wait()

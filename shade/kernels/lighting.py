@@ -304,6 +304,10 @@ def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
     Sb[i] += fb * Kb[i] * s
 
 
+LIGHT_ROW_NAMES = {(True, False): "lean", (True, True): "lean_blinn", (False, False): "general"}
+"""The variants of light_row by (lean, blinn): their names (kernels.variant, render.precompile)."""
+
+
 def make_light_row(lean, blinn=False):
     """light_row, the deferred Phong lighting of a band row, as one of its variants: lean (no spot
     light, no per-light ambient, every ns a whole number up to 1024: what shade's default scene and
@@ -313,7 +317,7 @@ def make_light_row(lean, blinn=False):
     general one has three and the spot and ambient loops, and compiles in about half the time."""
     BLINN = bool(blinn)
 
-    @variant(jit(nogil=True, _nrt=False, fastmath=FAST), ("lean_blinn" if blinn else "lean") if lean else "general")
+    @variant(jit(nogil=True, _nrt=False, fastmath=FAST), LIGHT_ROW_NAMES[(bool(lean), lean and BLINN)])
     def light_row(g, lo, hi, face, mat, lights, textured, w):
         """Phong's lighting, deferred: the pixels [lo, hi) of one band row whose G-buffer g holds, per
         pixel, the fragment that passed the depth test (GBUF rows: N, P, kd, T); the colour replaces N
@@ -474,16 +478,18 @@ LIGHT_ROWS = {(True, False): make_light_row(True, False), (True, True): make_lig
 """The variants of light_row by (lean, blinn) (the general one: (False, False), blinn at run time)."""
 
 
-def light_row_variant(mat, lights):
-    """The variant of light_row for these materials and lights (lighting.Materials, Lights)."""
+def light_row_key(mat, lights) -> tuple:
+    """The key in LIGHT_ROWS of the light_row variant for these materials and lights
+    (lighting.Materials, Lights): lean where no light is a spot or has a per-light ambient and every
+    ns is a whole number up to 1024, with the lights' specular model; else the general one."""
     t = lights.table
     lean = (not (t["kind"] == SPOT).any() and not t["Ial"].any()
             and bool(np.all((np.floor(mat.ns) == mat.ns) & (mat.ns <= 1024))))
-    return LIGHT_ROWS[(True, bool(lights.blinn))] if lean else LIGHT_ROWS[(False, False)]
+    return (True, bool(lights.blinn)) if lean else (False, False)
 
 
 def light_row_entry(mat, lights, g, face, work) -> int:
     """The address of the light_row variant for mat and lights, compiled for the rows of the band
     G-buffer g (BAND x GBUF x W), of the face-id buffer face and the work rows work, as the draw
     kernel passes them (call_at8)."""
-    return entry(light_row_variant(mat, lights), g[0], np.int64(0), np.int64(0), face[0], mat, lights, True, work)
+    return entry(LIGHT_ROWS[light_row_key(mat, lights)], g[0], np.int64(0), np.int64(0), face[0], mat, lights, True, work)
