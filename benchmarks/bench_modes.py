@@ -375,8 +375,9 @@ print(base, status("VmHWM"), mesh / 2 ** 20)
 
 
 def fill_rate(runs: int) -> dict:
-    """Phong fill rate: two triangles covering all of 1920x1080 (a quad facing the camera, a little
-    larger than the view), one point light (default attenuation) in front of it, local viewer."""
+    """Fill rate of each mode: two triangles covering all of 1920x1080 (a quad facing the camera, a
+    little larger than the view), one point light (default attenuation) in front of it, local viewer;
+    frames of a shade.Renderer (its buffers reused, no outputs but colour and coverage), median ms."""
     import shade
 
     a, b = 1.02 * 16 / 9, 1.02
@@ -384,11 +385,15 @@ def fill_rate(runs: int) -> dict:
     cam = shade.Camera(eye=(0, 0, 1 / np.tan(np.radians(17.5))), target=(0, 0, 0), fov=35)
     light = [shade.PointLight(position=(0.4, 0.3, 1.5))]
     res = {"triangles": 2, "light": "point (0.4, 0.3, 1.5)", "viewer": "local"}
-    for threads in (1, 2):
-        kw = dict(size=(1920, 1080), camera=cam, lights=light, mode="phong", viewer="local", threads=threads)
-        img = shade.render(quad, **kw)
-        ms = median_ms(lambda: shade.render(quad, **kw), runs)
-        res[f"threads{threads}"] = {"ms": ms, "pixels": img.stats["pixels"], "Mpx_per_s": img.stats["pixels"] / ms / 1000}
+    for mode in MODES:
+        res[mode] = {}
+        for threads in (1, 2):
+            r = shade.Renderer((1920, 1080), threads=threads)
+            kw = dict(camera=cam, lights=light, mode=mode, viewer="local")
+            img = r.render(quad, **kw)
+            pixels = img.stats["pixels"]
+            ms = median_ms(lambda: r.render(quad, **kw), runs)
+            res[mode][f"threads{threads}"] = {"ms": ms, "pixels": pixels, "Mpx_per_s": pixels / ms / 1000}
     return res
 
 
@@ -446,7 +451,7 @@ def main() -> None:
         "command": "python benchmarks/bench_modes.py" + (" --quick" if args.quick else "")
                    + (f" --runs {args.runs}" if args.runs else "") + (" --no-gl" if args.no_gl else ""),
     }
-    result["fill_rate_1080p_phong_point"] = fill_rate(runs)
+    result["fill_rate_1080p_point"] = fill_rate(runs)
     big = next((r for r in rows if r["faces"] == 1310720 and r["size"] == "1920x1080"), None)
     result["phong_1310720_1080p"] = None if big is None else {
         "ms": big["phong"]["ms"], "Mtri_per_s": big["phong"]["Mtri_per_s"]}
@@ -473,15 +478,18 @@ def summary(r: dict) -> list:
     ratios = [row[m]["ratio"] for row in r["frames"] for m in MODES if row[m].get("ratio") is not None]
     worst = max(((row[m]["ratio"], f"{m} on {row['mesh']} at {row['size']}") for row in r["frames"] for m in MODES
                  if row[m].get("ratio") is not None), default=None)
-    f = r["fill_rate_1080p_phong_point"]["threads2"]
+    f = r["fill_rate_1080p_point"]
     big = r.get("phong_1310720_1080p")
     p = r["process"]
     c = r.get("compile_empty_cache_s")
     return [
         ("shade 2-thread frame / llvmpipe draw + float readback, each mesh x mode of the grid",
          f"{min(ratios):.2f}-{max(ratios):.2f} (worst: {worst[1]})" if ratios else "– (no llvmpipe)", "<= 0.25"),
-        ("Phong fill rate: two triangles covering 1920x1080, one point light, local viewer",
-         f"{f['Mpx_per_s']:.0f} Mpx/s", ">= 300 Mpx/s"),
+        ("Phong fill rate: two triangles covering 1920x1080, one point light, local viewer, 2 threads",
+         f"{f['phong']['threads2']['Mpx_per_s']:.0f} Mpx/s", ">= 300 Mpx/s"),
+        ("flat and Gouraud fill rate, the same",
+         f"{f['flat']['threads2']['Mpx_per_s']:.0f} and {f['gouraud']['threads2']['Mpx_per_s']:.0f} Mpx/s",
+         ">= 600 Mpx/s"),
         ("Phong, 1,310,720 triangles at 1920x1080", "–" if big is None else f"{big['Mtri_per_s']:.1f} Mtri/s",
          ">= 20 Mtri/s"),
         (f"whole process `shade render {p['mesh']} --size {p['size']} -o x.png`, JIT cache warm",
@@ -522,10 +530,10 @@ def markdown(r: dict) -> str:
             st = row[m]["stages_ms"]
             lines.append(f"| {row['mesh']} | {row['size']} | {m} | {row[m]['ms']:.1f} | "
                          + " | ".join(_cell(st.get(k)) for k in columns) + " |")
-    f = r["fill_rate_1080p_phong_point"]
-    lines += ["", f"Fill rate, Phong, two triangles covering 1920x1080, one point light, local viewer: "
-                  f"{f['threads2']['Mpx_per_s']:.0f} Mpx/s on 2 threads ({f['threads2']['ms']:.1f} ms), "
-                  f"{f['threads1']['Mpx_per_s']:.0f} Mpx/s on 1."]
+    f = r["fill_rate_1080p_point"]
+    lines += ["", "Fill rate, two triangles covering 1920x1080, one point light, local viewer (shade.Renderer frames): "
+              + "; ".join(f"{m} {f[m]['threads2']['Mpx_per_s']:.0f} Mpx/s on 2 threads ({f[m]['threads2']['ms']:.1f} ms), "
+                          f"{f[m]['threads1']['Mpx_per_s']:.0f} on 1" for m in MODES) + "."]
     p = r["process"]
     lines += ["", f"Whole process `shade render {p['mesh']} --size {p['size']} -o x.png`, JIT cache warm (median of "
                   f"{p['runs']}, alternating): {p['shade_render_s']:.3f} s with the parsed-mesh cache warm, "

@@ -88,8 +88,7 @@ def precompile(what: str) -> None:
     scenes = {"lean": {}, "lean_blinn": dict(specular="blinn"), "general": dict(lights=[SpotLight(exponent=2)])}
     for kw in scenes.values() if what == "lighting" else [scenes[what]]:
         o = Options(mode="phong", size=(4, 3), **kw)
-        shader_of(MODES.index("phong"), lighting_of(mesh, o, resolve(o.camera, mesh.bounds, 4, 3, mesh.vertices)),
-                  np.zeros((3, 4), np.int32))
+        shader_of(MODES.index("phong"), lighting_of(mesh, o, resolve(o.camera, mesh.bounds, 4, 3, mesh.vertices)))
     Image(np.zeros((3, 4, 3), np.float32), None, np.zeros((3, 4), np.bool_), None, None).to_uint8(threads=1)
 
 
@@ -186,8 +185,9 @@ class Renderer:
     which draws over them (like a GL framebuffer). Image.copy() keeps a frame. The buffers are
     allocated on the first frame that needs them (per supersampling factor, grown on demand) and
     reused after. Only the outputs asked for are returned: depth, face ids and fragment counts are
-    None unless named in `outputs` (the kernel still writes them, into buffers the renderer keeps
-    to itself). One frame at a time: a Renderer is not for several threads at once.
+    None unless named in `outputs`, and the kernel does not draw them (each costs a frame's worth of
+    stores: a fill is bound by them), except where the frame needs them itself (face ids for a
+    material's opacity and flat's normal map; all of them for supersampling). One frame at a time: a Renderer is not for several threads at once.
 
     Each image's stats["ms"] holds the milliseconds of its stages: 'vertex' (the vertex stage),
     'setup' (projection, clip and set-up), 'binning', 'draw' (scan conversion, Phong's lighting
@@ -270,8 +270,16 @@ class Renderer:
             raise ShadeError(f"not enough memory for a {W}x{H} image ({W * H * BYTES_PER_PIXEL >> 20} MiB of "
                              "buffers); choose a smaller size") from None
         s = f.setup
+        d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])
+        # what the frame needs drawn besides colour and coverage: the outputs asked for, the face ids
+        # for the opacity and flat's normal map, everything for the supersampling filter
+        wanted = set(OUTPUTS if ssaa > 1 else outputs)
+        if (d < 1.0).any() or ("normals" in aux and mode == "flat"):
+            wanted.add("face")
         pixels, fragment_count, times = draw(f.mode, f.layout, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting,
-                                             f.background, color, depth, face, fragments, mask)
+                                             f.background, color, depth if "depth" in wanted else None,
+                                             face if "face" in wanted else None,
+                                             fragments if "fragments" in wanted else None, mask)
         ms.update(times)  # binning, draw and (Phong) lighting
         counts = s.counts  # of each status, counted by the set-up
         stats = dict(drawn=int(counts[DRAWN] + counts[CLIPPED]), clipped=int(counts[CLIPPED]),
@@ -280,7 +288,6 @@ class Renderer:
                      faces=len(f.mesh.faces), fragments=fragment_count, pixels=pixels, mode=mode, ms=ms)
         image = Image(color=color, depth=depth, mask=mask, face=face, fragments=fragments, stats=stats, view=f.view,
                       background=f.background)
-        d = np.array([1.0 if m.d is None else m.d for m in (f.mesh.materials or ())] or [1.0])
         if (d < 1.0).any():  # alpha = coverage x the opacity of the visible surface (no blending behind it)
             image.opacity = np.where(mask, d[f.lighting.materials.fmat[np.maximum(face, 0)]], 0.0).astype(np.float32)
         if "normals" in aux:
@@ -313,7 +320,8 @@ def _normal_map(f: Frame, interp: str, face, mask, renderer: Renderer | None = N
     s = setup(f.mesh.vertices, f.mesh.faces, np.ascontiguousarray(f.mesh.vertex_normals), interp == "perspective",
               CULL.index(f.cull), W, H, f.threads, f.view.clip_from_world)
     buffers = (renderer or Renderer((W, H)))._buffers("normal ", W, H)
-    draw(NORMAL, NORMAL_MAP, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, (0.0, 0.0, 0.0), *buffers)
+    draw(NORMAL, NORMAL_MAP, f.threads, s, f.mesh.faces, f.face_rgb, f.lighting, (0.0, 0.0, 0.0), buffers[0], None,
+         None, None, buffers[4])  # only the colour (the normals) and the coverage
     return buffers[0]
 
 

@@ -120,6 +120,36 @@ def test_an_image_is_valid_until_the_next_render_and_a_copy_keeps_it():
     assert (kept.to_uint8() == want.to_uint8()).all()
 
 
+def test_a_frame_draws_only_the_buffers_it_needs(translucent):
+    """Depth, face ids and fragment counts not asked for are not drawn at all (each costs a frame of
+    stores), unless the frame needs them itself: its colour, coverage and stats stay shade.render's."""
+    r = shade.Renderer(SIZE)
+    r.render("sphere:1", outputs=OUTPUTS)  # every buffer allocated
+    for mesh, kw in frames(translucent):
+        for name in OUTPUTS:
+            r._store[name].fill(7)
+        got = r.render(mesh, **kw)
+        want = shade.render(mesh, size=SIZE, **kw)
+        assert got.color.tobytes() == want.color.tobytes() and got.mask.tobytes() == want.mask.tobytes()
+        assert got.to_uint8(transparent=True).tobytes() == want.to_uint8(transparent=True).tobytes()
+        assert {k: v for k, v in got.stats.items() if k != "ms"} == {k: v for k, v in want.stats.items() if k != "ms"}
+        needs_face = mesh == translucent or (kw["mode"] == "flat" and "normals" in kw.get("aux", ()))
+        for name in OUTPUTS:
+            untouched = (r._store[name] == 7).all()
+            assert untouched == (kw.get("ssaa", 1) == 1 and not (name == "face" and needs_face)), (mesh, kw, name)
+
+
+def test_a_draw_that_loads_needs_the_depth_buffer():
+    from shade.raster import draw
+    from shade.render import prepare
+
+    f = prepare(shade.load_mesh("sphere:1"), Options(mode="flat", size=SIZE))
+    color, mask = np.zeros((SIZE[1], SIZE[0], 3), np.float32), np.zeros((SIZE[1], SIZE[0]), np.bool_)
+    with pytest.raises(ValueError, match="a draw that loads the buffers needs the depth buffer"):
+        draw(f.mode, f.layout, 1, f.setup, f.mesh.faces, f.face_rgb, f.lighting, f.background, color, None, None, None,
+             mask, load=True)
+
+
 def test_outputs_not_asked_for_are_none():
     r = shade.Renderer(SIZE)
     image = r.render("sphere:2")

@@ -57,7 +57,9 @@ class Bins(NamedTuple):
 
 class Buffers(NamedTuple):
     """What a draw writes: the colour it clears to (float32 r g b), the colour, depth, face id,
-    fragment count and coverage buffers, and per worker (totals) its covered pixels, its fragments,
+    fragment count and coverage buffers (depth, face id and fragment count: an empty 2-D array for
+    one the caller does not want, which the draw then does not write: they cost a frame's worth of
+    memory traffic each, and a fill is bound by it), and per worker (totals) its covered pixels, its fragments,
     and the cycles of its Phong lighting and of its whole draw (kernels.cycles). OpenGL's way
     (shade.gl) besides: load draws over the colour, depth and coverage already in the buffers
     instead of clearing them; zfunc is the depth test as bits (1: pass where less, 2: equal,
@@ -92,7 +94,9 @@ class Scratch(NamedTuple):
     edge values, the span's I4, dI and the snapped edges' x, dx/dy (float), edge attributes a', da'
     and the band's z rows;
     Phong's deferred lighting: the band's G-buffer (BAND x GBUF x W float32), each band row's
-    extent of drawn spans [lo, hi) and the lighting pass's work rows (WORK x W float32)."""
+    extent of drawn spans [lo, hi) and the lighting pass's work rows (WORK x W float32); the band's
+    face ids and fragment counts (BAND x W int32), which go to the frame's buffers only when a
+    caller asks for them (Buffers)."""
 
     i: np.ndarray
     f: np.ndarray
@@ -101,6 +105,8 @@ class Scratch(NamedTuple):
     gbuf: np.ndarray
     extent: np.ndarray
     work: np.ndarray
+    face: np.ndarray
+    frags: np.ndarray
 
 
 @part(_nrt=False)
@@ -318,8 +324,9 @@ def make_draw(mode, layout, trace=False):
         less, equal, greater = (out.zfunc & 1) != 0, (out.zfunc & 2) != 0, (out.zfunc & 4) != 0
         log_e, log_s, log_p, nlog = log.edges, log.spans, log.pixels, log.n
         iscratch, fscratch, ascratch, zbuf = tmp.i, tmp.f, tmp.a, tmp.zbuf
-        gbuf, extent, work = tmp.gbuf, tmp.extent, tmp.work
-        H, W = depth.shape
+        gbuf, extent, work, fid, frg = tmp.gbuf, tmp.extent, tmp.work, tmp.face, tmp.frags
+        H, W = mask.shape
+        keep_depth, keep_face, keep_frags = depth.shape[0] > 0, face_id.shape[0] > 0, frags.shape[0] > 0
         K = sa.shape[1]
         nbands = (H + BAND - 1) // BAND
         r0, r1, order, ael, ends = iscratch[0], iscratch[1], iscratch[2], iscratch[3], iscratch[4:6]
@@ -344,8 +351,8 @@ def make_draw(mode, layout, trace=False):
             for y in range(b0, b1):
                 for i in range(W):
                     zbuf[y - b0, i] = depth[y, i] if load else zclear
-                    face_id[y, i] = -1
-                    frags[y, i] = 0
+                    fid[y - b0, i] = -1
+                    frg[y - b0, i] = 0
             for item in range(band_off[band], band_off[band + 1]):
                 f = band_items[item]
                 cp = clip_of[f]
@@ -415,7 +422,7 @@ def make_draw(mode, layout, trace=False):
                                 ael_x[m - 1], ael_x[m] = ael_x[m], ael_x[m - 1]
                                 ael[m - 1], ael[m] = ael[m], ael[m - 1]
                                 m -= 1
-                    zrow = zbuf[y - b0]
+                    zrow, idrow, frow = zbuf[y - b0], fid[y - b0], frg[y - b0]  # the band's rows
                     for j in range(0, nact - 1, 2):
                         # the span between active edges e4 (left, at x4) and e5 (right, at x5)
                         e4, e5 = ael[j], ael[j + 1]
@@ -457,12 +464,12 @@ def make_draw(mode, layout, trace=False):
                             for i in range(np.uint64(max(i0, 0)), np.uint64(max(i1, 0))):
                                 t = i + 0.5 - x4
                                 zp = z4 + t * dzx
-                                frags[y, i] += 1
+                                frow[i] += 1
                                 # the depth test (shade's: strict less, so the earlier face wins ties)
                                 zr = zrow[i]
                                 keep = ((zp < zr) & less) | ((zp == zr) & equal) | ((zp > zr) & greater)
                                 zrow[i] = zp if keep & zwrite else zr
-                                face_id[y, i] = f if keep else face_id[y, i]
+                                idrow[i] = f if keep else idrow[i]
                                 if deferred:
                                     _store(g, i, keep, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
                                 else:
@@ -482,12 +489,12 @@ def make_draw(mode, layout, trace=False):
                         for i in range(i0, i1):
                             t = i + 0.5 - x4
                             zp = z4 + t * dzx
-                            frags[y, i] += 1
+                            frow[i] += 1
                             zr = zrow[i]
                             if not (((zp < zr) & less) | ((zp == zr) & equal) | ((zp > zr) & greater)):
                                 continue  # depth test before any shading
                             zrow[i] = zp if zwrite else zr
-                            face_id[y, i] = f
+                            idrow[i] = f
                             if deferred:
                                 _store(g, i, True, cN, cP, ckd, cuv, f, t, q4 + t * dqx, I4, dI, mat, eye, inv_scale)
                             elif mode == FLAT:
@@ -506,7 +513,7 @@ def make_draw(mode, layout, trace=False):
                 c = cycles()
                 for y in range(b0, b1):
                     if extent[0, y - b0] < extent[1, y - b0]:
-                        call_at8(shader, gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], face_id[y], mat,
+                        call_at8(shader, gbuf[y - b0], extent[0, y - b0], extent[1, y - b0], fid[y - b0], mat,
                                  lights, cuv >= 0, work)
                 lit += cycles() - c
             # the band to the frame: colour (the background where nothing is), then depth, coverage
@@ -515,7 +522,7 @@ def make_draw(mode, layout, trace=False):
             bg0, bg1, bg2 = background[0], background[1], background[2]
             for y in range(b0, b1):
                 g = gbuf[y - b0]  # the rows taken once (a 2-D index per pixel costs more: measured)
-                crow, frow, g0, g1, g2 = color[y], face_id[y], g[0], g[1], g[2]
+                crow, frow, g0, g1, g2 = color[y], fid[y - b0], g[0], g[1], g[2]
                 for i in range(W):
                     covered = frow[i] >= 0
                     crow[i, 0] = g0[i] if covered else (crow[i, 0] if load else bg0)
@@ -528,10 +535,23 @@ def make_draw(mode, layout, trace=False):
                         log_p[row, log_p.shape[1] - 3 + c] = color[y, i, c]
             for y in range(b0, b1):
                 for i in range(W):
-                    depth[y, i] = zbuf[y - b0, i]
-                    mask[y, i] = (face_id[y, i] >= 0) | (load & mask[y, i])
+                    mask[y, i] = (fid[y - b0, i] >= 0) | (load & mask[y, i])
                     pixels += mask[y, i]
-                    fragments += frags[y, i]
+                    fragments += frg[y - b0, i]
+            # the buffers a caller asked for (raster.draw: an empty array is one not asked for),
+            # each in a loop of its own, which is vector code
+            if keep_depth:
+                for y in range(b0, b1):
+                    for i in range(W):
+                        depth[y, i] = zbuf[y - b0, i]
+            if keep_face:
+                for y in range(b0, b1):
+                    for i in range(W):
+                        face_id[y, i] = fid[y - b0, i]
+            if keep_frags:
+                for y in range(b0, b1):
+                    for i in range(W):
+                        frags[y, i] = frg[y - b0, i]
         out.totals[worker, 0] = pixels
         out.totals[worker, 1] = fragments
         out.totals[worker, 2] = lit
@@ -608,4 +628,5 @@ def scratch(K, W, deferred=False):
     leaves out of the G-buffer hold finite values, lit and then dropped)."""
     return Scratch(np.empty((6, MAXV), np.int64), np.empty((11, max(MAXV, K))), np.empty((2, MAXV, K)),
                    np.empty((BAND, W)), np.zeros((BAND, GBUF if deferred else 3, W), np.float32),
-                   np.empty((2, BAND), np.int64), np.zeros((WORK, W if deferred else 1), np.float32))
+                   np.empty((2, BAND), np.int64), np.zeros((WORK, W if deferred else 1), np.float32),
+                   np.empty((BAND, W), np.int32), np.empty((BAND, W), np.int32))

@@ -313,7 +313,7 @@ def _run(mode_name, interp, size, face, s, faces, face_rgb, lighting, layout, ti
     log = TraceLog(np.zeros((MAXV, 11 + 2 * K)), np.zeros((max(1, r1 - r0) * 4, 11 + 2 * K)),
                    np.zeros((max(1, room), 5 + K + 6)), np.zeros(3, np.int64))
     draw_kernel(MODES.index(mode_name), layout, trace=True)(0, 1, faces, s, Bins(off, items), face_rgb, *lighting, out,
-                                                             log, layout, shader_of(MODES.index(mode_name), lighting, out.face),
+                                                             log, layout, shader_of(MODES.index(mode_name), lighting),
                                                              scratch(K, W, mode_name == "phong"))
     log_e, log_s, log_p, nlog = log
     screen = np.column_stack([s.sx[ids], s.sy[ids], s.sz[ids], s.sq[ids], s.sa[ids]])
