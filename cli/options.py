@@ -191,7 +191,7 @@ def compile_note(modes, mesh=None, options=None) -> None:
 
     from shade.render import cold_kernels, compile_ahead
 
-    compile_ahead(modes, options, mesh)  # on both cores: Phong's lighting in a child process
+    compile_ahead(modes, options, mesh)  # on both cores: the lighting (light_row) in a child process
     if not sys.stderr.isatty():
         return
 

@@ -50,7 +50,7 @@ def _compile_note(mode) -> None:
         return
     from shade.render import cold_kernels
 
-    cold = [m for m in ("flat", "gouraud", "phong") if mode in (None, m) and cold_kernels((m,), varying=m == "phong")]
+    cold = [m for m in ("flat", "gouraud", "phong") if mode in (None, m) and cold_kernels((m,), varying=m == "phong", gl=True)]
     if cold:
         names = cold[0] if len(cold) == 1 else f"{', '.join(cold[:-1])} and {cold[-1]}"
         click.echo(f"the first draw with the {names} kernels compiles them, once: about 10 s each "

@@ -58,12 +58,37 @@ def prepare(mesh, options: Options | None = None, **kwargs) -> Frame:
     view = resolve(camera, mesh.bounds, W, H, mesh.vertices)
     lighting = lighting_of(mesh, o, view)
 
+    if mode != "phong" and mesh.uv is None:
+        compile_draw_first(mode_id)
     t0 = time.perf_counter()
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting, threads, o.flat_at)
     t1 = time.perf_counter()
     s = setup(mesh.vertices, mesh.faces, attr, perspective, cull_id, W, H, threads, view.clip_from_world)
     ms = dict(vertex=1e3 * (t1 - t0), setup=1e3 * (time.perf_counter() - t1))
     return Frame(mesh, view, lighting, mode_id, s, face_rgb, bg, threads, cull, layout, ms)
+
+
+def compile_draw_first(mode: int) -> None:
+    """While a child compiles the lighting into the cache (compile_ahead), compile this mode's
+    projection, set-up and scan-conversion kernels here, before the vertex stage needs the lighting
+    (flat's faces and Gouraud's vertices are lit by Phong's light_row, kernels/lighting.light_points):
+    so the two cores compile at once and a first render waits for the slower, not for the sum.
+    Draws two triangles into a 4 x 3 frame; nothing when no child runs or the kernel is warm."""
+    from .clip import setup
+    from .kernels import BACKGROUND
+    from .kernels.raster import draw_kernel
+    from .raster import draw
+
+    layout = Layout.of(MODES[mode])
+    if not BACKGROUND or not is_cold(draw_kernel(mode, layout)):
+        return
+    mesh = load_mesh("cube")
+    o = Options(mode=MODES[mode], size=(4, 3))
+    view = resolve(o.camera, mesh.bounds, 4, 3, mesh.vertices)
+    faces = mesh.faces[:2]
+    s = setup(mesh.vertices, faces, np.zeros((len(mesh.vertices), layout.width)), True, 0, 4, 3, 1, view.clip_from_world)
+    draw(mode, layout, 1, s, faces, np.zeros((2, 3)), lighting_of(mesh, o, view), (0.0, 0.0, 0.0),
+         np.zeros((3, 4, 3), np.float32), None, None, None, np.zeros((3, 4), np.bool_))
 
 
 def lighting_of(mesh, o: Options, view) -> Lighting:
@@ -73,7 +98,7 @@ def lighting_of(mesh, o: Options, view) -> Lighting:
     return Lighting(material_tables(mesh, o.material), Lights(
         table=pack_lights(lights), Ia=np.array(o.ambient), eye=view.eye, Vd=-view.forward,
         blinn=SPECULAR.index(o.specular) == 1, infinite=VIEWER.index(o.viewer) == 1, two_sided=bool(o.two_sided),
-        scale=_scale(mesh, view)))
+        scale=scene_scale(mesh, view)))
 
 
 def precompile(what: str) -> None:
@@ -92,8 +117,9 @@ def precompile(what: str) -> None:
     Image(np.zeros((3, 4, 3), np.float32), None, np.zeros((3, 4), np.bool_), None, None).to_uint8(threads=1)
 
 
-def _scale(mesh, view) -> float:
-    """The scene's size for Phong's float32 lighting pass (lighting.Lights.scale): the larger of
+def scene_scale(mesh, view) -> float:
+    """The scene's size for the float32 lighting (lighting.Lights.scale: Phong's pass, flat's faces and
+    Gouraud's vertices): the larger of
     the mesh's bounding-box diagonal and the eye's distance from the box's centre, so that (P - eye)
     / scale is of order 1 for any scene from 1e-100 to 1e100 across (a float32 square of 1e30
     overflows, of 1e-30 underflows)."""
@@ -351,23 +377,23 @@ def resolve_ssaa(big: Image, N: int, view, threads: int = 1, renderer: Renderer 
 
 def compile_ahead(modes, options: Options | None = None, mesh=None) -> bool:
     """Before a first render of modes with options (of mesh, when known: its own materials can
-    change the variant): when it will draw Phong and the variant of light_row it needs
-    (kernels/lighting.light_row_key, the one rule) is not in the cache yet, have a child process
-    compile it and the 8-bit resolve while this one compiles the rest (kernels.compile_in_child).
+    change the variant): when the variant of light_row it needs (kernels/lighting.light_row_key, the
+    one rule: Phong lights its pixels with it, flat its faces and Gouraud its vertices, through
+    light_points) is not in the cache yet, have a child process compile it and the 8-bit resolve
+    while this one compiles the rest (kernels.compile_in_child; compile_draw_first).
     Returns whether it did. Nothing is looked at when every variant is warm; the material tables
     it makes are the mesh's cached ones, which the render then uses."""
     from .kernels import compile_in_child
     from .kernels.lighting import LIGHT_ROW_NAMES, LIGHT_ROWS, light_row_key
 
-    if "phong" not in modes or not any(is_cold(k) for k in LIGHT_ROWS.values()):
+    if not modes or not any(is_cold(k) for k in LIGHT_ROWS.values()):
         return False
     o = Options.of(options)
     mesh = load_mesh("cube") if mesh is None else mesh
     key = light_row_key(*lighting_of(mesh, o, resolve(o.camera, mesh.bounds, *o.size, mesh.vertices)))
     if not is_cold(LIGHT_ROWS[key]):
         return False
-    compile_in_child(LIGHT_ROW_NAMES[key])
-    return True
+    return compile_in_child(LIGHT_ROW_NAMES[key])
 
 
 def is_cold(kernel) -> bool:
@@ -384,10 +410,12 @@ def is_cold(kernel) -> bool:
         return False
 
 
-def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> tuple[str, ...]:
+def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False, gl: bool = False) -> tuple[str, ...]:
     """The modes whose kernels Numba's cache does not hold yet: the mode's scan-conversion kernel
-    (one for every attribute layout: textured and varying no longer matter) and, for Phong, the
-    lean variant of its deferred lighting that a default scene uses (kernels/lighting.LIGHT_ROWS).
+    (one for every attribute layout: textured and varying no longer matter) and the lean variant of
+    Phong's deferred lighting that a default scene uses (kernels/lighting.LIGHT_ROWS), which also
+    lights flat's faces and Gouraud's vertices when untextured (not shade.gl's: gl=True, which lights
+    its vertices itself, in float64).
     Reads only the kernels' cache indexes (.nbi): nothing is compiled. A kernel already compiled in
     this process is warm; when an index cannot be read the way this Numba version keeps it, the
     kernel counts as warm (say nothing rather than something false)."""
@@ -397,8 +425,8 @@ def cold_kernels(modes=MODES, textured: bool = False, varying: bool = False) -> 
     out = []
     for m in modes:
         mode = _choice(m, MODES, "mode")
-        kernels = [draw_kernel(mode, Layout.of(m, textured, varying))] + ([LIGHT_ROWS[(True, False)]] if m == "phong"
-                                                                         else [])
+        lit = m == "phong" or not (textured or gl)
+        kernels = [draw_kernel(mode, Layout.of(m, textured, varying))] + ([LIGHT_ROWS[(True, False)]] if lit else [])
         if any(is_cold(k) for k in kernels):
             out.append(m)
     return tuple(out)

@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .kernels import launch
-from .kernels.lighting import sample_points, shade_faces, shade_points, shade_points_split
+from .kernels.lighting import light_points, light_points_scratch, sample_points, shade_points_split
 from .kernels.vertex import to_clip
 from .options import FLAT_AT, MODES  # noqa: F401  (the modes this stage serves)
 
@@ -77,6 +77,20 @@ def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.nd
     return out
 
 
+NO_FACES = np.zeros((0, 3), np.int64)
+
+
+def _light_points(workers: int, P, F, N, KD, M, lighting, out) -> None:
+    """out = the lighting model at the points P (or the centroids of the faces F of the vertices P), in
+    float32 vector code: kernels/lighting.light_points, with Phong's deferred lighting (M: each point's
+    row of the materials' fmat)."""
+    from .kernels.raster import PHONG
+    from .raster import shader_of
+
+    launch(light_points, workers, P, P, F, np.ascontiguousarray(N), np.ascontiguousarray(KD), M, *lighting,
+           shader_of(PHONG, lighting), out, scratch=light_points_scratch)
+
+
 def vertex_stage(mesh, mode: str, lighting, workers: int = 1, flat_at: str = "centroid"):
     """Per-vertex attributes (n, K), per-face colours (m, 3) and the attributes' Layout for `mode`,
     lit with `lighting` (lighting.Lighting); flat lights each face at `flat_at` (FLAT_AT)."""
@@ -97,9 +111,9 @@ def vertex_stage(mesh, mode: str, lighting, workers: int = 1, flat_at: str = "ce
             launch(shade_points_split, workers, np.ascontiguousarray(P), N, kd, mat.fmat, *lighting, parts)
             face_rgb[:] = np.minimum(1.0, t * parts[:, :3] + parts[:, 3:])
         elif vertex:
-            launch(shade_points, workers, np.ascontiguousarray(V[pv]), N, kd, mat.fmat, *lighting, face_rgb)
+            _light_points(workers, np.ascontiguousarray(V[pv]), NO_FACES, N, kd, np.arange(len(F)), lighting, face_rgb)
         else:
-            launch(shade_faces, workers, V, F, N, kd, mat.fmat, *lighting, face_rgb)
+            _light_points(workers, V, F, N, kd, np.arange(len(F)), lighting, face_rgb)
         return np.empty((len(V), 0)), face_rgb, layout
     if mode == "gouraud":
         if textured:  # (ambient + diffuse, specular) at the vertices, and uv: I = texture(uv) first + second
@@ -107,7 +121,8 @@ def vertex_stage(mesh, mode: str, lighting, workers: int = 1, flat_at: str = "ce
             launch(shade_points_split, workers, V, mesh.vertex_normals, mat.vkd, mat.vmat, *lighting, parts)
             return np.ascontiguousarray(np.hstack([parts, mesh.uv])), np.empty((0, 3)), layout
         vertex_rgb = np.empty((len(V), 3))
-        launch(shade_points, workers, V, mesh.vertex_normals, mat.vkd, mat.vmat, *lighting, vertex_rgb)
+        ids = lighting._replace(materials=mat._replace(fmat=np.arange(len(mat.ka), dtype=mat.fmat.dtype)))
+        _light_points(workers, V, NO_FACES, mesh.vertex_normals, mat.vkd, mat.vmat, ids, vertex_rgb)
         return vertex_rgb, np.empty((0, 3)), layout
     if mat.varying or textured:  # N, P, then kd, then uv (Layout.of)
         extra = ([mat.vkd] if mat.varying else []) + ([mesh.uv] if textured else [])

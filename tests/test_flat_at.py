@@ -8,7 +8,7 @@ import pytest
 
 import shade
 from shade.kernels import launch
-from shade.kernels.lighting import shade_faces
+from shade.kernels.lighting import shade_points
 from shade.metadata import read
 from shade.render import prepare
 from shade.scene import load_scene
@@ -77,13 +77,14 @@ def test_the_default_is_the_centroid_and_unchanged():
     a = shade.render(mesh, mode="flat", size=(40, 30))
     b = shade.render(mesh, mode="flat", size=(40, 30), flat_at="centroid")
     assert shade.Options().flat_at == "centroid" and a.color.tobytes() == b.color.tobytes()
-    # the centroid's colours are exactly what the one-call-per-face kernel gives (the code before flat_at)
+    # the centroid's colours are the model at the centroid with Nf (float64, shade_points), to the float32
+    # lighting's tolerance (test_reference.PHONG_ATOL)
     f = prepare(mesh, shade.Options(mode="flat", size=(40, 30)))
     mat = f.lighting.materials
     want = np.empty((len(mesh.faces), 3))
-    launch(shade_faces, 1, mesh.vertices, mesh.faces, mesh.face_normals, mat.fkd, mat.fmat,
-           *f.lighting, want)
-    assert want.tobytes() == f.face_rgb.tobytes()
+    launch(shade_points, 1, np.ascontiguousarray(mesh.vertices[mesh.faces].mean(axis=1)), mesh.face_normals, mat.fkd,
+           mat.fmat, *f.lighting, want)
+    assert np.abs(want - f.face_rgb).max() <= 2.0 ** -16
     v = prepare(mesh, shade.Options(mode="flat", size=(40, 30), flat_at="vertex"))
     assert not np.array_equal(v.face_rgb, f.face_rgb)
     # other modes do not look at it

@@ -2,7 +2,8 @@
 gives exactly the bytes of the straightforward reference path (shade/kernels/reference.py), but
 for Phong's colours, which the renderer lights in float32 vector code after the depth test
 (kernels/lighting.py light_row) and the reference path in float64 per fragment: they agree to
-PHONG_ATOL (see same_colour)."""
+PHONG_ATOL (see same_colour). Flat's faces and Gouraud's vertices are lit by the same float32 code
+(light_points) for both: against the float64 model (shade_points) they agree to PHONG_ATOL too."""
 import dataclasses
 
 import numpy as np
@@ -12,7 +13,10 @@ import shade
 from shade.camera import Camera, resolve
 from shade.kernels.raster import NORMAL
 from shade.kernels.reference import assemble, reference_draw
+from shade.kernels import launch
+from shade.kernels.lighting import shade_points
 from shade.lighting import Lighting, Lights, Material, attach, default_lights, material_tables, pack_lights
+from shade.render import scene_scale
 from shade.vertex import MODES, NORMAL_MAP, clip_coordinates, vertex_stage
 from conftest import MESHES
 
@@ -35,7 +39,7 @@ def reference_render(mesh, mode, size, camera, interp="perspective", cull=0, two
     materials = material_tables(mesh, material)
     table = pack_lights(default_lights(view) if lights is None else attach(lights, view))
     lighting = Lighting(materials, Lights(table, Ia=np.full(3, 0.2), eye=view.eye, Vd=-view.forward, blinn=blinn,
-                                          infinite=infinite, two_sided=two_sided))
+                                          infinite=infinite, two_sided=two_sided, scale=scene_scale(mesh, view)))
     C = clip_coordinates(mesh.vertices, view.clip_from_world)
     attr, face_rgb, layout = vertex_stage(mesh, mode, lighting)
     assert (layout.kd, layout.uv) == columns(mesh, mode, materials.varying)
@@ -187,3 +191,31 @@ def test_deferred_phong_holds_a_scene_of_any_scale():
     for image in images[1:]:
         assert image.face.tobytes() == images[0].face.tobytes()
         assert np.abs(image.color.astype(np.float64) - images[0].color).max() <= PHONG_ATOL
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud"])
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_flat_and_gouraud_intensities_are_the_float64_models_for_every_light_and_option(variant, mode):
+    """The vertex stage lights flat's faces (at their centroids, with Nf) and Gouraud's vertices in
+    float32 vector code (kernels/lighting.light_points, Phong's deferred pass): within PHONG_ATOL of
+    the float64 model (shade_points: illuminate) at every face and vertex, for every light kind and
+    option, several materials and vertex colours."""
+    kw = VARIANTS[variant]
+    mesh = coloured(shade.load_mesh(MESHES / "room.obj"))  # several materials, kd varying per vertex
+    size = (120, 90)
+    view = resolve(Camera(azimuth=40, elevation=30), mesh.bounds, *size)
+    materials = material_tables(mesh, kw.get("material", Material()))
+    table = pack_lights(default_lights(view) if kw.get("lights") is None else attach(kw["lights"], view))
+    lighting = Lighting(materials, Lights(table, Ia=np.full(3, 0.2), eye=view.eye, Vd=-view.forward,
+                                          blinn=kw.get("blinn", False), infinite=kw.get("infinite", False),
+                                          two_sided=kw.get("two_sided", False), scale=scene_scale(mesh, view)))
+    attr, face_rgb, _ = vertex_stage(mesh, mode, lighting, workers=2)
+    if mode == "flat":
+        P, N, kd, m, got = mesh.vertices[mesh.faces].mean(axis=1), mesh.face_normals, materials.fkd, materials.fmat, face_rgb
+    else:
+        P, N, kd, m, got = mesh.vertices, mesh.vertex_normals, materials.vkd, materials.vmat, attr
+    want = np.empty((len(P), 3))
+    launch(shade_points, 1, np.ascontiguousarray(P), np.ascontiguousarray(N), np.ascontiguousarray(kd), m, *lighting,
+           want)
+    assert len(np.unique(np.round(want, 3), axis=0)) > 10 and want.max() > 0.3  # lit, varied
+    assert np.abs(got - want).max() <= PHONG_ATOL

@@ -131,9 +131,11 @@ def test_nothing_compiles_after_warmup(tmp_path):
     assert last["kernels"] > 20 and last["compiled"] == []  # every kernel loaded from the cache warmup filled
 
 
-def test_a_first_phong_render_has_its_lighting_compiled_by_a_child_process(tmp_path):
+def test_a_first_render_has_its_lighting_compiled_by_a_child_process(tmp_path):
     # compile_ahead starts one child that compiles the light_row variant the options need (and the
-    # 8-bit resolve) into the shared cache; the render then loads it from there instead of compiling it
+    # 8-bit resolve) into the shared cache: Phong lights its pixels with it, flat its faces and
+    # Gouraud its vertices. A first flat render compiles its set-up and draw kernels meanwhile
+    # (render.compile_draw_first), then loads the lighting from the cache instead of compiling it.
     code = r'''
 import json
 from numba.core import event
@@ -142,15 +144,18 @@ from shade.kernels.lighting import LIGHT_ROWS
 from shade.render import compile_ahead, is_cold as _cold
 import shade
 
-out = [compile_ahead(("flat", "gouraud")), _cold(LIGHT_ROWS[(True, False)])]
+out = [compile_ahead(("flat", "gouraud")), len(BACKGROUND), _cold(LIGHT_ROWS[(True, False)])]
 out += [compile_ahead(("phong",)), len(BACKGROUND)]
 with event.install_recorder("numba:compile") as recorder:
+    shade.render("sphere:1", mode="flat", size=(16, 12))
+    out += [len(BACKGROUND)]
     image = shade.render("sphere:1", mode="phong", size=(16, 12))
     image.to_uint8()
 out += [len(BACKGROUND), _cold(LIGHT_ROWS[(True, False)]), _cold(LIGHT_ROWS[(True, True)])]
 names = {e.data["dispatcher"].py_func.__qualname__ for _, e in recorder.buffer if e.is_start}
-out += [sorted(n for n in names if "light_row" in n or "encode8" in n), "make_draw.<locals>.draw_phong" in names]
-out += [compile_ahead(("phong",))]
+out += [sorted(n for n in names if "light_row" in n or "encode8" in n)]
+out += [all(f"make_draw.<locals>.draw_{m}" in names for m in ("flat", "phong")), "light_points" in names]
+out += [compile_ahead(("phong",)), compile_ahead(("flat",))]
 print(json.dumps(out))
 '''
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
@@ -158,10 +163,12 @@ print(json.dumps(out))
     assert p.returncode == 0, p.stderr[-3000:]
     import json
 
-    # no child for flat and Gouraud; one for Phong; gone once the render needed its work; the lean
-    # phong variant in the cache, not the blinn one; neither it nor the resolve compiled by this
-    # process (which compiled its draw kernel itself); warm the second time: no child
-    assert json.loads(p.stdout.splitlines()[-1]) == [False, True, True, 1, 0, False, True, [], True, False]
+    # one child for flat and Gouraud, and none more for Phong while it runs; gone once the flat
+    # render needed its work; the lean phong variant in the cache, not the blinn one; neither it nor
+    # the resolve compiled by this process (which compiled its draw kernels and light_points itself);
+    # warm the second time: no child
+    assert json.loads(p.stdout.splitlines()[-1]) == [True, 1, True, False, 1, 0, 0, False, True, [], True, True,
+                                                     False, False]
 
 
 def test_every_variant_of_a_kernel_factory_has_a_name_of_its_own():

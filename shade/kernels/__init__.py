@@ -25,6 +25,7 @@ from pathlib import Path
 import platform
 
 import numba
+import numpy as np
 from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
@@ -135,41 +136,67 @@ def call_at8(typingctx, address, a0, a1, a2, a3, a4, a5, a6, a7):
 
 def entry(dispatcher, *values) -> int:
     """The address of dispatcher's native entry point compiled (or loaded from the cache) for the
-    Numba types of values, for call_at in a kernel that passes these values' types."""
-    sig = tuple(numba.typeof(v) for v in values)
-    cres = dispatcher.overloads.get(sig)
-    if cres is None:
-        wait_for_background()  # a child may be compiling it into the cache right now
-        dispatcher.compile(sig)
-        cres = dispatcher.overloads[sig]
-    return cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
+    Numba types of values, for call_at in a kernel that passes these values' types. Remembered by
+    what decides those types (_kind): numba.typeof of the lighting bundles took 0.4 ms a frame."""
+    key = (dispatcher, tuple(_kind(v) for v in values))
+    address = _ENTRIES.get(key)
+    if address is None:
+        sig = tuple(numba.typeof(v) for v in values)
+        cres = dispatcher.overloads.get(sig)
+        if cres is None:
+            wait_for_background()  # a child may be compiling it into the cache right now
+            dispatcher.compile(sig)
+            cres = dispatcher.overloads[sig]
+        address = _ENTRIES[key] = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
+    return address
+
+
+_ENTRIES = {}
+"""entry()'s addresses by dispatcher and the kinds of its values."""
+
+
+def _kind(v):
+    """What decides v's Numba type: an array's dtype, dimensions, layout, writability and alignment;
+    a tuple's (a NamedTuple's) class and its items' kinds; else the Python type."""
+    if isinstance(v, np.ndarray):
+        f = v.flags
+        return v.dtype, v.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned
+    if isinstance(v, tuple):
+        return (type(v),) + tuple(_kind(x) for x in v)
+    return type(v)
 
 
 BACKGROUND = []
 """Child processes compiling kernels into the shared cache while this one works (compile_in_child)."""
 
 
-def compile_in_child(what: str) -> None:
+def compile_in_child(what: str) -> bool:
     """Start a child process that compiles kernels this process will need later into the shared
     cache (shade.render.precompile(what)), so that both cores compile at once: a first render
     waits for the slower of the two, not for their sum. Kernels sharing a cache index file (the
     variants of one closure) are never split between processes, so their index entries cannot
     overwrite each other; a kernel whose compilation starts here while the child may still be
-    writing it waits for the child first (entry(), wait_for_background())."""
+    writing it waits for the child first (entry(), wait_for_background()). Returns whether it
+    started one: not when a child is compiling `what` already, or no interpreter can be started."""
     import subprocess
     import sys
+
+    if any(getattr(c, "shade_what", None) == what and c.poll() is None for c in BACKGROUND):
+        return False
 
     code = f"from shade.render import precompile; precompile({what!r})"
     try:
         child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL)
     except (OSError, ValueError):  # no interpreter to start (embedded Python ...): this process compiles it all
-        return
+        return False
+    child.shade_what = what
     if not BACKGROUND:
         import atexit
 
         atexit.register(_stop_background)
     BACKGROUND.append(child)
+    return True
 
 
 def _stop_background() -> None:

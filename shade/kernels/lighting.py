@@ -10,16 +10,17 @@ holds one LIGHT record per light (kind, position, direction, Il, atten, cos_cuto
 Specular only where N.L > 0; R = 2 (N.L) N - L (phong) or N.H, H = normalize(L + V) (blinn).
 A zero normal gives ambient only. The result is clamped to [0, 1] per channel.
 
-illuminate and _light evaluate it at one point in float64 (vertices, faces, the reference path);
-light_row evaluates the same formula for a row of pixels at once, in float32 vector code: Phong's
-deferred lighting.
+illuminate and _light evaluate it at one point in float64 (OpenGL's vertices, the exact image of
+the error view, textured vertices and faces); light_row evaluates the same formula for a row of
+pixels at once, in float32 vector code: Phong's deferred lighting, and through light_points flat's
+faces and Gouraud's vertices.
 """
 import math
 
 import numpy as np
 
 from ..lighting import DIRECTIONAL, SPOT
-from . import entry, jit, part, variant
+from . import call_at8, entry, jit, part, variant
 
 
 @part(_nrt=False)
@@ -174,25 +175,12 @@ def texel(tex, tinfo, m, u, v):
 
 @jit(nogil=True, _nrt=False)
 def shade_points(w, workers, P, N, KD, M, mat, lights, out):
-    """out[i] = illuminate(P[i], N[i], KD[i], material M[i]) over chunk w of the points: Gouraud's
-    vertex intensities."""
+    """out[i] = illuminate(P[i], N[i], KD[i], material M[i]) over chunk w of the points, in float64:
+    OpenGL's vertex intensities (shade.gl), the error view's exact image, the trace's triangle."""
     n = P.shape[0]
     for i in range(w * n // workers, (w + 1) * n // workers):
         out[i, 0], out[i, 1], out[i, 2] = illuminate(
             P[i, 0], P[i, 1], P[i, 2], N[i, 0], N[i, 1], N[i, 2], KD[i, 0], KD[i, 1], KD[i, 2], M[i], mat, lights)
-
-
-@jit(nogil=True, _nrt=False)
-def shade_faces(w, workers, V, F, Nf, KD, M, mat, lights, out):
-    """out[f] = illuminate((v0 + v1 + v2) / 3, Nf[f], KD[f], material M[f]) over chunk w of the
-    faces: flat's one intensity per triangle."""
-    n = F.shape[0]
-    for f in range(w * n // workers, (w + 1) * n // workers):
-        a, b, c = F[f, 0], F[f, 1], F[f, 2]
-        out[f, 0], out[f, 1], out[f, 2] = illuminate(
-            (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0, (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0,
-            (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0, Nf[f, 0], Nf[f, 1], Nf[f, 2], KD[f, 0], KD[f, 1], KD[f, 2], M[f],
-            mat, lights)
 
 
 @jit(nogil=True, _nrt=False)
@@ -493,3 +481,43 @@ def light_row_entry(mat, lights, g, face, work) -> int:
     G-buffer g (BAND x GBUF x W), of the face-id buffer face and the work rows work, as the draw
     kernel passes them (call_at8)."""
     return entry(LIGHT_ROWS[light_row_key(mat, lights)], g[0], np.int64(0), np.int64(0), face[0], mat, lights, True, work)
+
+
+@jit(nogil=True, _nrt=False)
+def light_points(w, workers, P, V, F, N, KD, M, mat, lights, shader, out, g, face, work):
+    """out[i] = the model at point i, clamped, over chunk w of the points, in float32 vector code:
+    the points packed CHUNK at a time into G-buffer rows g (N, (P - eye) / scale, kd: GBUF rows, as
+    the draw kernel stores a pixel) and lit by light_row (shader: its address, light_row_entry), the
+    code of Phong's deferred pass. Point i is P[i], or with F given (m x 3) the centroid
+    (v0 + v1 + v2) / 3 of face F[i]'s vertices V; its normal N[i], its kd KD[i], its material
+    mat.fmat[M[i]] (M: face ids for flat's faces; for Gouraud's vertices their material ids, with
+    mat.fmat the identity). Flat's per-face and Gouraud's per-vertex intensities: float32, as
+    Phong's pixels (a relative error of about 1e-6 against illuminate's float64)."""
+    n = N.shape[0]
+    centroid = F.shape[0] > 0
+    e0, e1, e2 = lights.eye[0], lights.eye[1], lights.eye[2]
+    inv = 1.0 / lights.scale
+    third = 1.0 / 3.0
+    for c0 in range(w * n // workers, (w + 1) * n // workers, CHUNK):
+        c1 = min((w + 1) * n // workers, c0 + CHUNK)
+        for i in range(c1 - c0):
+            p = c0 + i
+            if centroid:
+                a, b, c = F[p, 0], F[p, 1], F[p, 2]
+                px = (V[a, 0] + V[b, 0] + V[c, 0]) * third
+                py = (V[a, 1] + V[b, 1] + V[c, 1]) * third
+                pz = (V[a, 2] + V[b, 2] + V[c, 2]) * third
+            else:
+                px, py, pz = P[p, 0], P[p, 1], P[p, 2]
+            g[0, i], g[1, i], g[2, i] = np.float32(N[p, 0]), np.float32(N[p, 1]), np.float32(N[p, 2])
+            g[3, i], g[4, i], g[5, i] = np.float32((px - e0) * inv), np.float32((py - e1) * inv), np.float32((pz - e2) * inv)
+            g[6, i], g[7, i], g[8, i] = np.float32(KD[p, 0]), np.float32(KD[p, 1]), np.float32(KD[p, 2])
+            face[i] = M[p]
+        call_at8(shader, g, np.int64(0), np.int64(c1 - c0), face, mat, lights, False, work)
+        for i in range(c1 - c0):
+            out[c0 + i, 0], out[c0 + i, 1], out[c0 + i, 2] = g[0, i], g[1, i], g[2, i]
+
+
+def light_points_scratch():
+    """One worker's scratch for light_points: G-buffer rows, material ids and work rows, a CHUNK wide."""
+    return np.zeros((GBUF, CHUNK), np.float32), np.zeros(CHUNK, np.int32), np.zeros((WORK, CHUNK), np.float32)
