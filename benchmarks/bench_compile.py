@@ -7,7 +7,8 @@ optimisation and code generation (numba's passes, by name: native_lowering inclu
 'compiling' counts the command's own process: what a child it starts compiles meanwhile on the
 other core (kernels.compile_in_child) shows only in the whole process's time.
 
-    python benchmarks/bench_compile.py            # the commands below, then `shade warmup`
+    python benchmarks/bench_compile.py            # the commands below, a first render of each mode
+                                                  # in a cache of its own, then `shade warmup`
     python benchmarks/bench_compile.py --no-warmup
 
 Prints the tables and writes benchmarks/results/bench_compile.{md,json}
@@ -107,6 +108,13 @@ def main():
                 passes[k] += v
             print(f"{name}: {data['wall']:.2f} s whole process, {sum(data['kernels'].values()):.2f} s compiling",
                   file=sys.stderr)
+        for mode in ("flat", "gouraud", "phong"):  # a newcomer's first render of each mode, a cache of its own
+            env1 = dict(env, NUMBA_CACHE_DIR=os.path.join(tmp, f"numba-{mode}"), XDG_CACHE_HOME=os.path.join(tmp, f"xdg-{mode}"))
+            data = run(["render", str(MESHES / "knot.obj"), "--mode", mode, "--size", "320x240", "-o",
+                        os.path.join(tmp, "out.png")], env1, tmp)
+            rows.append((f"first render ever: knot {mode} (empty cache of its own)", data["wall"],
+                         sum(data["kernels"].values()), data["kernels"]))
+            print(f"first {mode}: {data['wall']:.2f} s", file=sys.stderr)
         if not opts.no_warmup:
             # shade warmup in a cache of its own, empty
             env = dict(env, NUMBA_CACHE_DIR=os.path.join(tmp, "numba2"), XDG_CACHE_HOME=os.path.join(tmp, "xdg2"))

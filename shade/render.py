@@ -462,8 +462,10 @@ def warmup() -> dict:
     """Compile (or load from Numba's cache) every kernel a command can run; return the seconds each
     step took, and the cache folder under 'cache'.
 
-    A child process compiles Phong's lighting variants and the 8-bit resolve meanwhile, on the
-    other core (precompile('lighting')). Steps: each mode renders every attribute layout
+    A child process compiles the lighting variants (light_row: Phong's pixels, flat's faces and
+    Gouraud's vertices) and the 8-bit resolve meanwhile, on the other core (precompile('lighting')),
+    while this one compiles first what needs none of them: flat's and Gouraud's set-up and draw
+    kernels (compile_draw_first) and their textured meshes. Steps: each mode renders every attribute layout
     (warmup_meshes) alone, with the normal map (aux normals) and supersampled (ssaa 2, its box
     filter); 'lighting' renders Phong with the other variants of its deferred lighting (blinn, and
     the general one: spot lights ...); 'resolve' quantises to 8 bits from the linear and the
@@ -492,10 +494,15 @@ def warmup() -> dict:
         compile_in_child("lighting")  # on the other core: Phong's lighting variants and the 8-bit resolve
     meshes = warmup_meshes()
     image = None
+    # What needs no lighting variant first, while the child compiles them: flat's and Gouraud's set-up
+    # and draw kernels, their textured meshes (lit per vertex in float64), then the rest
+    for mode in ("flat", "gouraud"):
+        step(mode, lambda mode=mode: compile_draw_first(MODES.index(mode)))
+    order = sorted(meshes, key=lambda name: "textured" not in name)
     for mode in MODES:
         def draw(mode=mode):
             nonlocal image
-            for mesh in meshes.values():
+            for mesh in (meshes[name] for name in order):
                 image = render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA)
                 render(mesh, mode=mode, size=(16, 12), camera=WARMUP_CAMERA, aux=("normals",))
                 render(mesh, mode=mode, size=(8, 6), camera=WARMUP_CAMERA, ssaa=2, aux=("normals",))
