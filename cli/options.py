@@ -189,7 +189,7 @@ def compile_note(modes, mesh=None, options=None) -> None:
     that --kd does not replace), else the usual one."""
     import sys
 
-    from shade.render import cold_kernels, compile_ahead
+    from shade.warmup import cold_kernels, compile_ahead
 
     compile_ahead(modes, options, mesh)  # on both cores: the lighting (light_row) in a child process
     if not sys.stderr.isatty():

@@ -48,7 +48,7 @@ def _compile_note(mode) -> None:
 
     if not sys.stderr.isatty():
         return
-    from shade.render import cold_kernels
+    from shade.warmup import cold_kernels
 
     cold = [m for m in ("flat", "gouraud", "phong") if mode in (None, m) and cold_kernels((m,), varying=m == "phong", gl=True)]
     if cold:

@@ -15,12 +15,13 @@ NAMES = {
     "Camera": "camera", "ShadeError": "errors", "Image": "framebuffer",
     "DirectionalLight": "lighting", "Headlight": "lighting", "Material": "lighting", "PointLight": "lighting",
     "SpotLight": "lighting", "Mesh": "mesh", "load_mesh": "mesh", "Options": "options", "prepare": "render",
-    "render": "render", "Renderer": "render", "warmup": "render",
+    "render": "render", "Renderer": "render", "warmup": "warmup",
 }
 __all__ = sorted(NAMES) + ["__version__"]
 
-SUBMODULES = ("batch", "camera", "clip", "diagnose", "errors", "files", "formats", "framebuffer", "kernels", "lighting",
-              "loaders", "mesh", "meshcache", "metadata", "options", "raster", "scene", "shapes", "turntable", "vertex", "views")
+SUBMODULES = ("batch", "camera", "clip", "diagnose", "errors", "files", "formats", "framebuffer", "geometry", "kernels",
+              "lighting", "loaders", "mesh", "meshcache", "metadata", "options", "raster", "scene", "shapes", "turntable",
+              "vertex", "views")
 
 
 def __getattr__(name):

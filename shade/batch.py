@@ -341,7 +341,8 @@ def encode_png(rgb8, metadata: dict | None = None) -> bytes:
     import imageio.v3 as iio
     from PIL.PngImagePlugin import PngInfo
 
-    from .framebuffer import METADATA_KEY, PNG_COMPRESSION
+    from .framebuffer import PNG_COMPRESSION
+    from .metadata import METADATA_KEY
 
     info = PngInfo()
     if metadata is not None:

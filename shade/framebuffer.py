@@ -23,11 +23,11 @@ import numpy as np
 
 from .errors import ShadeError
 from .files import atomic_write
-from .options import BIT_DEPTHS, GAMMA  # noqa: F401  (the command's choices too)
+from .metadata import METADATA_KEY
+from .options import BIT_DEPTHS, GAMMA, choice  # noqa: F401  (the command's choices too)
 
 FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp", ".exr")
 JPEG_QUALITY = 95
-METADATA_KEY = "shade"  # the PNG text chunk holding the render parameters
 PNG_COMPRESSION = 1  # zlib level: 1 writes a 1024x1024 frame about 3x faster than 6, files ~25% larger
 
 
@@ -80,11 +80,6 @@ def reference_uint8(image: "Image", gamma: str = "linear", transparent: bool = F
     out = np.empty(src.shape, dtype=np.uint8)
     launch(quantize, 1, np.ascontiguousarray(src), out)
     return out
-
-
-def _choice(value, choices, name):
-    if value not in choices:
-        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(map(str, choices))}")
 
 
 @dataclass(eq=False)
@@ -141,7 +136,7 @@ class Image:
     def encoded(self, gamma: str = "linear", transparent: bool = False) -> np.ndarray:
         """float64 H x W x 3 (x 4 when transparent) in [0, 1]: clamped, sRGB-encoded if asked.
         Transparent: straight (not premultiplied) colour, (I - (1 - a) background) / a, and alpha a."""
-        _choice(gamma, GAMMA, "gamma")
+        choice(gamma, GAMMA, "gamma")
         I = self.color.astype(np.float64)
         if transparent:  # un-mix the background by the covered fraction; alpha may also carry opacity
             c = self.covered.astype(np.float64)[..., None]
@@ -170,7 +165,7 @@ class Image:
         from .kernels import cores, launch
         from .kernels.resolve import NEAR, encode8
 
-        _choice(gamma, GAMMA, "gamma")
+        choice(gamma, GAMMA, "gamma")
         H, W = self.color.shape[:2]
         shape = (H, W, 4 if transparent else 3)
         if out is None:
@@ -212,11 +207,11 @@ class Image:
         """Write .png, .jpg, .webp or .npy (+ _mask.npy) atomically; return the paths written.
         png_compression is zlib's level, 0 (none, fastest) to 9 (smallest); bit_depth 8 or 16 (PNG);
         gamma 'linear' or 'srgb'; transparent: RGBA with alpha = coverage (PNG, WebP); metadata: a
-        JSON-able dict stored in a PNG as the text chunk 'shade' (see read_metadata)."""
+        JSON-able dict stored in a PNG as the text chunk 'shade' (see shade.metadata.read)."""
         if png_compression not in range(10):
             raise ShadeError(f"png compression must be a whole number from 0 to 9, got {png_compression!r}")
-        _choice(bit_depth, BIT_DEPTHS, "bit depth")
-        _choice(gamma, GAMMA, "gamma")
+        choice(bit_depth, BIT_DEPTHS, "bit depth")
+        choice(gamma, GAMMA, "gamma")
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         if ext not in FORMATS:
@@ -354,14 +349,6 @@ def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None =
     chunks = list(png.Reader(bytes=buf.getvalue()).chunks())
     text = METADATA_KEY.encode("latin-1") + b"\0" + json.dumps(metadata, sort_keys=True).encode("latin-1", "replace")
     png.write_chunks(f, chunks[:1] + [(b"tEXt", text)] + chunks[1:])
-
-
-def read_metadata(path):
-    """The parsed 'shade' text chunk of a PNG (the render parameters), or None; read safely, without
-    decoding the image (see shade.metadata, which also checks what it holds)."""
-    from .metadata import read
-
-    return read(path)
 
 
 def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:

@@ -72,7 +72,7 @@ def max_unpacked(value: int | None = None) -> int:
     return value
 
 
-class _Budget:
+class Budget:
     """The bytes a mesh may still unpack or pull in; take() refuses past the limit."""
 
     def __init__(self, limit: int):
@@ -116,7 +116,7 @@ def _human(n: int) -> str:
     return ""
 
 
-def _regular_bytes(path, budget: _Budget | None = None, label: str = "") -> bytes:
+def _regular_bytes(path, budget: Budget | None = None, label: str = "") -> bytes:
     """The bytes of a regular file, opened without blocking (a FIFO opens at once) and refused
     unless fstat says it is a regular file."""
     with open_regular(path, label) as f:
@@ -132,7 +132,7 @@ def companion_candidates(name: str) -> tuple:
     return name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]
 
 
-def _resolver(source: str, budget: _Budget):
+def _resolver(source: str, budget: Budget):
     """trimesh's FilePathResolver (companions inside the mesh's folder) that reads only regular
     files and counts their bytes in the budget."""
     import trimesh
@@ -167,7 +167,7 @@ def _reason(exc: BaseException) -> str:
     return reason
 
 
-def read(path: str, limit: int | None = None, budget: _Budget | None = None, info: dict | None = None):
+def read(path: str, limit: int | None = None, budget: Budget | None = None, info: dict | None = None):
     """trimesh's reading of a mesh file with the errors a user can act on; returns (loaded,
     notes from trimesh's log and of what was left out). `limit`: see max_unpacked(); `budget`:
     one shared by several files (a scene's), instead of a new one of `limit` bytes; `info`: a dict
@@ -175,7 +175,7 @@ def read(path: str, limit: int | None = None, budget: _Budget | None = None, inf
     import trimesh
     from PIL import Image
 
-    budget = budget or _Budget(max_unpacked(limit))
+    budget = budget or Budget(max_unpacked(limit))
     if not os.path.exists(path):
         raise ShadeError(f"mesh file not found: {path}")
     if os.path.isdir(path):
@@ -305,7 +305,7 @@ def parts_of(loaded) -> list[Part]:
     CCW stays the front)."""
     import trimesh
 
-    from .mesh import _normalize_rows
+    from .geometry import normalize_rows
 
     check_vertices(loaded, "the mesh")
 
@@ -340,7 +340,7 @@ def parts_of(loaded) -> list[Part]:
                 inverse = np.linalg.inv(A)
             except np.linalg.LinAlgError:
                 inverse = np.linalg.pinv(A)
-            N = _normalize_rows(N @ inverse)
+            N = normalize_rows(N @ inverse)
         if np.linalg.det(A) < 0:
             F = F[:, ::-1]
         parts.append(part(g, V, F, N))
@@ -403,7 +403,7 @@ class _Members:
     """An archive's regular files, unpacked only when asked for: mesh files by _archive, the
     companions they name by trimesh through resolver(); each charged to the budget as read."""
 
-    def __init__(self, path: str, data: bytes, ext: str, budget: _Budget):
+    def __init__(self, path: str, data: bytes, ext: str, budget: Budget):
         self.path, self.ext, self.budget = path, ext, budget
         self.what = f"the archive {path} unpacks to"
         if ext == "zip":
@@ -436,7 +436,7 @@ class _Members:
             return self.budget.read(self.archive, self.what)
         # tar: already charged by the walk; read into one buffer of the size the header gives
         f = self.archive.extractfile(info)
-        return _Budget(info.size).read(f, self.what)
+        return Budget(info.size).read(f, self.what)
 
     def resolver(self):
         """trimesh's ZipResolver over the members, each read (and charged) when trimesh asks."""
@@ -454,7 +454,7 @@ class _Members:
         self.archive.close()
 
 
-def _archive(path: str, data: bytes, ext: str, budget: _Budget):
+def _archive(path: str, data: bytes, ext: str, budget: Budget):
     """A Scene of every mesh in an archive (what trimesh would load from it), each read like a
     file; companions come from the archive itself, unpacked only when a mesh names them."""
     import trimesh
@@ -486,7 +486,7 @@ def _archive(path: str, data: bytes, ext: str, budget: _Budget):
 
 # ---- one file's bytes ----------------------------------------------------------------------------
 
-def _load(data: bytes, ext: str, resolver, where: str, budget: _Budget):
+def _load(data: bytes, ext: str, resolver, where: str, budget: Budget):
     """trimesh.load of a mesh file's bytes, with the checks and fixes of its format."""
     import trimesh
 
@@ -641,7 +641,7 @@ def _surface(g):
 
 
 
-def _check_surfaces(loaded, budget: _Budget) -> None:
+def _check_surfaces(loaded, budget: Budget) -> None:
     """Leave out, each with a note, what a file's materials give that cannot be drawn: an MTL
     value that is not finite numbers (Kd nan, Ns x, Ks -1), a texture that is not an image, a
     texture whose uv are not pairs of finite numbers."""
@@ -672,7 +672,7 @@ def _shown(value) -> str:
     return repr(text if len(text) <= 40 else text[:40] + "...")
 
 
-def _charge_textures(loaded, budget: _Budget) -> None:
+def _charge_textures(loaded, budget: Budget) -> None:
     """Charge each texture's texels (as the renderer keeps them, TEXEL_BYTES each) to the budget,
     from the image's size before it is decoded; a texture over it is dropped with a note."""
     seen = set()

@@ -117,7 +117,7 @@ def _digest(path: str) -> bytes | None:
 
 
 class Lookup:
-    """One load_mesh call's entry: get() the cached Mesh or None, put() the Mesh the loader made."""
+    """One load_mesh call's entry: get() the cached mesh's fields or None, put() the Mesh the loader made."""
 
     def __init__(self, source, normals: str, max_unpacked: int | None):
         self.entry = self.digest = None
@@ -142,7 +142,8 @@ class Lookup:
         self.folder, self.normals, self.size = where, normals, st.st_size
 
     def get(self, max_faces: int):
-        """The cached Mesh (max_faces checked against it as the loader would), or None."""
+        """The cached mesh as the fields of a Mesh (_fields; max_faces checked against it as the loader
+        would), or None. shade/mesh.py makes the Mesh: this module does not import it."""
         if self.entry is None or not os.path.isfile(self.entry):
             return None
         mesh, counted = self._read()
@@ -166,7 +167,7 @@ class Lookup:
             digest = self.digest = self.digest or _digest(self.path)
             if digest is None or a["digest"].tobytes() != digest:
                 return None, 0
-            return _mesh(a, self.normals), int(a["counted"])
+            return _fields(a, self.normals), int(a["counted"])
         except Exception:  # unreadable, truncated, wrong types or values: read the file again
             return None, 0
 
@@ -199,12 +200,12 @@ class Lookup:
             pass
 
 
-def _mesh(a: dict, normals: str):
-    """The Mesh of an entry's arrays, each checked (a bad entry raises, so it is ignored)."""
+def _fields(a: dict, normals: str) -> dict:
+    """The Mesh fields of an entry's arrays, each checked (a bad entry raises, so it is ignored), and
+    under 'diagnostics' the mesh's diagnostics as counted when it was stored."""
     import numpy as np
 
     from .loaders import MAX_COORDINATE
-    from .mesh import Mesh
 
     V, F, Nf, Nv = a["vertices"], a["faces"], a["face_normals"], a["vertex_normals"]
     n, m = len(V), len(F)
@@ -220,10 +221,10 @@ def _mesh(a: dict, normals: str):
     ok = ok and d.dtype == np.int64 and d.shape == (len(DIAGNOSTICS),) and int(d.min()) >= 0
     if not ok:
         raise ValueError("not a mesh cache entry")
-    mesh = Mesh(np.ascontiguousarray(V), np.ascontiguousarray(F), np.ascontiguousarray(Nf), np.ascontiguousarray(Nv),
-                name=str(a["name"]), normals=normals, notes=tuple(str(x) for x in a["notes"]), position_id=ids)
-    mesh.__dict__["diagnostics"] = {k: int(v) for k, v in zip(DIAGNOSTICS, d)}  # the cached_property's value
-    return mesh
+    return dict(vertices=np.ascontiguousarray(V), faces=np.ascontiguousarray(F), face_normals=np.ascontiguousarray(Nf),
+                vertex_normals=np.ascontiguousarray(Nv), name=str(a["name"]), normals=normals,
+                notes=tuple(str(x) for x in a["notes"]), position_id=ids,
+                diagnostics={k: int(v) for k, v in zip(DIAGNOSTICS, d)})
 
 
 def prune(where: str, limit: int = MAX_BYTES, count: int = MAX_ENTRIES) -> None:

@@ -13,8 +13,9 @@ import os
 
 from . import files
 from .errors import ShadeError
-from .framebuffer import METADATA_KEY
 from .options import MACHINE_KEYS, OUTPUT_KEYS, RECORDED
+
+METADATA_KEY = "shade"  # the PNG text chunk holding the render parameters
 
 # The options of `shade render` that a PNG may set: everything that makes the picture, nothing
 # that names a file (-o, --depth, --aux), sets a limit (--max-pixels) or fits a machine (--threads).

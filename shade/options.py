@@ -24,12 +24,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from .errors import ShadeError
+from .modes import MODES  # ("flat", "gouraud", "phong"): the enum's names, re-exported
 
 if TYPE_CHECKING:
     from .camera import Camera
     from .lighting import Material
 
-MODES = ("flat", "gouraud", "phong")
 FLAT_AT = ("centroid", "vertex")  # where flat lights a triangle: (v0+v1+v2)/3 with Nf, or v2 with its Nv (GL_FLAT)
 INTERP = ("perspective", "screen")
 NORMALS = ("mean", "area", "angle", "file")
@@ -64,9 +64,10 @@ OUTPUT_KEYS = ("transparent", "bit_depth", "gamma", "overlay", "png_compression"
 MACHINE_KEYS = ("threads", "max_pixels")  # never recorded, never taken from a record or a scene file
 
 
-def _choice(value, choices, name):
+def choice(value, choices, name) -> int:
+    """The index of value in choices, else a ShadeError naming the setting and its choices."""
     if value not in choices:
-        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
+        raise ShadeError(f"unknown {name} {value!r}; choose one of {', '.join(map(str, choices))}")
     return choices.index(value)
 
 
@@ -139,15 +140,15 @@ class Options:
                              f"got {self.ssaa!r}")
         put("aux", (self.aux,) if isinstance(self.aux, str) else tuple(self.aux))
         for a in self.aux:
-            _choice(a, AUX, "auxiliary buffer")
+            choice(a, AUX, "auxiliary buffer")
         W, H = _size(self.size, self.max_pixels)
         put("size", (W, H))
-        _choice(self.mode, MODES, "mode")
-        _choice(self.flat_at, FLAT_AT, "flat lighting point")
-        _choice(self.interp, INTERP, "interpolation")
-        _choice(self.specular, SPECULAR, "specular model")
-        _choice(self.viewer, VIEWER, "viewer")
-        _choice(self.cull, CULL, "cull mode")
+        choice(self.mode, MODES, "mode")
+        choice(self.flat_at, FLAT_AT, "flat lighting point")
+        choice(self.interp, INTERP, "interpolation")
+        choice(self.specular, SPECULAR, "specular model")
+        choice(self.viewer, VIEWER, "viewer")
+        choice(self.cull, CULL, "cull mode")
         _size((W * self.ssaa, H * self.ssaa), self.max_pixels)  # the cap counts every sample
         bg = rgb(self.background, "background")
         if max(bg) > 1.0:
@@ -162,7 +163,7 @@ class Options:
         if self.threads is not None and not (isinstance(self.threads, int) and 1 <= self.threads <= MAX_THREADS):
             raise ShadeError(f"threads must be a whole number from 1 to {MAX_THREADS}, got {self.threads!r}")
         if self.normals is not None:
-            _choice(self.normals, NORMALS, "normals method")
+            choice(self.normals, NORMALS, "normals method")
         if self.crease is not None:
             c = self.crease
             if isinstance(c, bool) or not isinstance(c, numbers.Real) or not 0.0 <= c <= 180.0:

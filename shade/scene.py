@@ -104,13 +104,13 @@ class Scene:
         [[meshes]] are counted against max_faces: the shapes' from their specs first, then each
         file's as it is read, so a scene over the budget stops before the next file or any copy."""
         from . import shapes
-        from .loaders import _Budget, count_faces, max_unpacked, read as _read
+        from .loaders import Budget, count_faces, max_unpacked, read as _read
 
         if isinstance(max_faces, bool) or not isinstance(max_faces, int) or max_faces < 1:
             raise ShadeError(f"max_faces must be a positive whole number, got {max_faces!r}")
         total = sum(shapes.faces(m["shape"]) for m in self.meshes if m["shape"] is not None)
         self._check_faces(total, max_faces)
-        budget = _Budget(max_unpacked())  # one for all the scene's files: the limit is the scene's
+        budget = Budget(max_unpacked())  # one for all the scene's files: the limit is the scene's
         # read: (loaded, faces) by the file's real path (./a.obj, a link to it: once);
         # same: the real path by (device, inode), so that hard links are read once too
         files, read, same, notes = {}, {}, {}, []

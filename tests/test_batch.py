@@ -41,7 +41,7 @@ def test_images_equal_render_and_the_manifest_tells_what_happened(tree, tmp_path
         for mode in ("flat", "phong"):
             want = shade.render(mesh, mode=mode, size=(48, 36)).to_uint8()
             assert np.array_equal(iio.imread(out / f"{name}_{mode}.png"), want)
-    meta = shade.framebuffer.read_metadata(out / "ball_phong.png")
+    meta = shade.metadata.read(out / "ball_phong.png")
     assert meta["mesh"] == str(tree / "sub" / "ball.obj") and meta["options"]["mode"] == "phong"
 
 
@@ -74,7 +74,7 @@ def test_the_resume_key_is_the_options_digest_and_ignores_what_does_not_change_t
     same = ["--light", "point:1.0,2,3:1,1,1", "--atten", "1,0,0", "--threads", "3", "--max-pixels", "100000"]
     assert run(*args[:-2], *same).stdout.startswith("0 ok, 1 failed, 2 skipped")
     assert run(*args, "--ks", "0.1").stdout.startswith("2 ok, 1 failed, 0 skipped")  # other options: all again
-    meta = shade.framebuffer.read_metadata(out / "cube_phong.png")
+    meta = shade.metadata.read(out / "cube_phong.png")
     assert meta["options"] == dict(Options(size=(24, 18), normals="mean", lights=[shade.PointLight((1, 2, 3))],
                                            material=shade.Material(ks=0.1)).record())
     again = tmp_path / "again.png"

@@ -34,8 +34,9 @@ def test_help_and_version_load_neither_numba_nor_trimesh(tmp_path):
             "print(sorted(m for m in sys.modules if m.startswith('shade.')))")
     count, loaded, library = _heavy(code, tmp_path)
     assert int(count) == 2 + 9 and loaded == "[]"  # render trace compare error info turntable batch run warmup
-    # the options' choices and limits, which the flags and their help show: the library's own (shade.options)
-    assert library == "['shade.errors', 'shade.options']"
+    # the options' choices and limits, which the flags and their help show: the library's own (shade.options,
+    # and the modes' enum it names them from)
+    assert library == "['shade.errors', 'shade.modes', 'shade.options']"
 
 
 def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tmp_path):
@@ -44,7 +45,7 @@ def test_import_shade_loads_neither_numba_nor_trimesh_until_a_name_needs_them(tm
             "from shade import render, prepare, load_mesh; "
             "print(render is shade.render and render.__module__ == 'shade.render', sorted(shade.__all__) == "
             "sorted(n for n in dir(shade) if n in shade.__all__)); "
-            "from shade.render import warmup; print(callable(shade.render) and shade.warmup is warmup); "
+            "from shade.warmup import warmup; print(callable(shade.render) and shade.warmup is warmup); "
             "shade.render(shade.load_mesh('cube'), size=(8, 6)); " + LOADED)
     assert _heavy(code, tmp_path) == ["[]", "[]", "[]", "True True", "True", "['numba', 'trimesh']"]
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import shade
-from shade.framebuffer import read_metadata
+from shade.metadata import read as read_metadata
 
 from conftest import run
 

@@ -8,7 +8,7 @@ import trimesh
 
 import shade
 from shade.errors import ShadeError
-from shade.mesh import face_normals, vertex_normals
+from shade.geometry import face_normals, vertex_normals
 from conftest import MESHES
 
 # A "roof": two faces meeting at the ridge v0-v1, one steep and small, one shallow and large.
@@ -185,7 +185,7 @@ def test_crease_on_the_roof_by_hand():
 
 
 def test_crease_keeps_a_smooth_mesh_as_it_is_and_chunks_change_nothing():
-    from shade.mesh import crease_normals
+    from shade.geometry import crease_normals
 
     sphere = shade.load_mesh("sphere:3")
     same = sphere.with_crease(60)  # neighbouring faces of an icosphere meet at about 10 degrees

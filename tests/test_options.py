@@ -12,7 +12,7 @@ import pytest
 
 import shade
 from shade.options import (MACHINE_KEYS, OUTPUT_KEYS, RECORDED, Options, light_from_record, light_record)
-from shade.framebuffer import read_metadata
+from shade.metadata import read as read_metadata
 from shade.scene import load_scene
 
 from conftest import MESHES, run

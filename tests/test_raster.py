@@ -219,3 +219,13 @@ def test_help_and_readme_state_the_fill_rule():
     readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
     assert "snapped to 1/256 of a pixel" in readme and "a centre on a **bottom** edge or a **left** edge is inside" in readme
     assert "rows whose centre yc has y_top < yc <= y_bottom, columns whose centre xc has x_left <= xc < x_right" in readme
+
+
+def test_the_kernels_mode_constants_come_from_the_one_enum():
+    from shade.kernels.raster import MODE_NAMES, NORMAL
+    from shade.modes import MODES, Mode
+    from shade.options import MODES as OPTION_MODES
+
+    assert OPTION_MODES is MODES == ("flat", "gouraud", "phong") == tuple(m.name.lower() for m in Mode)
+    assert (FLAT, GOURAUD, PHONG) == (Mode.FLAT, Mode.GOURAUD, Mode.PHONG) == tuple(MODES.index(m) for m in MODES)
+    assert MODE_NAMES[:3] == MODES and MODE_NAMES[NORMAL] == "normal" and NORMAL not in tuple(Mode)

@@ -365,7 +365,7 @@ def test_dask_workers_need_no_shared_folder(tmp_path, monkeypatch, dask_cluster)
     for name in ("checker_cube", "knot"):
         want = shade.render(client / "meshes" / f"{name}.obj", mode="phong", size=(48, 36)).to_uint8()
         assert np.array_equal(iio.imread(client / "out" / f"{name}_phong.png"), want), name  # textured too
-    meta = shade.framebuffer.read_metadata(client / "out" / "checker_cube_phong.png")
+    meta = shade.metadata.read(client / "out" / "checker_cube_phong.png")
     assert meta["mesh"] == "meshes/checker_cube.obj" and meta["mesh_path"] == str(client / "meshes" / "checker_cube.obj")
     assert set(glob.glob(os.path.join(tempfile.gettempdir(), "shade-task-*"))) <= before  # cleaned up
 

@@ -494,10 +494,10 @@ def test_archive_members_that_no_mesh_names_are_never_unpacked(tmp_path):
 
 
 def test_a_member_is_read_into_one_buffer(tmp_path):
-    from shade.loaders import _Budget
+    from shade.loaders import Budget
     path = junk_zip(tmp_path / "junk.zip")
     with zipfile.ZipFile(path) as z, z.open("junk.bin") as f:
-        data, peak = peak_bytes(lambda: _Budget(64 * MB).read(f, "x"))
+        data, peak = peak_bytes(lambda: Budget(64 * MB).read(f, "x"))
     assert len(data) == 20 * MB and peak < 20 * MB * 1.4  # not the chunks and their join (2x)
 
 

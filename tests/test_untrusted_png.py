@@ -88,7 +88,7 @@ def test_a_recorded_depth_or_aux_never_adds_an_output_to_the_command_line_s(tmp_
     after = tree(tmp_path)
     assert set(after) - set(before) == {tmp_path / "mine.png"}
     assert all(after[p] == b for p, b in before.items())  # mine_normals.png untouched
-    assert shade.framebuffer.read_metadata(tmp_path / "mine.png")["options"].keys() <= set(PARAMETERS)
+    assert shade.metadata.read(tmp_path / "mine.png")["options"].keys() <= set(PARAMETERS)
 
 
 def test_the_recorded_mesh_and_scene_are_only_read(tmp_path, monkeypatch):
@@ -141,7 +141,7 @@ def test_only_the_command_line_raises_the_cap_and_sets_threads(tmp_path, monkeyp
     assert r.exit_code == 1 and "(200 pixels)" in r.stderr and "over the cap of 150 pixels" in r.stderr
     assert run("render", "--from", "it.png", "--max-pixels", "200", "--threads", "2", "-o", "c.png").exit_code == 0
     assert (seen[-1].threads, seen[-1].max_pixels) == (2, 200)
-    assert "threads" not in shade.framebuffer.read_metadata(tmp_path / "c.png")["options"]
+    assert "threads" not in shade.metadata.read(tmp_path / "c.png")["options"]
 
 
 # 3. shade info prints nothing raw, and a command that gives back the record

@@ -79,7 +79,7 @@ def test_the_budget_cannot_come_from_the_file_or_a_png(tmp_path, monkeypatch):
 
     from PIL.PngImagePlugin import PngInfo
 
-    from shade.framebuffer import METADATA_KEY, read_metadata
+    from shade.metadata import METADATA_KEY, read as read_metadata
 
     small = scene(tmp_path, 'shape = "cube"', name="small.toml")
     assert run("render", "--scene", str(small), "--size", "8x6", "-o", str(tmp_path / "a.png")).exit_code == 0

@@ -133,7 +133,7 @@ def test_render_docstring_lists_every_argument():
 # 16: a first render says it is compiling
 
 def test_cold_kernels_reads_the_cache_index_only(tmp_path):
-    code = "from shade.render import cold_kernels; import shade.kernels.raster as r; print(cold_kernels()); " \
+    code = "from shade.warmup import cold_kernels; import shade.kernels.raster as r; print(cold_kernels()); " \
            "print(sum(len(k.overloads) for k in r.DRAW.values())); print(cold_kernels(textured=True, varying=True))"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
     # cwd=tmp_path: the shade this test imports (installed or editable), never ./shade of a checkout,
@@ -183,7 +183,7 @@ def test_a_cold_cache_is_announced_on_a_terminal_only(tmp_path, monkeypatch, cap
                                     tmp_path / "o.png")
     assert line == "compiling the gouraud kernels, once: about 14 s ('shade warmup' compiles them all)"
     # not a terminal (CliRunner), or a warm cache: nothing
-    r = sys.modules["shade.render"]
+    r = sys.modules["shade.warmup"]
     monkeypatch.setattr(r, "cold_kernels", lambda modes, **layout: tuple(modes))
     res = run("render", "sphere:1", "--size", "8x6", "-o", tmp_path / "o.png")
     assert res.exit_code == 0 and res.stderr == ""
@@ -266,7 +266,7 @@ def test_render_and_trace_modes_are_case_insensitive(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     r = run("render", "sphere:1", "--mode", "GouRaud", "--size", "8x6")
     assert r.exit_code == 0 and r.stdout == "sphere-1_gouraud.png\n"  # the library got the lower-case name
-    assert shade.framebuffer.read_metadata(tmp_path / "sphere-1_gouraud.png")["options"]["mode"] == "gouraud"
+    assert shade.metadata.read(tmp_path / "sphere-1_gouraud.png")["options"]["mode"] == "gouraud"
     assert cli.commands["trace"].make_context("trace", ["sphere:1", "--mode", "PHONG"]).params["mode"] == "phong"
 
 
@@ -341,7 +341,7 @@ def test_a_textured_mesh_needs_no_kernel_of_its_own(tmp_path):
     p = subprocess.run([exe, "render", "sphere:1", "--mode", "gouraud", "--size", "8x6", "-o", tmp_path / "a.png"],
                        capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    code = ("from shade.render import cold_kernels as c; print(c(('gouraud',), textured=True), "
+    code = ("from shade.warmup import cold_kernels as c; print(c(('gouraud',), textured=True), "
             "c(('gouraud',)), c(('phong',), textured=True))")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60, cwd=tmp_path)
     assert p.returncode == 0, p.stderr

@@ -141,7 +141,8 @@ import json
 from numba.core import event
 from shade.kernels import BACKGROUND, wait_for_background
 from shade.kernels.lighting import LIGHT_ROWS
-from shade.render import compile_ahead, is_cold as _cold
+from shade.warmup import compile_ahead
+from shade.kernels import is_cold as _cold
 import shade
 
 out = [compile_ahead(("flat", "gouraud")), len(BACKGROUND), _cold(LIGHT_ROWS[(True, False)])]
@@ -194,7 +195,7 @@ def test_every_variant_of_a_kernel_factory_has_a_name_of_its_own():
 def test_a_compile_child_is_stopped_when_the_render_never_needs_it(tmp_path):
     # a process that ends before it needs its child's work (a render that fails, Ctrl-C) leaves no
     # process behind: the child, still compiling, is stopped at exit
-    code = ("import sys; from shade.kernels import BACKGROUND; from shade.render import compile_ahead; "
+    code = ("import sys; from shade.kernels import BACKGROUND; from shade.warmup import compile_ahead; "
             "print(compile_ahead(('phong',))); print(BACKGROUND[0].pid); sys.stdout.flush()")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
@@ -209,7 +210,7 @@ def test_the_child_compiles_the_variant_the_mesh_s_own_materials_need(tmp_path):
     (tmp_path / "m.mtl").write_text("newmtl a\nKd 0.8 0.2 0.2\nNs 12.5\n")
     (tmp_path / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")
     code = ("import shade; from shade.kernels import wait_for_background; from shade.kernels.lighting import LIGHT_ROWS; "
-            "from shade.render import compile_ahead, is_cold; "
+            "from shade.warmup import compile_ahead; from shade.kernels import is_cold; "
             "print(compile_ahead(('phong',), None, shade.load_mesh('m.obj'))); wait_for_background(); "
             "print([is_cold(LIGHT_ROWS[k]) for k in ((True, False), (True, True), (False, False))])")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))

@@ -56,15 +56,6 @@ class NotImplementedGL(ShadeError):
     """A GL function outside shade.gl's subset."""
 
 
-def _v4(values, default_w=1.0):
-    v = [float(x) for x in np.asarray(values, np.float64).reshape(-1)]
-    if len(v) == 3:
-        v.append(default_w)
-    if len(v) != 4:
-        raise GLError(E["GL_INVALID_VALUE"])
-    return tuple(v)
-
-
 @dataclass
 class Light:
     """One of GL_LIGHT0..7, its position and spot direction in eye space (transformed by the

@@ -31,7 +31,7 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 
-CONSTANTS = ("lighting.py",)
+CONSTANTS = ("lighting.py", "modes.py")
 """The modules outside kernels/ whose constants the kernels import (files of shade/)."""
 
 
@@ -172,7 +172,7 @@ BACKGROUND = []
 
 def compile_in_child(what: str) -> bool:
     """Start a child process that compiles kernels this process will need later into the shared
-    cache (shade.render.precompile(what)), so that both cores compile at once: a first render
+    cache (shade.warmup.precompile(what)), so that both cores compile at once: a first render
     waits for the slower of the two, not for their sum. Kernels sharing a cache index file (the
     variants of one closure) are never split between processes, so their index entries cannot
     overwrite each other; a kernel whose compilation starts here while the child may still be
@@ -184,7 +184,7 @@ def compile_in_child(what: str) -> bool:
     if any(getattr(c, "shade_what", None) == what and c.poll() is None for c in BACKGROUND):
         return False
 
-    code = f"from shade.render import precompile; precompile({what!r})"
+    code = f"from shade.warmup import precompile; precompile({what!r})"
     try:
         child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                  stderr=subprocess.DEVNULL)
@@ -258,3 +258,17 @@ def _pool(size: int):
             if old is not None:
                 old.shutdown(wait=False)
         return _POOL
+
+
+def is_cold(kernel) -> bool:
+    """Whether Numba's cache lacks every compilation of kernel (a dispatcher), from its cache index
+    (.nbi) alone: nothing is compiled. Warm when compiled in this process already, or when the index
+    cannot be read the way this Numba version keeps it (say nothing rather than something false)."""
+    if kernel.overloads:
+        return False
+    try:
+        index = kernel._cache._cache_file._load_index()  # {} when missing or stale
+        want = kernel._cache._index_key(None, kernel.targetctx.codegen())[1:]  # machine, code and closure
+        return not any(tuple(key[1:]) == want for key in index)
+    except Exception:  # another Numba's internals
+        return False

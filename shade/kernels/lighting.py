@@ -293,7 +293,7 @@ def _light_pixel(i, whole, blinn, G, V, M, acc, F, light):
 
 
 LIGHT_ROW_NAMES = {(True, False): "lean", (True, True): "lean_blinn", (False, False): "general"}
-"""The variants of light_row by (lean, blinn): their names (kernels.variant, render.precompile)."""
+"""The variants of light_row by (lean, blinn): their names (kernels.variant, warmup.precompile)."""
 
 
 def make_light_row(lean, blinn=False):

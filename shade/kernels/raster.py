@@ -41,10 +41,11 @@ import numpy as np
 from . import call_at8, cycles, jit, part, variant
 from .clip import MAXV, SUB, first_row
 from .lighting import GBUF, WORK, _clamp01, _light, illuminate, texel
+from ..modes import MODES, Mode
 
-FLAT, GOURAUD, PHONG = 0, 1, 2
+FLAT, GOURAUD, PHONG = int(Mode.FLAT), int(Mode.GOURAUD), int(Mode.PHONG)  # shade/modes.py, frozen into the code
 NORMAL = 3  # not a shading mode: the normal map, N interpolated and renormalised as Phong lights it
-MODE_NAMES = ("flat", "gouraud", "phong", "normal")  # the kernels' variant names (kernels.variant)
+MODE_NAMES = MODES + ("normal",)  # the kernels' variant names (kernels.variant), in the constants' order
 BAND = 16
 
 

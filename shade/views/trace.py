@@ -360,7 +360,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     from ..kernels.clip import setup_triangles
     from ..kernels.lighting import shade_points
     from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, pack_lights, plain_materials, rgb
-    from ..options import AMBIENT as Ia_DEFAULT, FLAT_AT, MODES, SPECULAR, _choice
+    from ..options import AMBIENT as Ia_DEFAULT, FLAT_AT, MODES, SPECULAR, choice
     from ..vertex import Layout
 
     P2 = _array(xy, (3, 2), "xy: three screen points x,y")
@@ -369,7 +369,7 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     mode = mode or ("gouraud" if normals is None else "phong")
     if mode not in MODES:
         raise ShadeError(f"unknown mode {mode!r}; choose one of {', '.join(MODES)}")
-    at_vertex = _choice(flat_at, FLAT_AT, "flat lighting point") == 1
+    at_vertex = choice(flat_at, FLAT_AT, "flat lighting point") == 1
     if normals is None and mode == "phong":
         raise ShadeError("phong interpolates normals: give the vertex normals, not intensities")
     sz = np.full(3, 0.5) if z is None else _array(z, (3,), "z: three depths")
