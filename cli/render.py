@@ -76,7 +76,7 @@ def render(mesh, from_png, scene, mode, size, output, ssaa, transparent, bit_dep
     """
     import shade
     from shade.errors import ShadeError
-    from shade.framebuffer import FORMATS, check_output as check_format, companions
+    from shade.writers import FORMATS, check_output as check_format, companions
     from shade.loaders import stem
     from shade.options import OUTPUT_KEYS
 

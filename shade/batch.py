@@ -295,7 +295,7 @@ def sheet_rows(paths, outdir: str, modes, template: str) -> list:
 def write_sheet(path: str, paths, outdir: str, modes, template: str, size) -> str:
     """The contact sheet of the inputs `paths` (sheet_rows, contact_sheet) written to `path` as PNG,
     cells of at most 160 pixels wide in the images' aspect; returns the path."""
-    from .framebuffer import write_picture
+    from .writers import write_picture
 
     w, h = size
     scale = min(1.0, 160 / w)
@@ -336,20 +336,6 @@ def lock(outdir: str):
     return f
 
 
-def encode_png(rgb8, metadata: dict | None = None) -> bytes:
-    """PNG bytes (zlib level 1, as shade render writes), with the render parameters as its 'shade' text."""
-    import imageio.v3 as iio
-    from PIL.PngImagePlugin import PngInfo
-
-    from .framebuffer import PNG_COMPRESSION
-    from .metadata import METADATA_KEY
-
-    info = PngInfo()
-    if metadata is not None:
-        info.add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
-    return iio.imwrite("<bytes>", rgb8, extension=".png", compress_level=PNG_COMPRESSION, pnginfo=info)
-
-
 _RENDERERS = None  # per thread (a Dask worker runs tasks on several): the Renderers by size
 KEEP_RENDERERS = 2  # sizes whose buffers a worker thread keeps
 
@@ -385,6 +371,7 @@ def run_task(path: str, modes, options: Options, metadata: dict | None = None, f
 
     from . import load_mesh
     from .diagnose import warnings
+    from .writers import png_bytes
 
     t = time.perf_counter()
     folder = source = None
@@ -400,7 +387,7 @@ def run_task(path: str, modes, options: Options, metadata: dict | None = None, f
             said.update(dict.fromkeys(warnings(mesh, image, options.two_sided)))  # once each
             meta = None if metadata is None else {"mesh_path": os.path.abspath(path), **metadata, "mesh": path,
                                                   "options": dict(metadata.get("options", {}), mode=m)}
-            images.append(encode_png(renderer.to_uint8(image), meta))
+            images.append(png_bytes(renderer.to_uint8(image), meta))
         return dict(status="ok", triangles=len(mesh.faces), seconds=time.perf_counter() - t, images=images,
                     warnings=list(said))
     except ShadeError as exc:

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import io
-import json
 import os
 from dataclasses import dataclass, field
 
@@ -23,12 +21,10 @@ import numpy as np
 
 from .errors import ShadeError
 from .files import atomic_write
-from .metadata import METADATA_KEY
 from .options import BIT_DEPTHS, GAMMA, choice  # noqa: F401  (the command's choices too)
+from .writers import (FORMATS, PNG_COMPRESSION, check_output, companions, write_exr, write_picture, write_png16,
+                      write_rgb8)
 
-FORMATS = (".png", ".npy", ".jpg", ".jpeg", ".webp", ".exr")
-JPEG_QUALITY = 95
-PNG_COMPRESSION = 1  # zlib level: 1 writes a 1024x1024 frame about 3x faster than 6, files ~25% larger
 
 
 def srgb(I: np.ndarray) -> np.ndarray:
@@ -221,7 +217,7 @@ class Image:
         if not os.path.isdir(folder):
             raise ShadeError(f"output folder does not exist: {folder}")
         if ext == ".exr":
-            _write_exr(path, self, transparent)
+            write_exr(path, self.exr_pixels(transparent))
             return [path]
         if ext == ".npy":
             mask_path = companions(path)["mask"]
@@ -231,19 +227,21 @@ class Image:
         if bit_depth == 16:
             atomic_write(path, lambda f: write_png16(f, self.to_uint16(gamma, transparent), png_compression, metadata))
             return [path]
-        import imageio.v3 as iio
-
         rgb8 = self.to_uint8(gamma=gamma, transparent=transparent)
-        options = {".png": dict(compress_level=png_compression), ".webp": dict(lossless=True)}.get(
-            ext, dict(quality=JPEG_QUALITY))
-        if ext == ".png" and metadata is not None:
-            from PIL.PngImagePlugin import PngInfo
-
-            options["pnginfo"] = PngInfo()
-            options["pnginfo"].add_text(METADATA_KEY, json.dumps(metadata, sort_keys=True))
-        atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=ext, **options))
+        atomic_write(path, lambda f: write_rgb8(f, rgb8, ext, png_compression, metadata))
         return [path]
 
+    def exr_pixels(self, transparent: bool = False) -> dict:
+        """EXR's channels: float32 linear RGB, or with transparent RGBA with the colour premultiplied
+        by alpha (the EXR convention)."""
+        if not transparent:
+            return {"RGB": np.ascontiguousarray(self.color, dtype=np.float32)}
+        # premultiplied: the straight colour times alpha is the colour minus the background's share
+        c = self.covered.astype(np.float64)[..., None]
+        a = self.alpha.astype(np.float64)[..., None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rgb = np.where(c > 0, (self.color - (1.0 - c) * np.asarray(self.background)) * (a / c), 0.0)
+        return {"RGBA": np.ascontiguousarray(np.concatenate([rgb, a], axis=-1), dtype=np.float32)}
 
     def save_depth(self, path) -> str:
         """Write the depth buffer: .npy float32 window depth (inf where empty), or .png 16-bit grey
@@ -285,82 +283,3 @@ class Image:
         return [names[k] for k in ("normals", "faceid") if k in kinds]
 
 
-def companions(path, kinds=()) -> dict:
-    """The files written beside an image `path`: its mask (with .npy) and the aux buffers `kinds`
-    ('normals': <stem>_normals.png, or .npy beside a .npy; 'faceid': <stem>_faceid.npy)."""
-    stem, ext = os.path.splitext(os.fspath(path))
-    npy = ext.lower() == ".npy"
-    out = {"mask": stem + "_mask.npy"} if npy else {}
-    if "normals" in kinds:
-        out["normals"] = stem + ("_normals.npy" if npy else "_normals.png")
-    if "faceid" in kinds:
-        out["faceid"] = stem + "_faceid.npy"
-    return out
-
-
-def check_output(path: str, ext: str, bit_depth: int, gamma: str, transparent: bool) -> None:
-    """Refuse a format/option pair that cannot be written, before any render."""
-    if ext == ".npy" and (bit_depth != 8 or gamma != "linear" or transparent):
-        raise ShadeError(f"{path}: .npy holds the float32 linear image and its mask; bit depth, gamma and "
-                         "transparency apply to .png, .jpg and .webp")
-    if ext == ".exr" and (bit_depth != 8 or gamma != "linear"):
-        raise ShadeError(f"{path}: EXR holds float32 linear light; bit depth and gamma apply to .png, .jpg, .webp")
-    if bit_depth == 16 and ext != ".png":
-        raise ShadeError(f"{path}: 16 bits per channel need .png")
-    if transparent and ext in (".jpg", ".jpeg"):
-        raise ShadeError(f"{path}: JPEG has no alpha channel; use .png or .webp for a transparent image")
-
-
-def _write_exr(path: str, image: "Image", transparent: bool) -> None:
-    """float32 linear RGB (RGBA with transparent: colour premultiplied by alpha, the EXR convention),
-    through OpenEXR (pip install 'shade[exr]'), to a temporary file renamed when complete."""
-    try:
-        import OpenEXR
-    except ImportError:
-        raise ShadeError("writing .exr needs OpenEXR: pip install 'shade[exr]' (or write .npy)") from None
-    if transparent:  # premultiplied: the straight colour times alpha is the colour minus the background's share
-        c = image.covered.astype(np.float64)[..., None]
-        a = image.alpha.astype(np.float64)[..., None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rgb = np.where(c > 0, (image.color - (1.0 - c) * np.asarray(image.background)) * (a / c), 0.0)
-        pixels = {"RGBA": np.ascontiguousarray(np.concatenate([rgb, a], axis=-1), dtype=np.float32)}
-    else:
-        pixels = {"RGB": np.ascontiguousarray(image.color, dtype=np.float32)}
-
-    def write(tmp):
-        with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, pixels) as f:
-            f.write(tmp)
-
-    atomic_write(path, write, to_path=True)
-
-
-def write_png16(f, pixels: np.ndarray, compression: int, metadata: dict | None = None) -> None:
-    """A 16-bit RGB or RGBA PNG (pypng: Pillow writes 16-bit grey only), with the metadata as a
-    tEXt chunk before the image data."""
-    import png
-
-    H, W, C = pixels.shape
-    writer = png.Writer(W, H, greyscale=False, alpha=C == 4, bitdepth=16, compression=compression)
-    if metadata is None:
-        writer.write(f, pixels.reshape(H, W * C))
-        return
-    buf = io.BytesIO()
-    writer.write(buf, pixels.reshape(H, W * C))
-    chunks = list(png.Reader(bytes=buf.getvalue()).chunks())
-    text = METADATA_KEY.encode("latin-1") + b"\0" + json.dumps(metadata, sort_keys=True).encode("latin-1", "replace")
-    png.write_chunks(f, chunks[:1] + [(b"tEXt", text)] + chunks[1:])
-
-
-def write_picture(path, rgb8: np.ndarray, what: str = "the picture") -> str:
-    """Write an 8-bit RGB picture (the views' grids, plots and traces) as PNG, atomically."""
-    import imageio.v3 as iio
-
-    path = os.fspath(path)
-    if os.path.splitext(path)[1].lower() != ".png":
-        raise ShadeError(f"cannot write {path!r}: {what} is a picture; output must end in .png")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise ShadeError(f"output folder does not exist: {folder}")
-    rgb8 = np.ascontiguousarray(rgb8, dtype=np.uint8)
-    atomic_write(path, lambda f: iio.imwrite(f, rgb8, extension=".png"))
-    return path

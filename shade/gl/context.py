@@ -524,7 +524,7 @@ class Context:
 
     def save(self, path) -> str:
         """Write the colour buffer as a PNG (to a temporary file renamed into place)."""
-        from ..framebuffer import write_picture
+        from ..writers import write_picture
         return write_picture(path, self.image(), "a GL colour buffer")
 
 

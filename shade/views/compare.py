@@ -64,7 +64,7 @@ class Grid:
 
     def save(self, path) -> list[str]:
         """Write the picture as PNG atomically (temporary file, then rename); return [path]."""
-        from ..framebuffer import write_picture
+        from ..writers import write_picture
 
         return [write_picture(path, self.picture, "the comparison grid")]
 

@@ -26,7 +26,8 @@ import numpy as np
 
 from ..camera import Camera, resolve
 from ..errors import ShadeError
-from ..framebuffer import Image, write_picture
+from ..framebuffer import Image
+from ..writers import write_picture
 from ..shapes import MAX_SPHERE
 from ..lighting import Lighting
 from ..options import MODES, Options

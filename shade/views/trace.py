@@ -262,7 +262,7 @@ class Trace:
         return np.asarray(img)
 
     def save_png(self, path, zoom: int | None = None) -> str:
-        from ..framebuffer import write_picture
+        from ..writers import write_picture
 
         return write_picture(path, self.picture(zoom), "the trace")
 
