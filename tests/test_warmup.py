@@ -128,7 +128,9 @@ def test_nothing_compiles_after_warmup(tmp_path):
                        text=True, env=env, cwd=tmp_path, timeout=900)
     assert p.returncode == 0, p.stderr[-3000:]
     last = json.loads(p.stdout.splitlines()[-1])
-    assert last["kernels"] > 20 and last["compiled"] == []  # every kernel loaded from the cache warmup filled
+    # every kernel loaded from the cache warmup filled (20 of them: the trace's triangle shares the
+    # renderer's setup_faces since setup_triangles went)
+    assert last["kernels"] >= 20 and last["compiled"] == []
 
 
 def test_a_first_render_has_its_lighting_compiled_by_a_child_process(tmp_path):

@@ -174,17 +174,6 @@ def _finish(f, n, idx, sx, sy, cull, W, H, status, r0, r1):
 
 
 @part(_nrt=False)
-def _finish_triangle(f, a, b, c, sx, sy, cull, W, H, status, r0, r1):
-    """_finish for a triangle, unrolled; the same sums in the same order, so the same bits."""
-    area = 0.0
-    area += sx[a] * sy[b] - sx[b] * sy[a]
-    area += sx[b] * sy[c] - sx[c] * sy[b]
-    area += sx[c] * sy[a] - sx[a] * sy[c]
-    _classify(f, area, min(sy[a], sy[b], sy[c]), max(sy[a], sy[b], sy[c]),
-              min(sx[a], sx[b], sx[c]), max(sx[a], sx[b], sx[c]), cull, W, H, status, r0, r1)
-
-
-@part(_nrt=False)
 def _clip_xyzw(X, M, v):
     """Vertex v in clip space: row v of X itself when M is empty (X holds clip coordinates), else
     M @ (X[v], 1) for world positions X and M = clip_from_world, the same sums as vertex.to_clip."""
@@ -229,8 +218,10 @@ def project_vertices(w, workers, X, M, attr, perspective, W, H, codes, sx, sy, s
 
 @jit(nogil=True, _nrt=False)
 def setup_faces(w, workers, faces, codes, sx, sy, cull, W, H, shift, status, r0, r1, clip_of, bands, counts):
-    """Chunk w of the faces, one pass: what setup_triangles does (OUTSIDE, CLIPPED or a whole
-    triangle classified with its rows [r0, r1)), clip_of = -1, and the chunk's counts:
+    """Chunk w of the faces, one pass: each OUTSIDE (all vertices beyond one plane), CLIPPED (some
+    vertex beyond a plane: left to clip_polygons) or a whole triangle classified with its rows
+    [r0, r1) (_rows; the sums of _finish in its order, so the same bits), clip_of = -1, and the
+    chunk's counts:
     bands[w, b] the faces whose rows meet band b (rows [b << shift, (b + 1) << shift)),
     counts[w, s] the faces of status s."""
     nf = faces.shape[0]
@@ -247,7 +238,7 @@ def setup_faces(w, workers, faces, codes, sx, sy, cull, W, H, shift, status, r0,
             status[f] = CLIPPED
             n_clipped += 1
         else:
-            area = 0.0  # _finish_triangle's sums in its order
+            area = 0.0  # _finish's sums in its order
             area += sx[i] * sy[j] - sx[j] * sy[i]
             area += sx[j] * sy[k] - sx[k] * sy[j]
             area += sx[k] * sy[i] - sx[i] * sy[k]
@@ -267,24 +258,6 @@ def setup_faces(w, workers, faces, codes, sx, sy, cull, W, H, shift, status, r0,
         r0[f], r1[f] = top, bottom
     counts[w, DRAWN], counts[w, OUTSIDE], counts[w, CLIPPED] = n_drawn, n_outside, n_clipped
     counts[w, CULLED], counts[w, DEGENERATE], counts[w, EMPTY] = n_culled, n_degenerate, n_empty
-
-
-@jit(nogil=True, _nrt=False)
-def setup_triangles(w, workers, faces, codes, sx, sy, cull, W, H, status, r0, r1):
-    """Chunk w of the faces: OUTSIDE (all vertices beyond one plane), CLIPPED (some vertex beyond
-    a plane: left to clip_polygons) or a whole triangle, classified with its rows [r0, r1).
-    (The trace view's set-up of a single triangle; setup_faces is this and more, in one pass.)"""
-    nf = faces.shape[0]
-    for f in range(w * nf // workers, (w + 1) * nf // workers):
-        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
-        r0[f] = r1[f] = 0
-        if a & b & c:
-            status[f] = OUTSIDE
-        elif a | b | c:
-            status[f] = CLIPPED
-        else:
-            status[f] = DRAWN
-            _finish_triangle(f, faces[f, 0], faces[f, 1], faces[f, 2], sx, sy, cull, W, H, status, r0, r1)
 
 
 @jit(nogil=True, _nrt=False)

@@ -355,9 +355,10 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     vectors, eye frame: x right, y up, z toward the viewer). Screen-space interpolation; see the
     module docstring for the lighting (and for flat_at, 'centroid' or 'vertex'). mode defaults to
     gouraud with intensities, phong with normals."""
-    from ..clip import Setup
+    from ..clip import SHIFT, Setup
     from ..kernels import launch
-    from ..kernels.clip import setup_triangles
+    from ..kernels.clip import setup_faces
+    from ..kernels.raster import BAND
     from ..kernels.lighting import shade_points
     from ..lighting import DEFAULT_MATERIAL, DirectionalLight, Lighting, Lights, Material, pack_lights, plain_materials, rgb
     from ..options import AMBIENT as Ia_DEFAULT, FLAT_AT, MODES, SPECULAR, choice
@@ -419,7 +420,8 @@ def trace_triangle(xy, intensities=None, normals=None, z=None, mode: str | None 
     faces = np.array([[0, 1, 2]], np.int64)
     status, r0, r1 = np.empty(1, np.int8), np.empty(1, np.int64), np.empty(1, np.int64)
     sx, sy = np.ascontiguousarray(P2[:, 0]), np.ascontiguousarray(P2[:, 1])
-    launch(setup_triangles, 1, faces, np.zeros(3, np.int64), sx, sy, 0, W, H, status, r0, r1)
+    launch(setup_faces, 1, faces, np.zeros(3, np.uint8), sx, sy, 0, W, H, SHIFT, status, r0, r1, np.empty(1, np.int64),
+           np.zeros((1, (H + BAND - 1) // BAND), np.int64), np.zeros((1, 6), np.int64))  # the renderer's set-up
     s = Setup(sx, sy, sz, np.ones(3), np.ascontiguousarray(attr, dtype=np.float64), status, r0, r1,
               np.full(1, -1, np.int64), np.zeros(1, np.int64), np.empty(0, np.int64))
     what = "intensities" if normals is None else "normals"
