@@ -744,41 +744,21 @@ def run_dask(tasks, scheduler: str, on_result, workers: int | None = None, timeo
             cluster.close()
 
 
-def fit_text(text: str, font, width: float, lines: int = 1) -> list[str]:
-    """`text` wrapped at spaces into at most `lines` lines each at most `width` pixels wide in
-    `font` (measured with font.getlength); what still does not fit ends in an ellipsis."""
-    def clip(line):
-        if font.getlength(line) <= width:
-            return line
-        while line and font.getlength(line.rstrip() + "\u2026") > width:
-            line = line[:-1]
-        return line.rstrip() + "\u2026" if line else ""
-
-    out, words = [], text.split()
-    while words and len(out) < lines:
-        line = words.pop(0)
-        while words and font.getlength(f"{line} {words[0]}") <= width:
-            line += " " + words.pop(0)
-        if words and len(out) == lines - 1:  # the last line: the rest, cut short
-            line = " ".join([line] + words)
-            words = []
-        out.append(clip(line))
-    return [line for line in out if line]
-
-
 def contact_sheet(rows, modes, cell=(160, 120), font_size: int = 11):
     """A labelled grid (uint8): one row per mesh, one column per mode; each cell the image scaled
     to fit `cell` (or a dark cell saying why it failed), labelled '<stem> · <mode>' beneath in
     up to two lines that fit the cell (fit_text: wrapped at spaces, an ellipsis for the rest).
     rows: [(input path, {mode: image path} or None, error or None)]."""
-    from PIL import Image as PILImage, ImageDraw, ImageFont
+    from PIL import Image as PILImage, ImageDraw
+
+    from .labels import fit_text, font as label_font
 
     W, H = cell
     pitch, gap = font_size + 3, 4
     label = 2 * pitch + 4
     sheet = PILImage.new("RGB", (gap + len(modes) * (W + gap), gap + len(rows) * (H + label + gap)), (48, 48, 48))
     pen = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default(size=font_size)
+    font = label_font(font_size)
     for r, (path, images, error) in enumerate(rows):
         stem = os.path.splitext(os.path.basename(path))[0]
         for c, mode in enumerate(modes):

@@ -67,7 +67,7 @@ def frames(mesh, n: int = 72, modes=("phong",), size=(320, 240), camera: Camera 
                                      near=v.near, far=v.far)
     strips = [None] * len(modes)
     if len(modes) > 1:  # each mode labelled under its picture, as in shade compare
-        from .views.compare import label_strips
+        from .labels import label_strips
 
         strips = label_strips([f"{m} · {len(mesh.faces)} tris" for m in modes], *size)
     W, H = size

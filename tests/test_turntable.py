@@ -20,7 +20,7 @@ def test_the_orbit_turns_the_camera_evenly_about_up():
 
 
 def test_each_frame_is_the_renders_side_by_side():
-    from shade.views.compare import label_strips
+    from shade.labels import label_strips
 
     got = list(tt.frames("sphere:1", 4, ("flat", "phong"), (40, 30), shade.Camera(azimuth=20)))
     strips = label_strips(["flat · 80 tris", "phong · 80 tris"], 40, 30)  # each mode labelled as compare does
@@ -44,7 +44,7 @@ def test_cli_writes_a_looping_gif_with_every_frame(tmp_path):
     assert r.exit_code == 0, r.output
     assert r.stdout == f"{out}\n" and "rendering 6 frames" in r.stderr
     frames = iio.imread(out)
-    from shade.views.compare import label_strips
+    from shade.labels import label_strips
 
     assert frames.shape == (6, 30 + label_strips(["gouraud · 80 tris"], 40, 30)[0].shape[0], 82, 3)
     meta = iio.immeta(out)

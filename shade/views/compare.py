@@ -27,14 +27,13 @@ import numpy as np
 from .. import shapes
 from ..camera import resolve
 from ..errors import ShadeError
+from ..labels import label_strips
 from ..mesh import Mesh, load_mesh
 from ..options import FLAT_AT, MODES, Options
 
 MAX_FACES = 5_000_000  # Loop subdivision refuses to go past this many faces
 GAP = 4                 # pixels between cells and around the grid
 GAP_RGB = (48, 48, 48)
-STRIP_RGB = (16, 16, 16)
-TEXT_RGB = (255, 255, 255)
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,43 +149,6 @@ def level_mesh(source, mesh: Mesh, factor: float) -> tuple[Mesh, str]:
                          f"{str(exc).strip() or type(exc).__name__}") from exc
     made = f"{passes} Loop subdivision pass{'es' if passes > 1 else ''}"
     return load_mesh(trimesh.Trimesh(V, Fs, process=False), normals=mesh.normals), made
-
-
-def _font(size: int):
-    from PIL import ImageFont
-
-    return ImageFont.load_default(size=size)  # Pillow >= 10.1: scalable, no system fonts
-
-
-def _layout(labels, width: int, height: int):
-    """(font, pitch, lines per label): the largest font from 9 to 16 px (about a tenth of the cell
-    height) in which every label fits on one line, else 'mode' and 'N tris' on two lines."""
-    top = max(9, min(16, height // 10))
-    for split in (False, True):
-        parts = [p for t in labels for p in (t.split(" · ") if split else [t])]
-        for size in range(top, 8, -1):
-            font = _font(size)
-            if max(font.getlength(p) for p in parts) <= width - 8:
-                return font, size + 4, 1 + split
-    return font, 13, 2  # a cell too narrow for any label: clipped
-
-
-def _strip(text: str, width: int, font, pitch: int, lines: int) -> np.ndarray:
-    """A dark label strip with the text in white, left-aligned, clipped to the strip."""
-    from PIL import Image as PILImage, ImageDraw
-
-    strip = PILImage.new("RGB", (width, lines * pitch + 4), STRIP_RGB)
-    pen = ImageDraw.Draw(strip)
-    for i, line in enumerate(text.split(" · ") if lines > 1 else [text]):
-        pen.text((4, 2 + i * pitch), line, fill=TEXT_RGB, font=font)
-    return np.asarray(strip)
-
-
-def label_strips(labels, width: int, height: int) -> list[np.ndarray]:
-    """One label strip (uint8, `width` wide, all the same height) per label, for pictures of
-    width x height: the grid's cells here, a turntable's modes (shade.turntable)."""
-    font, pitch, lines = _layout(labels, width, height)
-    return [_strip(label, width, font, pitch, lines) for label in labels]
 
 
 def compare(mesh, modes=MODES, levels=(1, 0.25), size=(240, 180), overlay=(), progress=None,

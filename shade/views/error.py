@@ -27,10 +27,11 @@ import numpy as np
 from ..camera import Camera, resolve
 from ..errors import ShadeError
 from ..framebuffer import Image
-from ..writers import write_picture
+from ..labels import font
 from ..shapes import MAX_SPHERE
 from ..lighting import Lighting
 from ..options import MODES, Options
+from ..writers import write_picture
 
 # A box whose half diagonal is 1: auto-framing (DESIGN, stage 2) then frames the unit ball itself
 UNIT_BALL = np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]) / math.sqrt(3.0)
@@ -258,12 +259,6 @@ def cell_rgb(cell: Cell, scale: float) -> np.ndarray:
     return rgb
 
 
-def _font(size: int):
-    from PIL import ImageFont
-
-    return ImageFont.load_default(size=size)
-
-
 def _text_width(draw, text, font) -> int:
     box = draw.textbbox((0, 0), text, font=font)
     return box[2] - box[0]
@@ -304,7 +299,7 @@ def heatmap(maps: ErrorMaps, scale: float | None = None) -> HeatMap:
     fig_h = title_h + rows * (label + H + pad) + bar_h
     fig = PILImage.new("RGB", (fig_w, fig_h), (255, 255, 255))
     pen = ImageDraw.Draw(fig)
-    big, small = _font(13), _font(11)
+    big, small = font(13), font(11)
     pen.text((pad, 6), "|I - I_exact| per pixel (max over RGB): sphere:K against the exact sphere",
              fill=(0, 0, 0), font=big)
     boxes = {}
@@ -416,7 +411,7 @@ def _plot(p: Profile, maps: ErrorMaps) -> np.ndarray:
     pw = max(3 * (x_hi - x_lo + 1), 480)
     fig = PILImage.new("RGB", (left + pw + right, top + 2 * ph + gap + bottom), (255, 255, 255))
     pen = ImageDraw.Draw(fig)
-    big, small = _font(13), _font(11)
+    big, small = font(13), font(11)
     pen.text((left, 6), f"scan-line {p.row} of sphere:{p.level} ({maps.cell(p.level, maps.modes[0]).faces} tris): "
              "grey I = mean of RGB", fill=(0, 0, 0), font=big)
     x = left  # the legend, one line under the title

@@ -213,7 +213,9 @@ class Trace:
         """A zoomed pixel grid (uint8 RGB): covered pixels in their colour, pixel centres as dots,
         the polygon's edges (yellow), each scan-line's span ends x4 (red) and x5 (blue), and the
         pixel columns and rows numbered in a margin of one cell at the top and the left."""
-        from PIL import Image as PILImage, ImageDraw, ImageFont
+        from PIL import Image as PILImage, ImageDraw
+
+        from ..labels import font as label_font
 
         W, H = self.size
         sx, sy = self.screen[:, 0], self.screen[:, 1]
@@ -237,7 +239,7 @@ class Trace:
             pen.line([p(x0 + i, y0), p(x0 + i, y1 if ny else y0 + 1)], fill=(70, 70, 78))
         for j in range(ny + 1):
             pen.line([p(x0, y0 + j), p(x1 if nx else x0 + 1, y0 + j)], fill=(70, 70, 78))
-        font = ImageFont.load_default(size=max(6, Z // 3))
+        font = label_font(max(6, Z // 3))
         step = max(1, math.ceil(12 / Z))  # numbers at least 12 px apart
         for i in range(0, nx, step):
             pen.text((M + (i + 0.5) * Z, M / 2), str(x0 + i), fill=(200, 200, 210), font=font, anchor="mm")
