@@ -197,7 +197,8 @@ class Renderer:
     reused after. Only the outputs asked for are returned: depth, face ids and fragment counts are
     None unless named in `outputs`, and the kernel does not draw them (each costs a frame's worth of
     stores: a fill is bound by them), except where the frame needs them itself (face ids for a
-    material's opacity and flat's normal map; all of them for supersampling). One frame at a time: a Renderer is not for several threads at once.
+    material's opacity and flat's normal map; all of them for supersampling). One frame at a time: a
+    Renderer is not for several threads at once.
 
     Each image's stats["ms"] holds the milliseconds of its stages: 'vertex' (the vertex stage),
     'setup' (projection, clip and set-up), 'binning', 'draw' (scan conversion, Phong's lighting

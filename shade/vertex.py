@@ -78,16 +78,17 @@ def clip_coordinates(vertices: np.ndarray, clip_from_world: np.ndarray) -> np.nd
 
 
 NO_FACES = np.zeros((0, 3), np.int64)
+OWN = np.zeros(0, np.int64)  # light_points: each point's row of fmat is its own index
 
 
 def _light_points(workers: int, P, F, N, KD, M, lighting, out) -> None:
     """out = the lighting model at the points P (or the centroids of the faces F of the vertices P), in
     float32 vector code: kernels/lighting.light_points, with Phong's deferred lighting (M: each point's
-    row of the materials' fmat)."""
+    row of the materials' fmat; OWN: its own index)."""
     from .kernels.raster import PHONG
     from .raster import shader_of
 
-    launch(light_points, workers, P, P, F, np.ascontiguousarray(N), np.ascontiguousarray(KD), M, *lighting,
+    launch(light_points, workers, P, F, np.ascontiguousarray(N), np.ascontiguousarray(KD), M, *lighting,
            shader_of(PHONG, lighting), out, scratch=light_points_scratch)
 
 
@@ -111,9 +112,9 @@ def vertex_stage(mesh, mode: str, lighting, workers: int = 1, flat_at: str = "ce
             launch(shade_points_split, workers, np.ascontiguousarray(P), N, kd, mat.fmat, *lighting, parts)
             face_rgb[:] = np.minimum(1.0, t * parts[:, :3] + parts[:, 3:])
         elif vertex:
-            _light_points(workers, np.ascontiguousarray(V[pv]), NO_FACES, N, kd, np.arange(len(F)), lighting, face_rgb)
+            _light_points(workers, np.ascontiguousarray(V[pv]), NO_FACES, N, kd, OWN, lighting, face_rgb)
         else:
-            _light_points(workers, V, F, N, kd, np.arange(len(F)), lighting, face_rgb)
+            _light_points(workers, V, F, N, kd, OWN, lighting, face_rgb)
         return np.empty((len(V), 0)), face_rgb, layout
     if mode == "gouraud":
         if textured:  # (ambient + diffuse, specular) at the vertices, and uv: I = texture(uv) first + second

@@ -44,6 +44,8 @@ def compile_ahead(modes, options: Options | None = None, mesh=None) -> bool:
 
     if not modes or not any(is_cold(k) for k in LIGHT_ROWS.values()):
         return False
+    if "phong" not in modes and mesh is not None and mesh.uv is not None:
+        return False  # textured flat and Gouraud light their vertices in float64: no light_row
     o = Options.of(options)
     mesh = load_mesh("cube") if mesh is None else mesh
     key = light_row_key(*lighting_of(mesh, o, resolve(o.camera, mesh.bounds, *o.size, mesh.vertices)))

@@ -484,17 +484,17 @@ def light_row_entry(mat, lights, g, face, work) -> int:
 
 
 @jit(nogil=True, _nrt=False)
-def light_points(w, workers, P, V, F, N, KD, M, mat, lights, shader, out, g, face, work):
+def light_points(w, workers, V, F, N, KD, M, mat, lights, shader, out, g, face, work):
     """out[i] = the model at point i, clamped, over chunk w of the points, in float32 vector code:
     the points packed CHUNK at a time into G-buffer rows g (N, (P - eye) / scale, kd: GBUF rows, as
     the draw kernel stores a pixel) and lit by light_row (shader: its address, light_row_entry), the
-    code of Phong's deferred pass. Point i is P[i], or with F given (m x 3) the centroid
+    code of Phong's deferred pass. Point i is V[i], or with F given (m x 3) the centroid
     (v0 + v1 + v2) / 3 of face F[i]'s vertices V; its normal N[i], its kd KD[i], its material
-    mat.fmat[M[i]] (M: face ids for flat's faces; for Gouraud's vertices their material ids, with
-    mat.fmat the identity). Flat's per-face and Gouraud's per-vertex intensities: float32, as
+    mat.fmat[M[i]], or with M empty mat.fmat[i] (flat's faces; Gouraud's vertices pass their
+    material ids, with mat.fmat the identity). Flat's per-face and Gouraud's per-vertex intensities: float32, as
     Phong's pixels (a relative error of about 1e-6 against illuminate's float64)."""
     n = N.shape[0]
-    centroid = F.shape[0] > 0
+    centroid, own = F.shape[0] > 0, M.shape[0] == 0
     e0, e1, e2 = lights.eye[0], lights.eye[1], lights.eye[2]
     inv = 1.0 / lights.scale
     third = 1.0 / 3.0
@@ -508,11 +508,11 @@ def light_points(w, workers, P, V, F, N, KD, M, mat, lights, shader, out, g, fac
                 py = (V[a, 1] + V[b, 1] + V[c, 1]) * third
                 pz = (V[a, 2] + V[b, 2] + V[c, 2]) * third
             else:
-                px, py, pz = P[p, 0], P[p, 1], P[p, 2]
+                px, py, pz = V[p, 0], V[p, 1], V[p, 2]
             g[0, i], g[1, i], g[2, i] = np.float32(N[p, 0]), np.float32(N[p, 1]), np.float32(N[p, 2])
             g[3, i], g[4, i], g[5, i] = np.float32((px - e0) * inv), np.float32((py - e1) * inv), np.float32((pz - e2) * inv)
             g[6, i], g[7, i], g[8, i] = np.float32(KD[p, 0]), np.float32(KD[p, 1]), np.float32(KD[p, 2])
-            face[i] = M[p]
+            face[i] = p if own else M[p]
         call_at8(shader, g, np.int64(0), np.int64(c1 - c0), face, mat, lights, False, work)
         for i in range(c1 - c0):
             out[c0 + i, 0], out[c0 + i, 1], out[c0 + i, 2] = g[0, i], g[1, i], g[2, i]
